@@ -1,0 +1,39 @@
+# hemospice: `make simulate` (the main job) and `make test` set up what they need.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+SIMS   := $(VENV)/.simulators-stamp
+
+.PHONY: all simulate test elements netlists setup clean help
+all: simulate
+
+help:
+	@echo "make simulate   generate the default model, simulate it to steady state, write results/"
+	@echo "make test       run every test"
+	@echo "make elements   write results/elements.csv (element table of the default model)"
+	@echo "make netlists   regenerate the committed netlists in netlists/"
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -e '.[test]'
+	@touch $@
+
+$(SIMS): scripts/install-simulators.sh | $(STAMP)
+	bash scripts/install-simulators.sh
+	@touch $@
+
+setup: $(STAMP) $(SIMS)
+
+elements: $(STAMP)
+	$(PY) -m generator elements
+
+simulate: setup
+	$(PY) -m generator elements
+	@echo "make simulate: the simulator is not built yet; wrote the element table only"
+
+test: setup
+	$(PY) -m pytest -q
+
+clean:
+	rm -rf $(VENV) results .pytest_cache .hypothesis

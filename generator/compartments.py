@@ -1,0 +1,123 @@
+"""Vessels and blocks as series compartments, and the element table.
+
+One compartment k of a vessel split into N (inlet node a, outlet node b):
+
+    a ──R/N──┬──L/N── b          R, L in series along the vessel,
+             m       ┴ C/N       C from the outlet to ground (blood stored there)
+                     ⏚
+
+R, L and C of the whole vessel come from formulas (1)-(3) (``physics``); every
+compartment carries 1/N of each, so the totals do not depend on N.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass, field
+
+from . import physics, units
+from .data import DataSet, Vessel
+from .errors import InputError, Problem, suggest
+
+MAX_COMPARTMENTS = 1000  # per vessel; larger splits are refused (docs/input-checks.md)
+
+
+@dataclass(frozen=True)
+class Options:
+    """Circuit choices that are not data: unit convention and compartment counts."""
+
+    convention: str = units.DEFAULT_CONVENTION
+    compartments: int = 1  # per vessel, unless overridden
+    compartments_for: tuple[tuple[str, int], ...] = ()  # (vessel, N) overrides
+    valve_set: str = "default"
+
+    def count(self, vessel: str) -> int:
+        return dict(self.compartments_for).get(vessel, self.compartments)
+
+
+def check_options(options: Options, ds: DataSet) -> None:
+    """Refuse unknown names and absurd sizes before anything is built."""
+    problems: list[Problem] = []
+    units.convention(options.convention)  # raises with the valid names
+    names = [v.name for v in ds.vessels]
+    pairs = [("--compartments", options.compartments)] + [
+        (f"--compartments-for {v}", n) for v, n in options.compartments_for]
+    for label, n in pairs:
+        if not 1 <= n <= MAX_COMPARTMENTS:
+            problems.append(Problem(f"option {label}", "compartment count out of range", value=str(n),
+                                    allowed=f"1 to {MAX_COMPARTMENTS} (MAX_COMPARTMENTS in generator/compartments.py)"))
+    for vessel, _ in options.compartments_for:
+        if vessel not in names:
+            problems.append(Problem("option --compartments-for", f"unknown vessel{suggest(vessel, names)}",
+                                    value=vessel, allowed="a vessel of the topology"))
+    if options.valve_set not in ds.valve_sets:
+        problems.append(Problem("option --valve-set", f"unknown valve set{suggest(options.valve_set, ds.valve_sets)}",
+                                value=options.valve_set, allowed=", ".join(sorted(ds.valve_sets))))
+    if problems:
+        raise InputError(problems)
+
+
+def vessel_rlc(ds: DataSet, vessel: Vessel) -> physics.RLC:
+    p = vessel.properties
+    return physics.vessel_rlc(p.length_m, p.area_m2, p.radius_m, p.thickness_m, p.modulus_pa,
+                              ds.viscosity_pa_s, ds.density_kg_m3)
+
+
+@dataclass(frozen=True)
+class ElementRow:
+    """One compartment of a vessel or block, physiological and SPICE values."""
+
+    name: str  # vessel or block
+    kind: str  # "vessel" or the block's group
+    table1_row: int | None
+    mirrored: bool
+    compartment: int
+    compartments: int
+    rlc: physics.RLC  # SI, this compartment
+    r_ohm: float
+    l_h: float
+    c_f: float
+
+
+def element_rows(ds: DataSet, options: Options) -> list[ElementRow]:
+    """Every vessel compartment (anatomical order), then every block."""
+    conv = units.convention(options.convention)
+    rows: list[ElementRow] = []
+
+    def add(name, kind, row1, mirrored, whole: physics.RLC, n: int) -> None:
+        part = whole.split(n)
+        for k in range(1, n + 1):
+            rows.append(ElementRow(name, kind, row1, mirrored, k, n, part,
+                                   conv.ohm(part.r_pa_s_per_m3), conv.henry(part.l_pa_s2_per_m3),
+                                   conv.farad(part.c_m3_per_pa)))
+
+    for v in ds.vessels:
+        add(v.name, "vessel", v.properties.table1_row, v.mirrored, vessel_rlc(ds, v), options.count(v.name))
+    for b in ds.blocks.values():
+        add(b.name, b.group, None, False, physics.RLC(b.r_pa_s_per_m3, b.l_pa_s2_per_m3, b.c_m3_per_pa), 1)
+    return rows
+
+
+ELEMENT_COLUMNS = ("vessel", "kind", "table1_row", "mirrored", "compartment", "compartments",
+                   "R_ohm", "L_H", "C_F", "R_pa_s_per_ml", "L_pa_s2_per_ml", "C_ml_per_pa")
+
+
+def fmt(x: float) -> str:
+    """The one number format of every generated file: 10 significant digits."""
+    return f"{x:.10g}"
+
+
+def element_table_csv(ds: DataSet, options: Options) -> str:
+    """``results/elements.csv``: one line per compartment, SPICE and physiological units."""
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(ELEMENT_COLUMNS)
+    for r in element_rows(ds, options):
+        w.writerow([r.name, r.kind, "" if r.table1_row is None else r.table1_row,
+                    "yes" if r.mirrored else "no", r.compartment, r.compartments,
+                    fmt(r.r_ohm), fmt(r.l_h), fmt(r.c_f),
+                    fmt(units.resistance_si_to_pa_s_per_ml(r.rlc.r_pa_s_per_m3)),
+                    fmt(units.inertance_si_to_pa_s2_per_ml(r.rlc.l_pa_s2_per_m3)),
+                    fmt(units.compliance_si_to_ml_per_pa(r.rlc.c_m3_per_pa))])
+    return out.getvalue()

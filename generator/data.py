@@ -1,0 +1,595 @@
+"""Data files -> validated records in SI. All input problems are collected here.
+
+Files (``data/`` by default; each row has a ``source``):
+    vessels.csv          Table 1 of the paper, verbatim, one row per table row
+    topology.csv         the 36-vessel body tree: vessel, parent, properties_of
+    blood.csv            density and viscosity
+    blocks.csv           heart chambers, arterioles, capillaries, veins, lungs
+    model.csv            heart rate, stressed volume, initial-state guesses
+    ventricle_sources.csv one beat of each ventricle's PWL source
+    valve_sets.csv       which diode model each valve uses, per named set
+
+Every loader returns records in SI units (m, m^2, Pa, Pa s/m^3, ...) and raises
+one InputError listing every problem found (file, row, column, value, unit and
+allowed range), never a partial result.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+from . import units
+from .errors import InputError, Problem, suggest
+
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+DATA_DIR = PROJECT_ROOT / "data"
+
+# Names become SPICE identifiers: a documented, SPICE-safe alphabet (docs/input-checks.md).
+NAME_PATTERN = re.compile(r"^[a-z][a-z0-9_]{0,39}$")
+NAME_RULE = "lower-case letter, then up to 39 of a-z 0-9 _"
+RADIUS_TOLERANCE = 0.01  # |r - sqrt(A/pi)| / sqrt(A/pi)
+MAX_FILE_BYTES = 5_000_000
+ROOT_VESSEL = "asc_aorta"
+
+
+@dataclass(frozen=True)
+class Column:
+    """Schema of one CSV column: its type, unit and allowed range."""
+
+    name: str
+    kind: str = "float"  # "float", "int" or "str"
+    unit: str | None = None
+    required: bool = True  # the column must exist
+    blank_ok: bool = False  # a cell may be empty
+    minimum: float | None = None
+    minimum_inclusive: bool = False
+    maximum: float | None = None
+
+    def allowed(self) -> str:
+        if self.kind == "str":
+            return "text"
+        lo = "" if self.minimum is None else ("≥ " if self.minimum_inclusive else "> ") + f"{self.minimum:g}"
+        hi = "" if self.maximum is None else f"≤ {self.maximum:g}"
+        rng = " and ".join(x for x in (lo, hi) if x)
+        kind = "an integer" if self.kind == "int" else "a finite number"
+        return kind + (f" {rng}" if rng else "") + (f" {self.unit}" if self.unit and rng else "")
+
+
+@dataclass
+class Table:
+    """Parsed rows of one file: ``rows[i]`` is data row i+1, values already typed."""
+
+    path: str
+    rows: list[dict[str, object]]
+
+
+def _parse_cell(col: Column, text: str, file: str, row: int, problems: list[Problem]) -> object:
+    text = text.strip()
+    if text == "":
+        if col.blank_ok:
+            return None
+        problems.append(Problem(file, "empty cell", row, col.name, text, col.unit, col.allowed()))
+        return None
+    if col.kind == "str":
+        return text
+    try:
+        value: float = int(text) if col.kind == "int" else float(text)
+    except ValueError:
+        problems.append(Problem(file, "not a number", row, col.name, text, col.unit, col.allowed()))
+        return None
+    if not math.isfinite(value):
+        problems.append(Problem(file, "not a finite number", row, col.name, text, col.unit, col.allowed()))
+        return None
+    bad_low = col.minimum is not None and (
+        value < col.minimum or (value == col.minimum and not col.minimum_inclusive))
+    bad_high = col.maximum is not None and value > col.maximum
+    if bad_low or bad_high:
+        problems.append(Problem(file, "out of range", row, col.name, text, col.unit, col.allowed()))
+        return None
+    return value
+
+
+def read_table(path: Path, columns: Sequence[Column], problems: list[Problem]) -> Table:
+    """Read a CSV file against a schema; problems are appended, never raised here."""
+    file = str(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        problems.append(Problem(file, f"cannot read the file: {exc.strerror or exc}"))
+        return Table(file, [])
+    if len(raw) > MAX_FILE_BYTES:
+        problems.append(Problem(file, f"file larger than {MAX_FILE_BYTES} bytes"))
+        return Table(file, [])
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        problems.append(Problem(file, f"not UTF-8 text (byte {exc.start}); save the file as UTF-8"))
+        return Table(file, [])
+    if "\x00" in text:
+        problems.append(Problem(file, "contains NUL bytes: not a text CSV file"))
+        return Table(file, [])
+    try:
+        records = list(csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        problems.append(Problem(file, f"not valid CSV: {exc}"))
+        return Table(file, [])
+    records = [r for r in records if any(cell.strip() for cell in r)]
+    if not records:
+        problems.append(Problem(file, "empty file: expected a header line and data rows"))
+        return Table(file, [])
+    header = [h.strip() for h in records[0]]
+    known = [c.name for c in columns]
+    missing = [c for c in columns if c.required and c.name not in header]
+    for col in missing:
+        extra = [h for h in header if h not in known]
+        problems.append(Problem(file, f"missing column '{col.name}'{suggest(col.name, extra)}",
+                                row=0, column=col.name))
+    seen: set[str] = set()
+    for h in header:
+        if h in seen:
+            problems.append(Problem(file, "duplicate column", row=0, column=h))
+        seen.add(h)
+    if missing:
+        return Table(file, [])
+    if len(records) == 1:
+        problems.append(Problem(file, "no data rows after the header"))
+    index = {h: i for i, h in enumerate(header)}
+    rows: list[dict[str, object]] = []
+    for n, record in enumerate(records[1:], start=1):
+        if len(record) != len(header):
+            problems.append(Problem(file, f"has {len(record)} cells, the header has {len(header)}", row=n))
+            continue
+        row: dict[str, object] = {"_row": n}
+        for col in columns:
+            if col.name in index:
+                row[col.name] = _parse_cell(col, record[index[col.name]], file, n, problems)
+            else:
+                row[col.name] = None
+        rows.append(row)
+    return Table(file, rows)
+
+
+def _check_name(table: Table, column: str, problems: list[Problem], blank_ok: bool = False) -> None:
+    for row in table.rows:
+        name = row.get(column)
+        if name is None:
+            continue
+        if not NAME_PATTERN.match(str(name)):
+            problems.append(Problem(table.path, "not a valid name", int(row["_row"]), column,
+                                    str(name), allowed=NAME_RULE))
+            row[column] = None
+
+
+def _unique(table: Table, column: str, problems: list[Problem]) -> None:
+    first: dict[object, int] = {}
+    for row in table.rows:
+        key = row.get(column)
+        if key is None:
+            continue
+        if key in first:
+            problems.append(Problem(table.path, f"duplicate {column} (first at row {first[key]})",
+                                    int(row["_row"]), column, str(key)))
+        else:
+            first[key] = int(row["_row"])
+
+
+# --- records -----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class VesselRow:
+    """One row of the vessel table, in SI."""
+
+    vessel: str
+    table1_row: int | None
+    paper_name: str
+    area_m2: float
+    length_m: float
+    thickness_m: float
+    radius_m: float
+    modulus_pa: float
+    paper_r_kohm: float | None
+    paper_c_uf: float | None
+    paper_l_uh: float | None
+    source: str
+
+
+@dataclass(frozen=True)
+class Vessel:
+    """One vessel of the body tree: its properties and its place in the tree."""
+
+    name: str
+    parent: str | None
+    properties: VesselRow
+    mirrored: bool  # True when the properties are borrowed from another vessel's row
+    source: str
+
+
+@dataclass(frozen=True)
+class Block:
+    """A lumped block outside the arterial tree (heart, periphery, lungs), in SI."""
+
+    name: str
+    group: str
+    r_pa_s_per_m3: float
+    l_pa_s2_per_m3: float
+    c_m3_per_pa: float
+    source: str
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str
+    value: float
+    unit: str
+    source: str
+
+
+@dataclass(frozen=True)
+class Beat:
+    """One beat of a ventricle's PWL source: (t / period, pressure in mmHg) points."""
+
+    chamber: str
+    t_fraction: tuple[float, ...]
+    pressure_mmhg: tuple[float, ...]
+    source: str
+
+
+@dataclass(frozen=True)
+class Valve:
+    name: str
+    model: str
+    source: str
+
+
+@dataclass
+class DataSet:
+    """Everything the data files say, validated; no circuit choices yet."""
+
+    vessels: list[Vessel]  # anatomical order of topology.csv
+    density_kg_m3: float
+    viscosity_pa_s: float
+    blocks: dict[str, Block]
+    parameters: dict[str, Parameter]
+    beats: dict[str, Beat]
+    valve_sets: dict[str, dict[str, Valve]]
+    files: dict[str, str] = field(default_factory=dict)
+
+    def vessel(self, name: str) -> Vessel:
+        for v in self.vessels:
+            if v.name == name:
+                return v
+        raise KeyError(name)
+
+    def children(self, name: str) -> list[str]:
+        return [v.name for v in self.vessels if v.parent == name]
+
+    def terminal_vessels(self) -> list[str]:
+        parents = {v.parent for v in self.vessels}
+        return [v.name for v in self.vessels if v.name not in parents]
+
+
+VESSEL_COLUMNS = (
+    Column("vessel", "str"),
+    Column("table1_row", "int", blank_ok=True, minimum=1, minimum_inclusive=True),
+    Column("paper_name", "str", required=False, blank_ok=True),
+    Column("area_cm2", unit="cm2", minimum=0),
+    Column("length_cm", unit="cm", minimum=0),
+    Column("thickness_cm", unit="cm", minimum=0),
+    Column("radius_cm", unit="cm", minimum=0),
+    Column("youngs_modulus_mpa", unit="MPa", minimum=0),
+    Column("paper_r_kohm", unit="kOhm", required=False, blank_ok=True, minimum=0),
+    Column("paper_c_uf", unit="uF", required=False, blank_ok=True, minimum=0),
+    Column("paper_l_uh", unit="uH", required=False, blank_ok=True, minimum=0),
+    Column("source", "str"),
+)
+TOPOLOGY_COLUMNS = (
+    Column("vessel", "str"),
+    Column("parent", "str", blank_ok=True),
+    Column("properties_of", "str"),
+    Column("source", "str"),
+)
+PARAMETER_COLUMNS = (Column("parameter", "str"), Column("value"), Column("unit", "str"),
+                     Column("source", "str"))
+BLOCK_COLUMNS = (
+    Column("block", "str"), Column("group", "str"),
+    Column("r_pa_s_per_ml", unit="Pa s/ml", minimum=0, minimum_inclusive=True),
+    Column("l_pa_s2_per_ml", unit="Pa s2/ml", minimum=0, minimum_inclusive=True),
+    Column("c_ml_per_pa", unit="ml/Pa", minimum=0),
+    Column("source", "str"),
+)
+BEAT_COLUMNS = (Column("chamber", "str"),
+                Column("t_fraction", unit="of the period", minimum=0, minimum_inclusive=True, maximum=1),
+                Column("pressure_mmhg", unit="mmHg", minimum=-100, minimum_inclusive=True, maximum=400),
+                Column("source", "str"))
+VALVE_COLUMNS = (Column("valve_set", "str"), Column("valve", "str"), Column("model", "str"),
+                 Column("source", "str"))
+
+# Known parameters: unit and allowed range (documented in docs/input-checks.md).
+BLOOD_PARAMETERS = {"density": ("kg/m3", 500.0, 2000.0), "viscosity": ("Pa s", 1e-4, 0.1)}
+MODEL_PARAMETERS = {
+    "heart_rate": ("Hz", 0.2, 5.0),
+    "stressed_volume": ("ml", 1.0, 10000.0),
+    "initial_flow": ("ml/s", 1.0, 1000.0),
+    "initial_la_minus_ra": ("mmHg", -50.0, 50.0),
+}
+BLOCK_NAMES = ("arterioles", "capillaries", "veins_1", "veins_2", "right_atrium", "right_ventricle",
+               "pulm_arteries", "pulm_capillaries", "pulm_veins", "left_atrium", "left_ventricle")
+BLOCK_GROUPS = ("systemic_arterial", "systemic_venous", "pulmonary", "heart")
+CHAMBERS = ("left", "right")
+VALVES = ("aortic", "mitral", "tricuspid", "pulmonary")
+VALVE_MODELS = ("SD41", "SD41_EWB", "D120NQ045", "D120NQ_EWB", "QSCH5545", "VALVE_IDEAL")
+
+
+def load_vessels(path: Path, problems: list[Problem]) -> tuple[dict[str, VesselRow], set[str]]:
+    """Valid rows by vessel name, and the names of all rows (valid or not)."""
+    table = read_table(path, VESSEL_COLUMNS, problems)
+    _check_name(table, "vessel", problems)
+    _unique(table, "vessel", problems)
+    _unique(table, "table1_row", problems)
+    out: dict[str, VesselRow] = {}
+    for row in table.rows:
+        n = int(row["_row"])
+        area, radius = row["area_cm2"], row["radius_cm"]
+        if isinstance(area, float) and isinstance(radius, float):
+            expected = math.sqrt(area / math.pi)
+            if abs(radius - expected) > RADIUS_TOLERANCE * expected:
+                problems.append(Problem(
+                    table.path, "radius inconsistent with the area", n, "radius_cm", f"{radius:g}",
+                    "cm", f"sqrt(area_cm2/pi) = {expected:.6g} cm within {RADIUS_TOLERANCE:.0%}"))
+                continue
+        needed = ("vessel", "area_cm2", "length_cm", "thickness_cm", "radius_cm", "youngs_modulus_mpa",
+                  "source")
+        if any(row[c] is None for c in needed) or row["vessel"] in out:
+            continue
+        out[str(row["vessel"])] = VesselRow(
+            vessel=str(row["vessel"]),
+            table1_row=None if row["table1_row"] is None else int(row["table1_row"]),
+            paper_name=str(row["paper_name"] or ""),
+            area_m2=float(area) * units.M2_PER_CM2,
+            length_m=float(row["length_cm"]) * units.M_PER_CM,
+            thickness_m=float(row["thickness_cm"]) * units.M_PER_CM,
+            radius_m=float(radius) * units.M_PER_CM,
+            modulus_pa=float(row["youngs_modulus_mpa"]) * units.PA_PER_MPA,
+            paper_r_kohm=row["paper_r_kohm"], paper_c_uf=row["paper_c_uf"],
+            paper_l_uh=row["paper_l_uh"], source=str(row["source"]),
+        )
+    return out, {str(r["vessel"]) for r in table.rows if r["vessel"] is not None}
+
+
+def load_topology(path: Path, rows: dict[str, VesselRow], row_names: set[str], rows_file: str,
+                  problems: list[Problem]) -> list[Vessel]:
+    """The tree; ``row_names`` are all names of the vessel file, valid rows or not."""
+    # When the vessel file itself is broken (truncated, unreadable), rows it lacks are
+    # already explained there: do not repeat that as one problem per vessel here.
+    rows_clean = not any(p.file == rows_file for p in problems)
+    table = read_table(path, TOPOLOGY_COLUMNS, problems)
+    _check_name(table, "vessel", problems)
+    _check_name(table, "parent", problems)
+    _check_name(table, "properties_of", problems)
+    _unique(table, "vessel", problems)
+    names = [str(r["vessel"]) for r in table.rows if r["vessel"] is not None]
+    vessels: list[Vessel] = []
+    nodes: dict[str, str | None] = {}  # structure of every usable row, for the tree checks
+    for row in table.rows:
+        n = int(row["_row"])
+        name, parent, props = row["vessel"], row["parent"], row["properties_of"]
+        if name is None or name in nodes:
+            continue
+        if parent is not None and parent not in names:
+            problems.append(Problem(table.path, f"unknown parent vessel{suggest(str(parent), names)}",
+                                    n, "parent", str(parent), allowed="a vessel named in this file"))
+            continue
+        nodes[str(name)] = None if parent is None else str(parent)
+        if props is not None and props not in row_names and rows_clean:
+            problems.append(Problem(
+                table.path, f"properties_of names no row of {rows_file}{suggest(str(props), row_names)}",
+                n, "properties_of", str(props), allowed=f"a vessel of {rows_file}"))
+            continue
+        if props is None or props not in rows or row["source"] is None:
+            continue  # the problem is already reported
+        vessels.append(Vessel(str(name), nodes[str(name)], rows[str(props)],
+                              mirrored=(props != name), source=str(row["source"])))
+    if nodes:
+        _check_tree(nodes, table.path, {str(r["vessel"]): int(r["_row"]) for r in table.rows
+                                        if r["vessel"] is not None}, problems)
+    return vessels
+
+
+def _check_tree(parent: dict[str, str | None], file: str, line: dict[str, int],
+                problems: list[Problem]) -> None:
+    """One root (the ascending aorta), no cycle, every vessel reachable from the root."""
+    roots = [name for name, p in parent.items() if p is None]
+    if roots != [ROOT_VESSEL]:
+        problems.append(Problem(
+            file, f"the tree must have exactly one root, '{ROOT_VESSEL}' (empty parent); found "
+            + (", ".join(f"'{r}'" for r in roots) or "none"), column="parent",
+            allowed=f"only '{ROOT_VESSEL}' has an empty parent"))
+    reported: set[str] = set()
+    for name in parent:
+        path, node = [], name
+        while node is not None and node not in path:
+            path.append(node)
+            node = parent.get(node)
+        if node is not None and node not in reported:
+            cycle = path[path.index(node):]
+            reported.update(cycle)
+            problems.append(Problem(file, "cycle in the tree: " + " -> ".join(cycle + [node]),
+                                    line.get(node), "parent", str(parent[node])))
+    children: dict[str, list[str]] = {}
+    for name, p in parent.items():
+        if p is not None:
+            children.setdefault(p, []).append(name)
+    reach, stack = set(), [ROOT_VESSEL] if ROOT_VESSEL in parent else []
+    while stack:
+        node = stack.pop()
+        if node not in reach:
+            reach.add(node)
+            stack.extend(children.get(node, []))
+    for name in parent:
+        if name not in reach and name not in reported and name != ROOT_VESSEL:
+            problems.append(Problem(file, f"vessel cannot be reached from '{ROOT_VESSEL}'",
+                                    line.get(name), "vessel", name))
+
+
+def load_parameters(path: Path, known: dict[str, tuple[str, float, float]],
+                    problems: list[Problem]) -> dict[str, Parameter]:
+    table = read_table(path, PARAMETER_COLUMNS, problems)
+    _unique(table, "parameter", problems)
+    out: dict[str, Parameter] = {}
+    for row in table.rows:
+        n, name = int(row["_row"]), row["parameter"]
+        if name is None or row["value"] is None or row["unit"] is None or row["source"] is None:
+            continue
+        if name not in known:
+            problems.append(Problem(table.path, f"unknown parameter{suggest(str(name), known)}", n,
+                                    "parameter", str(name), allowed=", ".join(known)))
+            continue
+        unit, lo, hi = known[str(name)]
+        if row["unit"] != unit:
+            problems.append(Problem(table.path, f"wrong unit for '{name}'", n, "unit", str(row["unit"]),
+                                    allowed=unit))
+            continue
+        value = float(row["value"])
+        if not lo <= value <= hi:
+            problems.append(Problem(table.path, f"'{name}' out of range", n, "value", f"{value:g}", unit,
+                                    f"{lo:g} to {hi:g} {unit}"))
+            continue
+        out[str(name)] = Parameter(str(name), value, unit, str(row["source"]))
+    for name in known:
+        if name not in out and not any(p.file == table.path for p in problems):
+            problems.append(Problem(table.path, f"parameter '{name}' is missing", column="parameter",
+                                    allowed=", ".join(known)))
+    return out
+
+
+def load_blocks(path: Path, problems: list[Problem]) -> dict[str, Block]:
+    table = read_table(path, BLOCK_COLUMNS, problems)
+    _unique(table, "block", problems)
+    out: dict[str, Block] = {}
+    for row in table.rows:
+        n, name, group = int(row["_row"]), row["block"], row["group"]
+        if name is not None and name not in BLOCK_NAMES:
+            problems.append(Problem(table.path, f"unknown block{suggest(str(name), BLOCK_NAMES)}", n,
+                                    "block", str(name), allowed=", ".join(BLOCK_NAMES)))
+            continue
+        if group is not None and group not in BLOCK_GROUPS:
+            problems.append(Problem(table.path, f"unknown group{suggest(str(group), BLOCK_GROUPS)}", n,
+                                    "group", str(group), allowed=", ".join(BLOCK_GROUPS)))
+            continue
+        if any(row[c] is None for c in ("block", "group", "r_pa_s_per_ml", "l_pa_s2_per_ml",
+                                         "c_ml_per_pa", "source")):
+            continue
+        out[str(name)] = Block(
+            str(name), str(group),
+            units.resistance_pa_s_per_ml_to_si(float(row["r_pa_s_per_ml"])),
+            units.inertance_pa_s2_per_ml_to_si(float(row["l_pa_s2_per_ml"])),
+            units.compliance_ml_per_pa_to_si(float(row["c_ml_per_pa"])),
+            str(row["source"]))
+    if not any(p.file == table.path for p in problems):
+        for name in BLOCK_NAMES:
+            if name not in out:
+                problems.append(Problem(table.path, f"block '{name}' is missing", column="block"))
+    return out
+
+
+def load_beats(path: Path, problems: list[Problem]) -> dict[str, Beat]:
+    table = read_table(path, BEAT_COLUMNS, problems)
+    points: dict[str, list[tuple[float, float, int]]] = {}
+    sources: dict[str, str] = {}
+    for row in table.rows:
+        n, chamber = int(row["_row"]), row["chamber"]
+        if chamber is not None and chamber not in CHAMBERS:
+            problems.append(Problem(table.path, f"unknown chamber{suggest(str(chamber), CHAMBERS)}", n,
+                                    "chamber", str(chamber), allowed=", ".join(CHAMBERS)))
+            continue
+        if chamber is None or row["t_fraction"] is None or row["pressure_mmhg"] is None:
+            continue
+        points.setdefault(str(chamber), []).append((float(row["t_fraction"]), float(row["pressure_mmhg"]), n))
+        sources.setdefault(str(chamber), str(row["source"]))
+    out: dict[str, Beat] = {}
+    for chamber in CHAMBERS:
+        pts = points.get(chamber, [])
+        if not pts:
+            if not any(p.file == table.path for p in problems):
+                problems.append(Problem(table.path, f"no points for the {chamber} ventricle", column="chamber"))
+            continue
+        bad = False
+        for (t0, _, _), (t1, _, n1) in zip(pts, pts[1:]):
+            if t1 <= t0:
+                problems.append(Problem(table.path, f"t_fraction must increase within the {chamber} beat",
+                                        n1, "t_fraction", f"{t1:g}", allowed=f"> {t0:g}"))
+                bad = True
+        if pts[0][0] != 0.0 or pts[-1][0] != 1.0:
+            problems.append(Problem(table.path, f"the {chamber} beat must start at t_fraction 0 and end at 1",
+                                    pts[0][2], "t_fraction", f"{pts[0][0]:g}..{pts[-1][0]:g}", allowed="0 ... 1"))
+            bad = True
+        elif pts[0][1] != pts[-1][1]:
+            problems.append(Problem(table.path, f"the {chamber} beat must end where it starts (periodic)",
+                                    pts[-1][2], "pressure_mmhg", f"{pts[-1][1]:g}", "mmHg", f"{pts[0][1]:g}"))
+            bad = True
+        if not bad:
+            out[chamber] = Beat(chamber, tuple(p[0] for p in pts), tuple(p[1] for p in pts), sources[chamber])
+    return out
+
+
+def load_valve_sets(path: Path, problems: list[Problem]) -> dict[str, dict[str, Valve]]:
+    table = read_table(path, VALVE_COLUMNS, problems)
+    _check_name(table, "valve_set", problems)
+    out: dict[str, dict[str, Valve]] = {}
+    for row in table.rows:
+        n, vset, valve, model = int(row["_row"]), row["valve_set"], row["valve"], row["model"]
+        if valve is not None and valve not in VALVES:
+            problems.append(Problem(table.path, f"unknown valve{suggest(str(valve), VALVES)}", n, "valve",
+                                    str(valve), allowed=", ".join(VALVES)))
+            continue
+        if model is not None and model not in VALVE_MODELS:
+            problems.append(Problem(table.path, f"unknown diode model{suggest(str(model), VALVE_MODELS)}", n,
+                                    "model", str(model), allowed=", ".join(VALVE_MODELS)))
+            continue
+        if vset is None or valve is None or model is None or row["source"] is None:
+            continue
+        if valve in out.get(str(vset), {}):
+            problems.append(Problem(table.path, f"valve '{valve}' given twice in set '{vset}'", n, "valve",
+                                    str(valve)))
+            continue
+        out.setdefault(str(vset), {})[str(valve)] = Valve(str(valve), str(model), str(row["source"]))
+    for vset, valves in out.items():
+        missing = [v for v in VALVES if v not in valves]
+        if missing:
+            problems.append(Problem(table.path, f"valve set '{vset}' lacks {', '.join(missing)}",
+                                    column="valve", allowed=", ".join(VALVES)))
+    return out
+
+
+def load(data_dir: Path | str = DATA_DIR, *, vessels: Path | str | None = None,
+         topology: Path | str | None = None) -> DataSet:
+    """Load and validate every data file; raise one InputError listing all problems."""
+    data_dir = Path(data_dir)
+    files = {
+        "vessels": Path(vessels) if vessels else data_dir / "vessels.csv",
+        "topology": Path(topology) if topology else data_dir / "topology.csv",
+        "blood": data_dir / "blood.csv",
+        "blocks": data_dir / "blocks.csv",
+        "model": data_dir / "model.csv",
+        "beats": data_dir / "ventricle_sources.csv",
+        "valves": data_dir / "valve_sets.csv",
+    }
+    problems: list[Problem] = []
+    rows, row_names = load_vessels(files["vessels"], problems)
+    tree = load_topology(files["topology"], rows, row_names, str(files["vessels"]), problems)
+    blood = load_parameters(files["blood"], BLOOD_PARAMETERS, problems)
+    blocks = load_blocks(files["blocks"], problems)
+    params = load_parameters(files["model"], MODEL_PARAMETERS, problems)
+    beats = load_beats(files["beats"], problems)
+    valve_sets = load_valve_sets(files["valves"], problems)
+    if problems:
+        raise InputError(problems)
+    return DataSet(tree, blood["density"].value, blood["viscosity"].value, blocks, params, beats,
+                   valve_sets, {k: str(v) for k, v in files.items()})
+

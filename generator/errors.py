@@ -1,0 +1,65 @@
+"""The one exception family of hemospice.
+
+Every error a user can cause is a HemospiceError. Input problems are collected
+first and raised together as one InputError, so a user fixes a file in one pass.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+from typing import Iterable, Sequence
+
+
+class HemospiceError(Exception):
+    """Base class: every error hemospice raises on purpose."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong with an input, located as precisely as we can."""
+
+    file: str
+    message: str
+    row: int | None = None  # 1-based data row (the header is row 0)
+    column: str | None = None
+    value: str | None = None
+    unit: str | None = None
+    allowed: str | None = None
+
+    def __str__(self) -> str:
+        where = self.file
+        if self.row is not None:
+            where += f", row {self.row}"
+        if self.column is not None:
+            where += f", column '{self.column}'"
+        text = f"{where}: {self.message}"
+        if self.value is not None:
+            text += f" (value {self.value!r}" + (f" {self.unit}" if self.unit else "") + ")"
+        if self.allowed is not None:
+            text += f"; allowed: {self.allowed}"
+        return text
+
+
+class InputError(HemospiceError):
+    """One or more problems with user input (data files, options, scenarios)."""
+
+    def __init__(self, problems: Sequence[Problem]):
+        self.problems = list(problems)
+        n = len(self.problems)
+        head = f"{n} problem{'s' if n != 1 else ''} in the input:"
+        super().__init__("\n".join([head] + [f"  - {p}" for p in self.problems]))
+
+
+class CircuitError(HemospiceError):
+    """The circuit fails an electrical check (floating node, bad value...)."""
+
+
+class SimulationError(HemospiceError):
+    """The simulator is missing, failed, did not converge or timed out."""
+
+
+def suggest(name: str, choices: Iterable[str]) -> str:
+    """' (did you mean 'x'?)' for the closest choice, or '' when none is close."""
+    close = difflib.get_close_matches(name, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
