@@ -28,6 +28,10 @@ setup: $(STAMP) $(SIMS)
 elements: $(STAMP)
 	$(PY) -m generator elements
 
+netlists: $(STAMP)
+	$(PY) -m generator generate --convention paper
+	$(PY) -m generator generate --convention consistent
+
 simulate: setup
 	$(PY) -m generator elements
 	@echo "make simulate: the simulator is not built yet; wrote the element table only"

@@ -10,11 +10,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import __version__, compartments, data, units
+import os
+
+from . import __version__, assemble, circuit, compartments, data, netlist, units
 from .errors import HemospiceError, InputError, Problem
 from .fileio import atomic_write_text
 
 RESULTS_DIR = data.PROJECT_ROOT / "results"
+NETLIST_DIR = data.PROJECT_ROOT / "netlists"
+DIODE_LIBRARY_PATH = data.PROJECT_ROOT / "models" / "diodes.lib"
 
 
 def _compartments_for(text: str) -> tuple[str, int]:
@@ -49,6 +53,36 @@ def model_from_args(args: argparse.Namespace) -> tuple[data.DataSet, compartment
     return ds, options
 
 
+def add_experiment_arguments(p: argparse.ArgumentParser, beats: int = 10) -> None:
+    g = p.add_argument_group("experiment")
+    g.add_argument("--beats", type=int, default=beats, help="beats in the PWL sources and .tran (default: %(default)s)")
+    g.add_argument("--steps-per-beat", type=int, default=500,
+                   help="output step and largest time step = period / N (default: %(default)s)")
+
+
+def default_netlist_path(convention: str) -> Path:
+    return NETLIST_DIR / f"hemospice_{convention}.cir"
+
+
+def netlist_text(ds: data.DataSet, options: compartments.Options, experiment: assemble.Experiment,
+                 out: Path) -> str:
+    """The checked netlist for ``out``: its .include is relative to the netlist's own folder."""
+    include = os.path.relpath(DIODE_LIBRARY_PATH, Path(out).resolve().parent)
+    c, _ = assemble.build(ds, options, experiment, diode_library=include)
+    circuit.check(c)
+    return netlist.write(c)
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    ds, options = model_from_args(args)
+    experiment = assemble.Experiment(args.beats, args.steps_per_beat)
+    experiment.check()
+    out = args.output or default_netlist_path(options.convention)
+    atomic_write_text(out, netlist_text(ds, options, experiment, out))
+    print(f"wrote {out}")
+    return 0
+
+
 def cmd_elements(args: argparse.Namespace) -> int:
     ds, options = model_from_args(args)
     out = args.output or RESULTS_DIR / "elements.csv"
@@ -65,6 +99,13 @@ def build_parser() -> argparse.ArgumentParser:
     add_model_arguments(p)
     p.add_argument("-o", "--output", type=Path, help="output CSV (default: results/elements.csv)")
     p.set_defaults(func=cmd_elements)
+
+    p = sub.add_parser("generate", help="write the SPICE netlist of the model")
+    add_model_arguments(p)
+    add_experiment_arguments(p)
+    p.add_argument("-o", "--output", type=Path,
+                   help="netlist path (default: netlists/hemospice_<convention>.cir)")
+    p.set_defaults(func=cmd_generate)
     return parser
 
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from . import physics, units
 from .data import DataSet, Vessel
 from .errors import InputError, Problem, suggest
+from .fileio import number as fmt
 
 MAX_COMPARTMENTS = 1000  # per vessel; larger splits are refused (docs/input-checks.md)
 
@@ -101,11 +102,6 @@ def element_rows(ds: DataSet, options: Options) -> list[ElementRow]:
 
 ELEMENT_COLUMNS = ("vessel", "kind", "table1_row", "mirrored", "compartment", "compartments",
                    "R_ohm", "L_H", "C_F", "R_pa_s_per_ml", "L_pa_s2_per_ml", "C_ml_per_pa")
-
-
-def fmt(x: float) -> str:
-    """The one number format of every generated file: 10 significant digits."""
-    return f"{x:.10g}"
 
 
 def element_table_csv(ds: DataSet, options: Options) -> str:

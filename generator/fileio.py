@@ -35,3 +35,8 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> None:
 
 def atomic_write_text(path: Path | str, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def number(x: float) -> str:
+    """The one number format of every generated file: 10 significant digits, no locale."""
+    return f"{x:.10g}"

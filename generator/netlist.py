@@ -1,0 +1,70 @@
+"""Circuit -> SPICE netlist text. The only place SPICE syntax is written.
+
+The deck is plain SPICE (SPICE3/PSpice subset) so that ngspice, gnucap, LTspice
+and Xyce read it: one title line, comment lines starting with ``*``, element
+cards, ``+`` continuation lines, ``.include``, ``.options``, ``.tran ... uic``
+and ``.end``. No ``.control`` block, no ``.param`` expressions, no PWL repeat.
+Free text (sources, notes) only ever reaches comment lines, cleaned by
+``comment``; names are validated identifiers; numbers are formatted by
+``fileio.number``.
+"""
+
+from __future__ import annotations
+
+import re
+
+from .circuit import Circuit, Element
+from .fileio import number
+
+_UNSAFE = re.compile(r"[^\x20-\x7e]")
+PWL_PAIRS_PER_LINE = 6
+
+
+def comment(text: str) -> str:
+    """One safe comment line: control characters and non-ASCII replaced, never a line break."""
+    return "* " + _UNSAFE.sub("?", text).strip() if text.strip() else "*"
+
+
+def element_card(e: Element) -> list[str]:
+    a, b = e.nodes
+    if e.kind in "RLC":
+        card = f"{e.name} {a} {b} {number(e.value)}"
+        if e.ic is not None:
+            card += f" IC={number(e.ic)}"
+        return [card]
+    if e.kind == "D":
+        return [f"{e.name} {a} {b} {e.model}"]
+    if e.kind == "X":
+        return [f"{e.name} {a} {b} {e.model}"]
+    if e.kind == "V" and e.pwl is None:
+        return [f"{e.name} {a} {b} DC {number(e.value or 0.0)}"]
+    if e.kind == "V":
+        pairs = [f"{number(t)} {number(v)}" for t, v in e.pwl]
+        lines = [f"{e.name} {a} {b} PWL("]
+        for i in range(0, len(pairs), PWL_PAIRS_PER_LINE):
+            lines.append("+ " + " ".join(pairs[i:i + PWL_PAIRS_PER_LINE]))
+        lines[-1] += ")"
+        return lines
+    raise ValueError(f"no card for element kind {e.kind}")  # circuit.check prevents this
+
+
+def write(circuit: Circuit) -> str:
+    """The netlist text, byte-identical for identical circuits."""
+    out = [circuit.title]
+    out += [comment(line) for line in circuit.header]
+    out.append("")
+    for inc in circuit.includes:
+        out.append(f".include {inc}")
+    for key, value in circuit.options:
+        out.append(f".options {key}={value}")
+    for section in circuit.sections:
+        out.append("")
+        out.append(comment(f"--- {section.title} ---"))
+        out += [comment(line) for line in section.comments]
+        for e in section.elements:
+            out += element_card(e)
+    tstep, tstop, tmax = circuit.tran
+    out.append("")
+    out.append(f".tran {number(tstep)} {number(tstop)} 0 {number(tmax)}" + (" uic" if circuit.uic else ""))
+    out.append(".end")
+    return "\n".join(out) + "\n"

@@ -1,0 +1,101 @@
+"""A small reader of SPICE raw files (ngspice binary and ASCII, real data).
+
+Why our own: PySpice reads raw data only through its shared-library backend and
+spicelib pulls in a large dependency for one function. The format is short: a
+text header (Title, Date, Plotname, Flags, No. Variables, No. Points, Variables)
+then ``Binary:`` with float64 rows (point-major) or ``Values:`` in ASCII.
+Only real-valued transient/operating-point plots are read; complex (AC) data
+raise a clear error. Tested in tests/test_rawfile.py against decks with
+hand-derivable results.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import SimulationError
+
+
+@dataclass
+class RawData:
+    plotname: str
+    names: list[str]  # lower-case, as ngspice writes them: time, v(node) or node, l_x#branch
+    data: np.ndarray  # shape (points, variables)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.data[:, self.names.index(name.lower())]
+        except ValueError:
+            raise KeyError(name) from None
+
+    def __contains__(self, name: str) -> bool:
+        return name.lower() in self.names
+
+
+def read(path: Path | str) -> RawData:
+    """The last plot of a raw file."""
+    raw = Path(path).read_bytes()
+    plots = []
+    pos = 0
+    while pos < len(raw):
+        plot, pos = _read_plot(raw, pos, str(path))
+        plots.append(plot)
+    if not plots:
+        raise SimulationError(f"{path}: empty raw file")
+    return plots[-1]
+
+
+def _read_plot(raw: bytes, pos: int, where: str) -> tuple[RawData, int]:
+    header: dict[str, str] = {}
+    names: list[str] = []
+    n_vars = n_points = None
+    while True:
+        end = raw.find(b"\n", pos)
+        if end < 0:
+            raise SimulationError(f"{where}: truncated raw header")
+        line = raw[pos:end].decode("latin-1").rstrip("\r")
+        pos = end + 1
+        key, _, value = line.partition(":")
+        key = key.strip().lower()
+        if key == "variables":
+            if n_vars is None:
+                raise SimulationError(f"{where}: 'Variables' before 'No. Variables'")
+            for _ in range(n_vars):
+                end = raw.find(b"\n", pos)
+                fields = raw[pos:end].decode("latin-1").split()
+                pos = end + 1
+                names.append(fields[1].lower())
+            continue
+        if key in ("binary", "values"):
+            break
+        header[key] = value.strip()
+        if key == "no. variables":
+            n_vars = int(value)
+        elif key == "no. points":
+            n_points = int(value)
+    if n_vars is None or n_points is None:
+        raise SimulationError(f"{where}: raw header lacks variable or point counts")
+    if "complex" in header.get("flags", "").lower():
+        raise SimulationError(f"{where}: complex (AC) raw data are not supported by this reader")
+    if key == "binary":
+        size = n_vars * n_points * 8
+        if len(raw) - pos < size:
+            raise SimulationError(f"{where}: raw file truncated ({len(raw) - pos} of {size} data bytes)")
+        data = np.frombuffer(raw, dtype="<f8", count=n_vars * n_points, offset=pos).reshape(n_points, n_vars)
+        pos += size
+    else:
+        tokens = []
+        text_end = raw.find(b"Title:", pos)
+        chunk = raw[pos: text_end if text_end >= 0 else len(raw)].decode("latin-1").split()
+        # ASCII: each point is "index value" then n_vars-1 values
+        i = 0
+        for _ in range(n_points):
+            i += 1  # point index
+            tokens.extend(float(t) for t in chunk[i:i + n_vars])
+            i += n_vars
+        data = np.array(tokens).reshape(n_points, n_vars)
+        pos = text_end if text_end >= 0 else len(raw)
+    return RawData(header.get("plotname", ""), names, np.array(data)), pos

@@ -1,0 +1,200 @@
+"""The netlist generator: exact text, element counts, checks, valve sets, committed decks."""
+
+import re
+import subprocess
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT
+from generator import assemble, circuit, cli, compartments, data, netlist
+from generator.circuit import Circuit, Element, Section
+from generator.errors import CircuitError, InputError
+from simulators import gnucap_or_skip, require_ngspice
+
+TWO = ROOT / "tests" / "data" / "two_vessels"
+
+
+def build(ds, **kw):
+    exp = kw.pop("experiment", assemble.Experiment())
+    c, layout = assemble.build(ds, compartments.Options(**kw), exp)
+    circuit.check(c)
+    return c, layout
+
+
+def test_two_vessel_deck_matches_hand_written_file():
+    ds = data.load(TWO)
+    c, layout = assemble.build(ds, compartments.Options(), assemble.Experiment(beats=1, steps_per_beat=100),
+                               state={})
+    state = {e.name: (-2.0 if e.name in layout.ventricle_cap.values() else 10.0 if e.kind == "C" else 0.001)
+             for e in c.elements() if e.kind in "CL"}
+    c = assemble.with_state(c, state)
+    circuit.check(c)
+    expected = (ROOT / "tests" / "expected" / "two_vessels.cir").read_text()
+    assert netlist.write(c) == expected
+
+
+@pytest.mark.parametrize("n", [1, 3])
+def test_element_count_of_full_model(dataset, n):
+    c, _ = build(dataset, compartments=n)
+    kinds = Counter(e.kind for e in c.elements())
+    # vessels: R, L, C per compartment. Blocks: 9 with R and C (arterioles, capillaries,
+    # veins_1, veins_2, right_atrium, pulm_arteries, pulm_capillaries, pulm_veins, left_atrium),
+    # 3 of them with L (veins_1, veins_2, pulm_arteries); ventricles: 1 C and 1 PWL source each;
+    # valves: 1 flow meter each; diodes: SD41 x3 (D), 120NQ045 subcircuit x1 (X) in the default set.
+    assert kinds == {"R": 36 * n + 9, "L": 36 * n + 3, "C": 36 * n + 9 + 2, "V": 2 + 4, "D": 3, "X": 1}
+
+
+def test_names_carry_the_vessel(dataset):
+    c, layout = build(dataset)
+    names = {e.name for e in c.elements()}
+    assert {"R_asc_aorta_1", "L_asc_aorta_1", "C_asc_aorta_1", "R_l_femoral_1", "C_arterioles"} <= names
+    r = next(e for e in c.elements() if e.name == "R_asc_aorta_1")
+    assert r.nodes == ("aortic_root", "asc_aorta_1_mid")
+    assert layout.vessel_node["asc_aorta"] == "asc_aorta_out"
+    # terminal vessels drain into the arteriole block
+    for v in dataset.terminal_vessels():
+        assert next(e for e in c.elements() if e.name == f"L_{v}_1").nodes[1] == "arterioles_in"
+
+
+def test_valve_sets(dataset):
+    models = lambda vs: {e.name: e.model for e in build(dataset, valve_set=vs)[0].elements() if e.kind in "DX"}
+    assert models("paper") == {"D_aortic": "SD41", "D_mitral": "SD41", "X_tricuspid": "D120NQ045",
+                               "X_pulmonary": "QSCH5545"}
+    assert models("default") == {"D_aortic": "SD41", "D_mitral": "SD41", "X_tricuspid": "D120NQ045",
+                                 "D_pulmonary": "SD41"}
+    assert set(models("ideal").values()) == {"VALVE_IDEAL"}
+    with pytest.raises(InputError, match=r"unknown valve set \(did you mean 'paper'\?\)"):
+        build(dataset, valve_set="papr")
+
+
+def test_every_valve_model_is_in_the_library():
+    lib = (ROOT / "models" / "diodes.lib").read_text()
+    defined = set(re.findall(r"^\.(?:model|subckt)\s+(\S+)", lib, flags=re.M | re.I))
+    assert set(data.VALVE_MODELS) <= defined
+
+
+def test_paper_and_consistent_decks_differ_only_in_inductors_and_labels(dataset):
+    a = netlist.write(build(dataset, convention="paper")[0]).splitlines()
+    b = netlist.write(build(dataset, convention="consistent")[0]).splitlines()
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        if x != y:
+            assert x.startswith(("L_", "*")), (x, y)
+
+
+def test_deck_is_portable_syntax(dataset):
+    text = netlist.write(build(dataset)[0])
+    lines = text.splitlines()
+    assert lines[0].startswith("*") and lines[-1] == ".end"
+    dot_cards = {l.split()[0].lower() for l in lines if l.startswith(".")}
+    assert dot_cards == {".include", ".options", ".tran", ".end"}
+    assert ".control" not in text.lower() and "r=" not in text.lower() and "repeat" not in text.lower()
+    assert re.search(r"^\.tran .* uic$", text, flags=re.M)
+
+
+def _tiny(elements, uic=True):
+    return Circuit("* t", [], [], [Section("s", [], elements)], (1e-3, 1e-2, 1e-3), uic=uic)
+
+
+def test_check_names_dangling_and_floating_nodes():
+    c = _tiny([Element("V1", ("a", "0"), 1.0), Element("R1", ("a", "b"), 1.0), Element("R2", ("b", "c"), 1.0),
+               Element("R3", ("x", "y"), 1.0), Element("R4", ("y", "x"), 1.0)])
+    with pytest.raises(CircuitError) as info:
+        circuit.check(c)
+    msg = str(info.value)
+    assert "dangling nodes (one element terminal only): c" in msg
+    assert "nodes not connected to ground at all: x, y" in msg
+
+
+def test_check_values_and_duplicate_names():
+    c = _tiny([Element("V1", ("a", "0"), 1.0), Element("R1", ("a", "0"), 0.0), Element("r1", ("a", "0"), 1.0),
+               Element("C1", ("a", "0"), float("inf"), ic=0.0)])
+    with pytest.raises(CircuitError) as info:
+        circuit.check(c)
+    msg = str(info.value)
+    assert "element R1: value 0.0 must be positive and finite" in msg
+    assert "duplicate element name 'r1' (SPICE ignores case; also 'R1')" in msg
+    assert "element C1: value inf must be positive and finite" in msg
+
+
+def test_check_capacitive_island_needs_initial_state():
+    island = [Element("V1", ("a", "0"), 1.0), Element("C1", ("a", "b"), 1e-6), Element("R1", ("b", "c"), 1.0),
+              Element("C2", ("c", "0"), 1e-6)]
+    with pytest.raises(CircuitError, match=r"no DC path to ground and no initial state \(capacitors without "
+                                           r"an initial condition: C1, C2\) for nodes: b, c"):
+        circuit.check(_tiny(island))
+    with_ic = [Element(e.name, e.nodes, e.value, ic=0.0 if e.kind == "C" else None) for e in island]
+    circuit.check(_tiny(with_ic))
+    with pytest.raises(CircuitError, match=r"analysis does not use uic"):
+        circuit.check(_tiny(with_ic, uic=False))
+
+
+def test_generated_netlist_passes_checks_for_split_vessels(dataset):
+    c, _ = build(dataset, compartments=2, compartments_for=(("thoracic_aorta", 5),))
+    assert sum(1 for e in c.elements() if e.name.startswith("C_thoracic_aorta_")) == 5
+
+
+def test_committed_netlists_are_fresh(dataset):
+    stale = []
+    for conv in ("paper", "consistent"):
+        path = cli.default_netlist_path(conv)
+        fresh = cli.netlist_text(dataset, compartments.Options(convention=conv), assemble.Experiment(), path)
+        if not path.exists() or path.read_text() != fresh:
+            stale.append(str(path))
+    assert not stale, f"stale netlists (run 'make netlists'): {stale}"
+
+
+def test_generate_is_byte_identical(tmp_path):
+    a, b = tmp_path / "a.cir", tmp_path / "b.cir"
+    assert cli.main(["generate", "-o", str(a)]) == 0
+    assert cli.main(["generate", "-o", str(b)]) == 0
+    assert a.read_bytes() == b.read_bytes()
+    # the .include is relative to the netlist's own folder
+    inc = re.search(r"^\.include (\S+)$", a.read_text(), flags=re.M).group(1)
+    assert (a.parent / inc).resolve() == (ROOT / "models" / "diodes.lib").resolve()
+
+
+@pytest.mark.parametrize("name", ["hemospice_paper.cir", "hemospice_consistent.cir"])
+def test_committed_netlist_runs_in_ngspice_from_any_folder(name, tmp_path):
+    ngspice = require_ngspice()
+    deck = ROOT / "netlists" / name
+    proc = subprocess.run([ngspice, "-b", "-r", str(tmp_path / "out.raw"), str(deck)], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    output = proc.stdout + proc.stderr
+    assert proc.returncode == 0, output
+    errors = [l for l in output.splitlines() if re.search(r"error|warning", l, re.I)]
+    assert not errors, errors
+    assert (tmp_path / "out.raw").stat().st_size > 1_000_000
+
+
+KNOWN_GNUCAP = re.compile(r"bad parameter (IKF|ISR|NR) ignored")
+
+
+@pytest.mark.parametrize("name", ["hemospice_paper.cir", "hemospice_consistent.cir"])
+def test_gnucap_reads_committed_netlist(name, tmp_path):
+    gnucap = gnucap_or_skip()
+    deck = ROOT / "netlists" / name
+    # gnucap resolves .include against its working directory: run it from netlists/
+    proc = subprocess.run([gnucap, "-b", deck.name], cwd=deck.parent, capture_output=True, text=True,
+                          timeout=300)
+    lines = (proc.stdout + proc.stderr).splitlines()
+    complaints = [l for l in lines if "?" in l or "rror" in l]
+    unknown = [l for l in complaints if not KNOWN_GNUCAP.search(l)]
+    assert not unknown, unknown
+    assert {KNOWN_GNUCAP.search(l).group(1) for l in complaints} == {"IKF", "ISR", "NR"}
+
+
+def test_free_text_reaches_only_single_comment_lines(data_copy):
+    hostile = '"x\n.control\nshell touch /tmp/pwned\n.endc\n.include /etc/passwd; \u00e9"'
+    text = (data_copy / "blocks.csv").read_text().replace(
+        "paper section 2.1: 72 kOhm and 1.4 uF (1 kOhm = 1 Pa s/ml; Table 1's 1 uF = 0.001 ml/Pa); no L given",
+        hostile)
+    (data_copy / "blocks.csv").write_text(text)
+    ds = data.load(data_copy)
+    deck = netlist.write(build(ds)[0])
+    line = next(l for l in deck.splitlines() if "shell touch" in l)
+    assert line.startswith("* source: x?.control?shell touch /tmp/pwned?.endc?.include /etc/passwd; ?")
+    cards = [l for l in deck.splitlines() if l.startswith(".")]
+    assert cards == [".include ../models/diodes.lib", ".options method=gear", cards[2], ".end"]
