@@ -22,12 +22,13 @@ from dataclasses import dataclass, field, replace
 from . import __version__, compartments, heart, units
 from .circuit import GROUND, Circuit, Element, Section
 from .compartments import Options
-from .data import DataSet
+from .data import PROJECT_ROOT, DataSet
 from .errors import InputError, Problem
 from .fileio import number
 
 ROOT_NODE = "aortic_root"
 TERMINAL_NODE = "arterioles_in"
+DIODE_LIBRARY_PATH = PROJECT_ROOT / "models" / "diodes.lib"
 DIODE_LIBRARY = "../models/diodes.lib"  # as seen from netlists/
 LIMITS = {"beats": (1, 10_000), "steps_per_beat": (20, 100_000)}
 
@@ -67,9 +68,13 @@ class Layout:
 
 
 def _block_chain(name: str, inlet: str, outlet: str, r_ohm: float, l_h: float, c_f: float,
-                 ic: dict[str, float]) -> list[Element]:
-    """One block compartment: R (then L when non-zero) from inlet to outlet, C from outlet to ground."""
+                 ic: dict[str, float], valve_fed: bool = False) -> list[Element]:
+    """One block compartment: R (then L when non-zero) from inlet to outlet, C from outlet to
+    ground; ``valve_fed``: a pi-section as in ``_vessel_chain``."""
     out: list[Element] = []
+    if valve_fed:
+        out.append(Element(f"C_{name}_in", (inlet, GROUND), c_f / 2, ic=ic.get(f"C_{name}_in")))
+        c_f = c_f / 2
     if l_h > 0:
         out.append(Element(f"R_{name}", (inlet, f"{name}_mid"), r_ohm))
         out.append(Element(f"L_{name}", (f"{name}_mid", outlet), l_h, ic=ic.get(f"L_{name}")))
@@ -99,7 +104,7 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
         b = blocks[name]
         return conv.ohm(b.r_pa_s_per_m3), conv.henry(b.l_pa_s2_per_m3), conv.farad(b.c_m3_per_pa)
 
-    def block_section(name: str, inlet: str, outlet: str, title: str) -> Section:
+    def block_section(name: str, inlet: str, outlet: str, title: str, valve_fed: bool = False) -> Section:
         r, l, c = block_values(name)
         b = blocks[name]
         sec = Section(title, [
@@ -107,7 +112,7 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
             f"L = {number(units.inertance_si_to_pa_s2_per_ml(b.l_pa_s2_per_m3))} Pa s2/ml, "
             f"C = {number(units.compliance_si_to_ml_per_pa(b.c_m3_per_pa))} ml/Pa",
             f"source: {b.source}"])
-        sec.elements = _block_chain(name, inlet, outlet, r, l, c, ic)
+        sec.elements = _block_chain(name, inlet, outlet, r, l, c, ic, valve_fed)
         for e in sec.elements:
             if e.kind == "C":
                 layout.capacitor_group[e.name] = b.group
@@ -159,7 +164,8 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
             f"{n} compartment{'s' if n > 1 else ''}; parent: {v.parent or 'aortic valve'}",
             f"source: {p.source}; tree: {v.source}"])
         sec.elements = _vessel_chain(v.name, inlet, outlet, n, conv.ohm(part.r_pa_s_per_m3),
-                                     conv.henry(part.l_pa_s2_per_m3), conv.farad(part.c_m3_per_pa), ic)
+                                     conv.henry(part.l_pa_s2_per_m3), conv.farad(part.c_m3_per_pa), ic,
+                                     valve_fed=v.parent is None)
         for e in sec.elements:
             if e.kind == "C":
                 layout.capacitor_group[e.name] = "systemic_arterial"
@@ -181,7 +187,8 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
     sections.append(valve_section("tricuspid", "right_atrium", "right_ventricle"))
     sections.append(ventricle_section("right", "right_ventricle"))
     sections.append(valve_section("pulmonary", "right_ventricle", "pulm_root"))
-    sections.append(block_section("pulm_arteries", "pulm_root", "pulm_arteries_out", "pulmonary arteries"))
+    sections.append(block_section("pulm_arteries", "pulm_root", "pulm_arteries_out",
+                                  "pulmonary arteries (pi-section: fed by a valve)", valve_fed=True))
     sections.append(block_section("pulm_capillaries", "pulm_arteries_out", "pulm_capillaries_out",
                                   "pulmonary capillaries"))
     sections.append(block_section("pulm_veins", "pulm_capillaries_out", "pulm_veins_out", "pulmonary veins"))
@@ -218,16 +225,21 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
 
 
 def _vessel_chain(name: str, inlet: str, outlet: str, n: int, r: float, l: float, c: float,
-                  ic: dict[str, float]) -> list[Element]:
+                  ic: dict[str, float], valve_fed: bool = False) -> list[Element]:
+    """n compartments R-L then C to ground. ``valve_fed``: the first compartment is a
+    pi-section (C/2 at the inlet, C/2 at its outlet) so that a closing valve never cuts
+    an inductor's current off (that would be an unphysical inductive pressure spike)."""
     out: list[Element] = []
     a = inlet
+    if valve_fed:
+        out.append(Element(f"C_{name}_in", (inlet, GROUND), c / 2, ic=ic.get(f"C_{name}_in")))
     for k in range(1, n + 1):
         b = outlet if k == n else f"{name}_{k}"
         tag = f"{name}_{k}"
         mid = f"{tag}_mid"
         out.append(Element(f"R_{tag}", (a, mid), r))
         out.append(Element(f"L_{tag}", (mid, b), l, ic=ic.get(f"L_{tag}")))
-        out.append(Element(f"C_{tag}", (b, GROUND), c, ic=ic.get(f"C_{tag}")))
+        out.append(Element(f"C_{tag}", (b, GROUND), c / 2 if valve_fed and k == 1 else c, ic=ic.get(f"C_{tag}")))
         a = b
     return out
 

@@ -12,13 +12,14 @@ from pathlib import Path
 
 import os
 
-from . import __version__, assemble, circuit, compartments, data, netlist, units
+import json
+
+from . import __version__, assemble, circuit, compartments, data, netlist, run, units
 from .errors import HemospiceError, InputError, Problem
 from .fileio import atomic_write_text
 
 RESULTS_DIR = data.PROJECT_ROOT / "results"
 NETLIST_DIR = data.PROJECT_ROOT / "netlists"
-DIODE_LIBRARY_PATH = data.PROJECT_ROOT / "models" / "diodes.lib"
 
 
 def _compartments_for(text: str) -> tuple[str, int]:
@@ -67,7 +68,7 @@ def default_netlist_path(convention: str) -> Path:
 def netlist_text(ds: data.DataSet, options: compartments.Options, experiment: assemble.Experiment,
                  out: Path) -> str:
     """The checked netlist for ``out``: its .include is relative to the netlist's own folder."""
-    include = os.path.relpath(DIODE_LIBRARY_PATH, Path(out).resolve().parent)
+    include = os.path.relpath(assemble.DIODE_LIBRARY_PATH, Path(out).resolve().parent)
     c, _ = assemble.build(ds, options, experiment, diode_library=include)
     circuit.check(c)
     return netlist.write(c)
@@ -80,6 +81,65 @@ def cmd_generate(args: argparse.Namespace) -> int:
     out = args.output or default_netlist_path(options.convention)
     atomic_write_text(out, netlist_text(ds, options, experiment, out))
     print(f"wrote {out}")
+    return 0
+
+
+def _is_default_model(args: argparse.Namespace, options: compartments.Options) -> bool:
+    return (Path(args.data).resolve() == data.DATA_DIR.resolve() and args.vessels is None
+            and args.topology is None and options == compartments.Options(convention=options.convention)
+            and args.steps_per_beat == 500)
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from . import simulate
+
+    ds, options = model_from_args(args)
+    committed = default_netlist_path(options.convention) if _is_default_model(args, options) else None
+    summary = simulate.simulate(ds, options, args.results, args.backend, args.steps_per_beat, committed,
+                                figures=not args.no_figures, timeout_s=args.timeout)
+    print(simulate.key_table(summary))
+    print(f"results in {args.results}: summary.json, waveforms.csv, deck.cir"
+          + (", figures (*.png)" if not args.no_figures else ""))
+    return 0
+
+
+def _load_summary(results_dir: Path) -> dict:
+    path = results_dir / "summary.json"
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise HemospiceError(f"no {path}: run 'hemospice simulate' first") from None
+    except (OSError, ValueError) as exc:
+        raise HemospiceError(f"cannot read {path}: {exc}") from None
+
+
+def cmd_summarise(args: argparse.Namespace) -> int:
+    from . import simulate
+
+    summary = _load_summary(args.results)
+    print(json.dumps(summary, indent=2, sort_keys=True) if args.json else simulate.key_table(summary))
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from . import plots, results
+
+    summary = _load_summary(args.results)
+    path = args.results / "waveforms.csv"
+    try:
+        w = results.Waveforms.from_csv(path.read_text())
+    except FileNotFoundError:
+        raise HemospiceError(f"no {path}: run 'hemospice simulate' first") from None
+    ds = data.load(args.data)
+    options = compartments.Options(summary["convention"], summary["compartments"],
+                                   tuple(summary["compartments_for"].items()), summary["valve_set"])
+    _, layout = assemble.build(ds, options, state={})
+    plots.heart_figures(w, layout, args.results)
+    beat = w.window(w.time_s[-1] - layout.period_s, w.time_s[-1])
+    lengths = {v.name: v.properties.length_m * 100 for v in ds.vessels}
+    plots.path_figure(beat, layout, summary, lengths, args.results / "pressure_path.png")
+    plots.beds_figure(summary, args.results / "terminal_flows.png")
+    print(f"wrote figures in {args.results}: " + ", ".join(plots.FIGURES))
     return 0
 
 
@@ -106,6 +166,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path,
                    help="netlist path (default: netlists/hemospice_<convention>.cir)")
     p.set_defaults(func=cmd_generate)
+
+    p = sub.add_parser("simulate", help="simulate the model to periodic steady state; write results/")
+    add_model_arguments(p)
+    p.add_argument("--steps-per-beat", type=int, default=500,
+                   help="output step and largest time step = period / N (default: %(default)s)")
+    p.add_argument("--backend", default="ngspice", choices=run.BACKENDS,
+                   help="ngspice command line (default) or PySpice in-process")
+    p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")
+    p.add_argument("--timeout", type=float, default=run.DEFAULT_TIMEOUT_S,
+                   help="seconds allowed per simulator run (default: %(default)s)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("summarise", help="print the key numbers of a results folder")
+    p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")
+    p.add_argument("--json", action="store_true", help="print the whole summary.json")
+    p.set_defaults(func=cmd_summarise)
+
+    p = sub.add_parser("plot", help="redraw the figures of a results folder")
+    p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")
+    p.add_argument("--data", type=Path, default=data.DATA_DIR, help="folder of the data files")
+    p.set_defaults(func=cmd_plot)
     return parser
 
 

@@ -1,0 +1,92 @@
+"""Figures (PNG): the paper's Fig. 2, 4 and 6 counterparts, the pressure path, the beds."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from .fileio import atomic_write_bytes  # noqa: E402
+from .results import Waveforms  # noqa: E402
+
+# Ascending aorta to the anterior tibial artery, right leg (Table 1 rows 1-7, 27).
+PATH = ("asc_aorta", "thoracic_aorta", "abdominal_aorta_1", "abdominal_aorta_2", "r_common_iliac",
+        "r_femoral", "r_ant_tibial_prox", "r_ant_tibial")
+FIGURES = ("right_ventricle.png", "left_ventricle.png", "ascending_aorta.png", "pressure_path.png",
+           "terminal_flows.png")
+
+
+def _save(fig, path: Path) -> None:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def _pressure_figure(w: Waveforms, node: str, title: str, paper: str, lo: float, hi: float, path: Path) -> None:
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    t = w.time_s - w.time_s[0]
+    p = w.pressure(node)
+    ax.plot(t, p, color="C3" if "left" in node or "aort" in node else "C0", lw=1.6)
+    for level in (lo, hi):
+        ax.axhline(level, color="0.6", lw=0.8, ls="--")
+    ax.set_xlabel("time in the last beats (s)")
+    ax.set_ylabel("pressure (mmHg = V)")
+    ax.set_title(f"{title}: {p.max():.1f} / {p.min():.1f} mmHg (paper {paper}: {hi:g} / {lo:g})")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def heart_figures(w: Waveforms, layout, out_dir: Path) -> list[Path]:
+    paths = [out_dir / n for n in FIGURES[:3]]
+    _pressure_figure(w, "right_ventricle", "Right ventricle", "Fig. 2", 7, 29, paths[0])
+    _pressure_figure(w, "left_ventricle", "Left ventricle", "Fig. 4", 11, 120, paths[1])
+    _pressure_figure(w, layout.vessel_node["asc_aorta"], "Ascending aorta", "Fig. 6", 68, 120, paths[2])
+    return paths
+
+
+def path_figure(w: Waveforms, layout, summary: dict, lengths_cm: dict[str, float], out: Path) -> Path:
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    t = w.time_s - w.time_s[0]
+    for i, v in enumerate(PATH):
+        a1.plot(t, w.pressure(layout.vessel_node[v]), lw=1.2, color=plt.cm.viridis(i / (len(PATH) - 1)), label=v)
+    a1.set_xlabel("time (s)")
+    a1.set_ylabel("pressure (mmHg)")
+    a1.set_title("pressure from the ascending aorta to the tibial artery")
+    a1.legend(fontsize=7)
+    a1.grid(alpha=0.3)
+    x, dist = [], 0.0
+    for v in PATH:
+        dist += lengths_cm[v]
+        x.append(dist)
+    vs = summary["vessels"]
+    for key, style in (("systolic_mmhg", "^-"), ("mean_mmhg", "o-"), ("diastolic_mmhg", "v-")):
+        a2.plot(x, [vs[v][key] for v in PATH], style, label=key.split("_")[0])
+    a2.set_xlabel("distance from the aortic valve along the path (cm)")
+    a2.set_ylabel("pressure (mmHg)")
+    a2.set_title("systolic, mean and diastolic pressure along the path")
+    a2.legend()
+    a2.grid(alpha=0.3)
+    fig.tight_layout()
+    _save(fig, out)
+    return out
+
+
+def beds_figure(summary: dict, out: Path) -> Path:
+    beds = summary["terminal_bed_flow_ml_s"]
+    names = list(beds)
+    fig, ax = plt.subplots(figsize=(9, 4))
+    ax.bar(range(len(names)), [beds[n] for n in names], color="C2")
+    ax.set_xticks(range(len(names)))
+    ax.set_xticklabels(names, rotation=70, ha="right", fontsize=8)
+    ax.set_ylabel("mean flow (ml/s)")
+    ax.set_title(f"mean flow into each terminal bed (total {sum(beds.values()):.1f} ml/s)")
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    _save(fig, out)
+    return out

@@ -1,0 +1,160 @@
+"""Periodic steady state: where "steady" is decided.
+
+Criterion (both must hold between the last two simulated beats):
+    * every node's pressure within ``PRESSURE_TOL_MMHG`` (0.1 mmHg) of its value at
+      the same instant one beat earlier, on the output grid;
+    * every valve's net stroke volume within ``STROKE_TOL`` (0.5 %) of the beat before.
+
+Method. One beat maps the circuit's state x (capacitor voltages, inductor
+currents) to the next, x_{k+1} = F(x_k); the periodic state is F's fixed point.
+F is nearly affine (the valves switch at nearly the same instants from beat to
+beat), and its slow modes (blood moving between the large venous and pulmonary
+compliances) decay over tens of beats, while everything else settles within a
+beat. So instead of simulating tens of beats we:
+
+1. start from the mean-flow state (``initial_state``) and simulate a few beats;
+2. take the beat-end states x_1 .. x_B and extrapolate the fixed point with
+   minimal polynomial extrapolation (MPE; Sidi, Ford & Smith 1986): weights
+   g_j with sum 1 that best cancel the differences x_{j+1} - x_j, then
+   x* = sum g_j x_j. Because the weights sum to 1, the total stored volume,
+   which the closed loop conserves, is kept exactly;
+3. simulate again from x*; stop when the criterion holds, else repeat.
+
+Each run is a fresh deck generated with the new initial conditions, kept in
+the run folder.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import assemble, results, run
+from .circuit import Circuit, check
+from .compartments import Options
+from .data import DataSet
+from .errors import SimulationError
+from .netlist import write
+from .rawfile import RawData
+
+PRESSURE_TOL_MMHG = 0.1
+STROKE_TOL = 0.005
+CURRENT_WEIGHT_OHM = 1e4  # scales inductor currents (A) to volts in the extrapolation
+FIRST_RUN_BEATS = assemble.Experiment().beats  # the committed netlist's beats
+LATER_RUN_BEATS = 3
+MAX_RUNS = 8
+
+
+@dataclass
+class Periodicity:
+    max_beat_change_mmhg: float
+    worst_node: str
+    max_stroke_change: float  # relative
+    worst_valve: str
+
+    @property
+    def steady(self) -> bool:
+        return self.max_beat_change_mmhg <= PRESSURE_TOL_MMHG and self.max_stroke_change <= STROKE_TOL
+
+
+@dataclass
+class SteadyState:
+    circuit: Circuit  # circuit of the last run (its ICs are the accepted initial state)
+    layout: assemble.Layout
+    raw: RawData
+    beats_in_last_run: int
+    beats_simulated: int  # over all runs
+    runs: int
+    periodicity: Periodicity
+    history: list[dict] = field(default_factory=list)
+    deck: str = ""  # text of the last run's deck
+
+
+def periodicity(raw: RawData, circuit: Circuit, layout: assemble.Layout, beats: int,
+                step_s: float) -> Periodicity:
+    """Compare beat ``beats`` with beat ``beats - 1`` of a run."""
+    T = layout.period_s
+    w = results.waveforms(raw, circuit, layout, (beats - 2) * T, beats * T, step_s)
+    n = int(round(T / step_s))
+    worst, worst_node = 0.0, ""
+    for name, v in w.series.items():
+        if name.startswith("pressure:"):
+            d = float(np.max(np.abs(v[n:] - v[: len(v) - n])))
+            if d > worst:
+                worst, worst_node = d, name[len("pressure:"):]
+    worst_sv, worst_valve = 0.0, ""
+    for valve, meter in layout.valve_meter.items():
+        q = w.flow(meter)
+        sv = [np.trapezoid(q[:n + 1], w.time_s[:n + 1]), np.trapezoid(q[n:], w.time_s[n:])]
+        rel = abs(sv[1] - sv[0]) / max(abs(sv[1]), 1e-12)
+        if rel > worst_sv:
+            worst_sv, worst_valve = rel, valve
+    return Periodicity(worst, worst_node, worst_sv, worst_valve)
+
+
+def mpe(states: list[np.ndarray]) -> np.ndarray:
+    """Minimal polynomial extrapolation of the limit of a vector sequence."""
+    x = np.column_stack(states)
+    u = np.diff(x, axis=1)  # u_j = x_{j+1} - x_j
+    k = u.shape[1] - 1
+    if k < 1:
+        return x[:, -1]
+    c, *_ = np.linalg.lstsq(u[:, :k], -u[:, k], rcond=None)
+    c = np.append(c, 1.0)
+    if abs(c.sum()) < 1e-12:
+        return x[:, -1]
+    g = c / c.sum()
+    return x[:, : k + 1] @ g
+
+
+def solve(ds: DataSet, options: Options, workdir: Path, steps_per_beat: int = 500, backend: str = "ngspice",
+          committed: Path | None = None, timeout_s: float = run.DEFAULT_TIMEOUT_S,
+          max_runs: int = MAX_RUNS, progress: bool = True) -> SteadyState:
+    """Simulate to the periodic steady state (module docstring).
+
+    ``committed``: a committed netlist of these options; the first run simulates that
+    file itself, after checking that it still matches what the data generate.
+    """
+    workdir.mkdir(parents=True, exist_ok=True)
+    library = os.path.relpath(assemble.DIODE_LIBRARY_PATH, workdir.resolve())
+    state: dict[str, float] | None = None
+    total, history = 0, []
+    for k in range(1, max_runs + 1):
+        beats = FIRST_RUN_BEATS if k == 1 else LATER_RUN_BEATS
+        experiment = assemble.Experiment(beats, steps_per_beat)
+        if k == 1 and committed is not None:
+            circuit, layout = assemble.build(ds, options, experiment, state=state)
+            check(circuit)
+            deck = write(circuit)
+            if not committed.exists() or committed.read_text() != deck:
+                raise SimulationError(f"the committed netlist {committed} no longer matches the data and "
+                                      f"options: regenerate it with 'make netlists'")
+            deck_path = committed
+        else:
+            circuit, layout = assemble.build(ds, options, experiment, state=state, diode_library=library)
+            check(circuit)
+            deck = write(circuit)
+            deck_path = workdir / f"steady_{k}.cir"
+            deck_path.write_text(deck)
+        raw = run.run(deck_path, workdir, backend, name=f"steady_{k}", timeout_s=timeout_s, progress=progress)
+        total += beats
+        step = layout.period_s / steps_per_beat
+        per = periodicity(raw, circuit, layout, beats, step)
+        history.append({"run": k, "beats": beats, "max_beat_change_mmhg": per.max_beat_change_mmhg,
+                        "worst_node": per.worst_node, "max_stroke_change": per.max_stroke_change})
+        if per.steady or k == max_runs:
+            return SteadyState(circuit, layout, raw, beats, total, k, per, history, deck)
+        names = [e.name for e in circuit.elements() if e.kind in "CL"]
+        weight = np.array([CURRENT_WEIGHT_OHM if n.startswith("L_") else 1.0 for n in names])
+        ends = []
+        for j in range(1, beats + 1):  # skip x_0: the first beat carries the fast start-up transient
+            s = results.state_at(raw, circuit, j * layout.period_s)
+            ends.append(np.array([s[n] for n in names]) * weight)
+        x_star = mpe(ends) / weight
+        if not np.all(np.isfinite(x_star)):
+            raise SimulationError("steady-state extrapolation produced non-finite values")
+        state = results.format_state(dict(zip(names, x_star)))
+    raise AssertionError("unreachable")
