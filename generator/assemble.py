@@ -30,7 +30,15 @@ ROOT_NODE = "aortic_root"
 TERMINAL_NODE = "arterioles_in"
 DIODE_LIBRARY_PATH = PROJECT_ROOT / "models" / "diodes.lib"
 DIODE_LIBRARY = "../models/diodes.lib"  # as seen from netlists/
+INTEGRATION_METHOD = "gear"
 LIMITS = {"beats": (1, 10_000), "steps_per_beat": (20, 100_000)}
+
+
+# Output step and largest time step = period / steps_per_beat. Measured with
+# scripts/benchmark.py (docs/benchmark.md): these keep the steady beat within 0.5 mmHg
+# of a run at a tenfold finer step. The consistent (kH) convention has lightly damped
+# LC resonances up to ~100 Hz in the small arteries and needs the finer step.
+DEFAULT_STEPS_PER_BEAT = {"paper": 500, "consistent": 4000}
 
 
 @dataclass(frozen=True)
@@ -38,12 +46,17 @@ class Experiment:
     """How long and how finely to simulate: not part of the model."""
 
     beats: int = 10
-    steps_per_beat: int = 500  # output step and largest time step = period / steps_per_beat
+    steps_per_beat: int | None = None  # None: DEFAULT_STEPS_PER_BEAT of the convention
+
+    def steps(self, convention: str) -> int:
+        return self.steps_per_beat or DEFAULT_STEPS_PER_BEAT[convention]
 
     def check(self) -> None:
         problems = []
         for name, (lo, hi) in LIMITS.items():
             value = getattr(self, name)
+            if value is None:
+                continue
             if not lo <= value <= hi:
                 problems.append(Problem(f"option --{name.replace('_', '-')}", f"{name} out of range",
                                         value=str(value), allowed=f"{lo} to {hi} (LIMITS in generator/assemble.py)"))
@@ -198,7 +211,7 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
                  "pulm_veins", "left_atrium", "right_atrium"):
         layout.vessel_node[name] = name if name.endswith("atrium") else f"{name}_out"
 
-    step = period / experiment.steps_per_beat
+    step = period / experiment.steps(options.convention)
     header = [
         f"hemospice {__version__}: closed-loop cardiovascular circuit after Ghasemalizadeh et al.",
         f"made by: {canonical_command(options, experiment)}",
@@ -217,7 +230,7 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
         title=f"* hemospice cardiovascular model ({options.convention} convention)",
         header=header, includes=[diode_library], sections=sections,
         tran=(step, experiment.beats * period, step), uic=True,
-        options=(("method", "gear"),))
+        options=(("method", INTEGRATION_METHOD),))
     if state is None:
         from .initial_state import mean_flow_state
         circuit = with_state(circuit, mean_flow_state(ds, circuit, layout, conv))
@@ -257,5 +270,5 @@ def canonical_command(options: Options, experiment: Experiment) -> str:
              "--compartments", str(options.compartments)]
     for vessel, n in options.compartments_for:
         words += ["--compartments-for", f"{vessel}={n}"]
-    words += ["--beats", str(experiment.beats), "--steps-per-beat", str(experiment.steps_per_beat)]
+    words += ["--beats", str(experiment.beats), "--steps-per-beat", str(experiment.steps(options.convention))]
     return " ".join(shlex.quote(w) for w in words)

@@ -57,8 +57,9 @@ def model_from_args(args: argparse.Namespace) -> tuple[data.DataSet, compartment
 def add_experiment_arguments(p: argparse.ArgumentParser, beats: int = 10) -> None:
     g = p.add_argument_group("experiment")
     g.add_argument("--beats", type=int, default=beats, help="beats in the PWL sources and .tran (default: %(default)s)")
-    g.add_argument("--steps-per-beat", type=int, default=500,
-                   help="output step and largest time step = period / N (default: %(default)s)")
+    g.add_argument("--steps-per-beat", type=int, default=None,
+                   help="output step and largest time step = period / N (default: 500 for the paper "
+                        "convention, 4000 for consistent)")
 
 
 def default_netlist_path(convention: str) -> Path:
@@ -87,7 +88,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
 def _is_default_model(args: argparse.Namespace, options: compartments.Options) -> bool:
     return (Path(args.data).resolve() == data.DATA_DIR.resolve() and args.vessels is None
             and args.topology is None and options == compartments.Options(convention=options.convention)
-            and args.steps_per_beat == 500)
+            and args.steps_per_beat is None)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -169,8 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="simulate the model to periodic steady state; write results/")
     add_model_arguments(p)
-    p.add_argument("--steps-per-beat", type=int, default=500,
-                   help="output step and largest time step = period / N (default: %(default)s)")
+    p.add_argument("--steps-per-beat", type=int, default=None,
+                   help="output step and largest time step = period / N (default: 500 for the paper "
+                        "convention, 4000 for consistent)")
     p.add_argument("--backend", default="ngspice", choices=run.BACKENDS,
                    help="ngspice command line (default) or PySpice in-process")
     p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")

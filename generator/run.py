@@ -33,7 +33,7 @@ LIBNGSPICE_CANDIDATES = (
     "/usr/local/lib/libngspice.so",
 )
 _ERROR_LINE = re.compile(r"error|singular|timestep too small|aborted|fatal|no such file|not found|"
-                         r"could not find|unknown", re.I)
+                         r"could not find|can't find|unknown", re.I)
 _BENIGN = re.compile(r"^\s*(Note:|Warning: .*(?:ngspice\.tmp|spinit))", re.I)
 
 
@@ -48,8 +48,15 @@ def ngspice_path() -> str:
 
 def error_lines(log: str, limit: int = 12) -> list[str]:
     """The log lines that matter when a run fails."""
-    lines = [l.rstrip() for l in log.splitlines() if _ERROR_LINE.search(l) and not _BENIGN.search(l)]
-    return lines[:limit]
+    out: list[str] = []
+    all_lines = log.splitlines()
+    for i, line in enumerate(all_lines):
+        if _ERROR_LINE.search(line) and not _BENIGN.search(line):
+            out.append(line.rstrip())
+            # "Error on line 4 ...:" and "can't find model ... from line" are followed by the card
+            if line.rstrip().endswith((":", "from line")) and i + 1 < len(all_lines):
+                out.append(all_lines[i + 1].rstrip())
+    return list(dict.fromkeys(out))[:limit]
 
 
 def run_cli(deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DEFAULT_TIMEOUT_S,

@@ -75,11 +75,12 @@ def summarise(ss: steady.SteadyState, ds: DataSet, options: Options, backend: st
 
 
 def simulate(ds: DataSet, options: Options, results_dir: Path, backend: str = "ngspice",
-             steps_per_beat: int = 500, committed: Path | None = None, figures: bool = True,
+             steps_per_beat: int | None = None, committed: Path | None = None, figures: bool = True,
              timeout_s: float = 300.0, progress: bool = True) -> dict:
     """Run to steady state and publish results; returns the summary."""
     compartments.check_options(options, ds)
     assemble.Experiment(steady.FIRST_RUN_BEATS, steps_per_beat).check()
+    steps_per_beat = assemble.Experiment(steps_per_beat=steps_per_beat).steps(options.convention)
     results_dir = Path(results_dir)
     try:
         results_dir.mkdir(parents=True, exist_ok=True)

@@ -44,7 +44,7 @@ PRESSURE_TOL_MMHG = 0.1
 STROKE_TOL = 0.005
 CURRENT_WEIGHT_OHM = 1e4  # scales inductor currents (A) to volts in the extrapolation
 FIRST_RUN_BEATS = assemble.Experiment().beats  # the committed netlist's beats
-LATER_RUN_BEATS = 3
+LATER_RUN_BEATS = 5  # enough beat-ends for MPE to capture the slow oscillatory modes (kH)
 MAX_RUNS = 8
 
 
@@ -110,7 +110,8 @@ def mpe(states: list[np.ndarray]) -> np.ndarray:
     return x[:, : k + 1] @ g
 
 
-def solve(ds: DataSet, options: Options, workdir: Path, steps_per_beat: int = 500, backend: str = "ngspice",
+def solve(ds: DataSet, options: Options, workdir: Path, steps_per_beat: int | None = None,
+          backend: str = "ngspice",
           committed: Path | None = None, timeout_s: float = run.DEFAULT_TIMEOUT_S,
           max_runs: int = MAX_RUNS, progress: bool = True) -> SteadyState:
     """Simulate to the periodic steady state (module docstring).
@@ -119,6 +120,7 @@ def solve(ds: DataSet, options: Options, workdir: Path, steps_per_beat: int = 50
     file itself, after checking that it still matches what the data generate.
     """
     workdir.mkdir(parents=True, exist_ok=True)
+    steps_per_beat = assemble.Experiment(steps_per_beat=steps_per_beat).steps(options.convention)
     library = os.path.relpath(assemble.DIODE_LIBRARY_PATH, workdir.resolve())
     state: dict[str, float] | None = None
     total, history = 0, []

@@ -42,8 +42,9 @@ def test_element_count_of_full_model(dataset, n):
     # vessels: R, L, C per compartment. Blocks: 9 with R and C (arterioles, capillaries,
     # veins_1, veins_2, right_atrium, pulm_arteries, pulm_capillaries, pulm_veins, left_atrium),
     # 3 of them with L (veins_1, veins_2, pulm_arteries); ventricles: 1 C and 1 PWL source each;
-    # valves: 1 flow meter each; diodes: SD41 x3 (D), 120NQ045 subcircuit x1 (X) in the default set.
-    assert kinds == {"R": 36 * n + 9, "L": 36 * n + 3, "C": 36 * n + 9 + 2, "V": 2 + 4, "D": 3, "X": 1}
+    # valves: 1 flow meter each; diodes: SD41 x3 (D), 120NQ045 subcircuit x1 (X) in the default set;
+    # the two valve-fed compartments (ascending aorta, pulmonary arteries) have one more C (pi-section).
+    assert kinds == {"R": 36 * n + 9, "L": 36 * n + 3, "C": 36 * n + 9 + 2 + 2, "V": 2 + 4, "D": 3, "X": 1}
 
 
 def test_names_carry_the_vessel(dataset):
@@ -75,13 +76,14 @@ def test_every_valve_model_is_in_the_library():
     assert set(data.VALVE_MODELS) <= defined
 
 
-def test_paper_and_consistent_decks_differ_only_in_inductors_and_labels(dataset):
+def test_paper_and_consistent_decks_differ_only_in_inductors_labels_and_step(dataset):
+    # the step differs by design: assemble.DEFAULT_STEPS_PER_BEAT
     a = netlist.write(build(dataset, convention="paper")[0]).splitlines()
     b = netlist.write(build(dataset, convention="consistent")[0]).splitlines()
     assert len(a) == len(b)
     for x, y in zip(a, b):
         if x != y:
-            assert x.startswith(("L_", "*")), (x, y)
+            assert x.startswith(("L_", "*", ".tran")), (x, y)
 
 
 def test_deck_is_portable_syntax(dataset):

@@ -1,0 +1,54 @@
+"""The raw reader against ngspice output of a deck with a closed-form answer."""
+
+import math
+import subprocess
+
+import numpy as np
+import pytest
+
+from generator import rawfile
+from generator.errors import SimulationError
+from simulators import require_ngspice
+
+# R = 1 kOhm, C = 1 uF, 1 V step at t = 0 (uic, C starts at 0 V): v(t) = 1 - exp(-t / 1 ms)
+RC_DECK = """* rc step
+V1 in 0 DC 1
+R1 in out 1k
+C1 out 0 1u IC=0
+.tran 10u 5m 0 10u uic
+.end
+"""
+
+
+def ngspice_raw(tmp_path, deck, ascii=False):
+    ngspice = require_ngspice()
+    (tmp_path / "d.cir").write_text(deck)
+    env = {"SPICE_ASCIIRAWFILE": "1"} if ascii else {}
+    import os
+    subprocess.run([ngspice, "-b", "-r", "d.raw", "d.cir"], cwd=tmp_path, check=True, capture_output=True,
+                   env={**os.environ, **env}, timeout=60)
+    return rawfile.read(tmp_path / "d.raw")
+
+
+@pytest.mark.parametrize("ascii", [False, True])
+def test_rc_step_matches_closed_form(tmp_path, ascii):
+    raw = ngspice_raw(tmp_path, RC_DECK, ascii)
+    assert raw.plotname.lower().startswith("transient")
+    t, v = raw["time"], raw["v(out)"]
+    assert {"time", "v(in)", "v(out)", "i(v1)"} <= set(raw.names)
+    expected = 1 - np.exp(-t / 1e-3)
+    assert np.max(np.abs(v - expected)) <= 1e-3 * 1.0  # relative to the 1 V step
+    # source current = -(1 - v) / R (ngspice: current into the + terminal)
+    assert raw["i(v1)"][-1] == pytest.approx(-(1 - v[-1]) / 1e3, rel=1e-3)
+    assert t[-1] == pytest.approx(5e-3)
+
+
+def test_truncated_raw_file_is_a_clear_error(tmp_path):
+    ngspice_raw(tmp_path, RC_DECK)
+    data = (tmp_path / "d.raw").read_bytes()
+    (tmp_path / "cut.raw").write_bytes(data[: len(data) - 100])
+    with pytest.raises(SimulationError, match="raw file truncated"):
+        rawfile.read(tmp_path / "cut.raw")
+    (tmp_path / "head.raw").write_bytes(b"Title: x\nNo. Variables: 2\n")
+    with pytest.raises(SimulationError, match="truncated raw header"):
+        rawfile.read(tmp_path / "head.raw")

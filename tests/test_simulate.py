@@ -1,0 +1,162 @@
+"""The harness end to end: steady state, summary, backends, and every fault."""
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from generator import cli, compartments, data, run, simulate, steady
+from generator.errors import SimulationError
+from simulators import require_ngspice
+
+REQUIRED_KEYS = ("heart_rate_hz", "beats_simulated", "steady_state", "max_beat_change_mmhg",
+                 "aorta_systolic_mmhg", "aorta_diastolic_mmhg", "aorta_mean_mmhg", "lv_max_mmhg",
+                 "lv_min_mmhg", "rv_max_mmhg", "rv_min_mmhg", "cardiac_output_ml_s", "stroke_volume_ml")
+
+
+@pytest.fixture(scope="module")
+def default_run(tmp_path_factory):
+    require_ngspice()
+    out = tmp_path_factory.mktemp("results")
+    assert cli.main(["simulate", "--results", str(out)]) == 0
+    return out
+
+
+def test_default_run_reaches_steady_state(default_run):
+    s = json.loads((default_run / "summary.json").read_text())
+    for key in REQUIRED_KEYS:
+        assert key in s, key
+    for valve in ("aortic", "mitral", "tricuspid", "pulmonary"):
+        assert 0 <= s["valves"][valve]["regurgitant_fraction"] < 1
+    assert s["steady_state"] is True
+    assert s["max_beat_change_mmhg"] <= steady.PRESSURE_TOL_MMHG
+    assert s["max_stroke_volume_change"] <= steady.STROKE_TOL
+    assert s["beats_simulated"] == sum(h["beats"] for h in s["steady_state_history"])
+    assert s["heart_rate_hz"] == 1.219
+    # mass balance of the steady beat: net flow through all four valves is the same
+    nets = [s["valves"][v]["net_volume_ml"] for v in ("aortic", "mitral", "tricuspid", "pulmonary")]
+    assert max(nets) - min(nets) <= 0.005 * max(nets)
+    for name in ("waveforms.csv", "deck.cir", "ngspice.log", "right_ventricle.png", "left_ventricle.png",
+                 "ascending_aorta.png", "pressure_path.png", "terminal_flows.png"):
+        assert (default_run / name).stat().st_size > 0, name
+    assert not [p for p in default_run.iterdir() if p.name.startswith(".run-")]
+
+
+def test_waveforms_csv_has_physiological_names(default_run):
+    header = (default_run / "waveforms.csv").read_text().splitlines()[0].split(",")
+    assert header[0] == "time_s"
+    assert "pressure:asc_aorta_out" in header and "flow:V_flow_aortic" in header
+    assert "flow:L_r_femoral_1" in header and "volume:left_ventricle" in header
+
+
+def test_deck_in_results_reproduces_the_steady_beat(default_run, tmp_path):
+    """The published deck starts from the accepted state: its first beat is already periodic."""
+    raw = run.run_cli(default_run / "deck.cir", tmp_path, "again", progress=False)
+    t, p = raw["time"], raw["v(asc_aorta_out)"]
+    s = json.loads((default_run / "summary.json").read_text())
+    T = s["period_s"]
+    first = (t > 0) & (t <= T)
+    assert p[first].max() == pytest.approx(s["aorta_systolic_mmhg"], abs=0.1)
+    assert p[first].min() == pytest.approx(s["aorta_diastolic_mmhg"], abs=0.1)
+
+
+def test_summarise_and_plot_commands(default_run, capsys):
+    assert cli.main(["summarise", "--results", str(default_run)]) == 0
+    assert "cardiac output (ml/s)" in capsys.readouterr().out
+    (default_run / "left_ventricle.png").unlink()
+    assert cli.main(["plot", "--results", str(default_run)]) == 0
+    assert (default_run / "left_ventricle.png").exists()
+
+
+def test_backends_agree(tmp_path):
+    require_ngspice()
+    deck = ROOT / "netlists" / "hemospice_paper.cir"
+    a = run.run_cli(deck, tmp_path, "cli", progress=False)
+    b = run.run_pyspice(deck)
+    assert len(a["time"]) == len(b["time"])
+    for name in ("time", "v(asc_aorta_out)", "v(left_ventricle)", "v(right_atrium)", "i(v_flow_aortic)",
+                 "i(l_r_femoral_1)"):
+        x, y = a[name], b[name]
+        scale = np.max(np.abs(x))
+        assert np.max(np.abs(x - y)) <= 1e-6 * scale, name
+
+
+def test_ngspice_missing_says_how_to_install(monkeypatch):
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    with pytest.raises(SimulationError, match=r"ngspice is not installed.*apt-get install ngspice"):
+        run.ngspice_path()
+
+
+def test_ngspice_error_shows_log_lines(tmp_path):
+    require_ngspice()
+    deck = tmp_path / "bad.cir"
+    deck.write_text("* bad\nV1 a 0 DC 1\nR1 a 0 1k\nD1 a 0 NOSUCHMODEL\n.tran 1m 10m\n.end\n")
+    with pytest.raises(SimulationError) as info:
+        run.run_cli(deck, tmp_path, "bad", progress=False)
+    msg = str(info.value)
+    assert "ngspice failed" in msg and "bad.log" in msg
+    assert "nosuchmodel" in msg.lower()
+
+
+def test_timeout(tmp_path):
+    require_ngspice()
+    deck = tmp_path / "long.cir"
+    deck.write_text("* long\nV1 a 0 SIN(0 1 1k)\nR1 a b 1k\nC1 b 0 1u\n.tran 1n 10 0 1n\n.end\n")
+    with pytest.raises(SimulationError, match=r"did not finish within 0.5 s"):
+        run.run_cli(deck, tmp_path, "long", timeout_s=0.5, progress=False)
+
+
+def test_stale_committed_netlist(tmp_path, dataset):
+    stale = tmp_path / "stale.cir"
+    stale.write_text((ROOT / "netlists" / "hemospice_paper.cir").read_text().replace("IC=", "IC=1", 1))
+    with pytest.raises(SimulationError, match=r"no longer matches the data and options: regenerate it with "
+                                               r"'make netlists'"):
+        steady.solve(dataset, compartments.Options(), tmp_path / "w", committed=stale, progress=False)
+
+
+def test_unwritable_results_folder(dataset, capsys):
+    # /proc refuses new folders even to root (CI runs as root, so chmod would not do)
+    out = Path("/proc/self/hemospice-results")
+    assert cli.main(["simulate", "--results", str(out), "--no-figures"]) == 2
+    assert "cannot write to the results folder /proc/self/hemospice-results" in capsys.readouterr().err
+
+
+def test_results_folder_that_is_a_file(tmp_path, dataset, capsys):
+    out = tmp_path / "file"
+    out.write_text("x")
+    assert cli.main(["simulate", "--results", str(out), "--no-figures"]) == 2
+    assert "cannot write to the results folder" in capsys.readouterr().err
+
+
+def test_failed_run_keeps_previous_results(default_run, tmp_path, dataset, monkeypatch):
+    out = tmp_path / "res"
+    shutil.copytree(default_run, out)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+
+    def fail(*a, **k):
+        raise SimulationError("ngspice did not finish within 0.1 s")
+
+    monkeypatch.setattr(run, "run_cli", fail)
+    with pytest.raises(SimulationError):
+        simulate.simulate(dataset, compartments.Options(), out, progress=False)
+    after = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    assert after == before
+    assert not [p for p in out.iterdir() if p.name.startswith(".run-")]
+
+
+def test_interrupted_run_keeps_previous_results(default_run, tmp_path, dataset, monkeypatch):
+    out = tmp_path / "res"
+    shutil.copytree(default_run, out)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+
+    def interrupt(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(run, "run_cli", interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        simulate.simulate(dataset, compartments.Options(), out, progress=False)
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert not [p for p in out.iterdir() if p.name.startswith(".run-")]
