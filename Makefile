@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SIMS   := $(VENV)/.simulators-stamp
 
-.PHONY: all simulate test elements netlists setup clean help
+.PHONY: all simulate test elements netlists benchmark setup clean help
 all: simulate
 
 help:
@@ -13,6 +13,7 @@ help:
 	@echo "make test       run every test"
 	@echo "make elements   write results/elements.csv (element table of the default model)"
 	@echo "make netlists   regenerate the committed netlists in netlists/"
+	@echo "make benchmark  time to steady state and accuracy (writes docs/benchmark.md)"
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -32,9 +33,15 @@ netlists: $(STAMP)
 	$(PY) -m generator generate --convention paper
 	$(PY) -m generator generate --convention consistent
 
+# generate -> simulate to periodic steady state -> summarise -> plot
 simulate: setup
 	$(PY) -m generator elements
-	@echo "make simulate: the simulator is not built yet; wrote the element table only"
+	$(PY) -m generator generate --convention paper
+	$(PY) -m generator generate --convention consistent
+	$(PY) -m generator simulate
+
+benchmark: setup
+	$(PY) scripts/benchmark.py --output docs/benchmark.md
 
 test: setup
 	$(PY) -m pytest -q

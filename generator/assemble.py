@@ -31,6 +31,7 @@ TERMINAL_NODE = "arterioles_in"
 DIODE_LIBRARY_PATH = PROJECT_ROOT / "models" / "diodes.lib"
 DIODE_LIBRARY = "../models/diodes.lib"  # as seen from netlists/
 INTEGRATION_METHOD = "gear"
+ARTERIOLE_C_AT_INLET = True
 LIMITS = {"beats": (1, 10_000), "steps_per_beat": (20, 100_000)}
 
 
@@ -81,9 +82,12 @@ class Layout:
 
 
 def _block_chain(name: str, inlet: str, outlet: str, r_ohm: float, l_h: float, c_f: float,
-                 ic: dict[str, float], valve_fed: bool = False) -> list[Element]:
+                 ic: dict[str, float], valve_fed: bool = False, c_at_inlet: bool = False) -> list[Element]:
     """One block compartment: R (then L when non-zero) from inlet to outlet, C from outlet to
-    ground; ``valve_fed``: a pi-section as in ``_vessel_chain``."""
+    ground; ``valve_fed``: a pi-section as in ``_vessel_chain``; ``c_at_inlet``: C on the inlet."""
+    if c_at_inlet:
+        return [Element(f"C_{name}", (inlet, GROUND), c_f, ic=ic.get(f"C_{name}")),
+                Element(f"R_{name}", (inlet, outlet), r_ohm)]
     out: list[Element] = []
     if valve_fed:
         out.append(Element(f"C_{name}_in", (inlet, GROUND), c_f / 2, ic=ic.get(f"C_{name}_in")))
@@ -117,7 +121,8 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
         b = blocks[name]
         return conv.ohm(b.r_pa_s_per_m3), conv.henry(b.l_pa_s2_per_m3), conv.farad(b.c_m3_per_pa)
 
-    def block_section(name: str, inlet: str, outlet: str, title: str, valve_fed: bool = False) -> Section:
+    def block_section(name: str, inlet: str, outlet: str, title: str, valve_fed: bool = False,
+                      c_at_inlet: bool = False) -> Section:
         r, l, c = block_values(name)
         b = blocks[name]
         sec = Section(title, [
@@ -125,7 +130,7 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
             f"L = {number(units.inertance_si_to_pa_s2_per_ml(b.l_pa_s2_per_m3))} Pa s2/ml, "
             f"C = {number(units.compliance_si_to_ml_per_pa(b.c_m3_per_pa))} ml/Pa",
             f"source: {b.source}"])
-        sec.elements = _block_chain(name, inlet, outlet, r, l, c, ic, valve_fed)
+        sec.elements = _block_chain(name, inlet, outlet, r, l, c, ic, valve_fed, c_at_inlet)
         for e in sec.elements:
             if e.kind == "C":
                 layout.capacitor_group[e.name] = b.group
@@ -192,7 +197,8 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
 
     # systemic periphery back to the right heart
     sections.append(block_section("arterioles", TERMINAL_NODE, "arterioles_out",
-                                  "arterioles: one compartment (paper: 72 kOhm, 1.4 uF)"))
+                                  "arterioles: one compartment (paper: 72 kOhm, 1.4 uF), C on the arterial side",
+                                  c_at_inlet=ARTERIOLE_C_AT_INLET))
     sections.append(block_section("capillaries", "arterioles_out", "capillaries_out", "systemic capillaries"))
     sections.append(block_section("veins_1", "capillaries_out", "veins_1_out", "systemic veins, segment 1"))
     sections.append(block_section("veins_2", "veins_1_out", "veins_2_out", "systemic veins, segment 2"))

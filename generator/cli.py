@@ -144,6 +144,12 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    from . import calibrate
+
+    return calibrate.main(args.data, args.write)
+
+
 def cmd_elements(args: argparse.Namespace) -> int:
     ds, options = model_from_args(args)
     out = args.output or RESULTS_DIR / "elements.csv"
@@ -180,6 +186,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="seconds allowed per simulator run (default: %(default)s)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("calibrate", help="fit the values the paper leaves open to its targets")
+    p.add_argument("--data", type=Path, default=data.DATA_DIR, help="folder of the data files (default: data/)")
+    p.add_argument("--write", action="store_true", help="write the fitted values into the data files")
+    p.set_defaults(func=cmd_calibrate)
 
     p = sub.add_parser("summarise", help="print the key numbers of a results folder")
     p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")

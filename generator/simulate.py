@@ -9,14 +9,14 @@ they were and removes its staging folder.
 Files published (``results/`` by default):
     summary.json        metrics of the last steady beat (docs/summary-schema.md)
     waveforms.csv       the last ``KEEP_BEATS`` beats, every pressure, flow and volume
-    deck.cir            the deck of the final run (its IC= values are the periodic state)
+    deck.cir            the model started from the periodic state found (IC= values): every
+                        beat it simulates is the steady beat
     ngspice.log         ngspice's log of the final run (CLI backend)
     *.png               figures (plots.FIGURES)
 """
 
 from __future__ import annotations
 
-import dataclasses
 import fcntl
 import os
 import shutil
@@ -62,8 +62,10 @@ def summarise(ss: steady.SteadyState, ds: DataSet, options: Options, backend: st
         "beats_simulated": ss.beats_simulated, "simulator_runs": ss.runs,
         "steady_state": per.steady, "max_beat_change_mmhg": per.max_beat_change_mmhg,
         "max_beat_change_node": per.worst_node, "max_stroke_volume_change": per.max_stroke_change,
+        "valve_flow_imbalance": per.flow_imbalance,
         "steady_state_criterion": {"pressure_mmhg": steady.PRESSURE_TOL_MMHG,
-                                   "stroke_volume_relative": steady.STROKE_TOL},
+                                   "stroke_volume_relative": steady.STROKE_TOL,
+                                   "flow_imbalance_relative": steady.STROKE_TOL},
         "convention": options.convention, "valve_set": options.valve_set,
         "compartments": options.compartments, "compartments_for": dict(options.compartments_for),
         "backend": backend, "steps_per_beat": steps_per_beat, "period_s": T,
@@ -93,7 +95,9 @@ def simulate(ds: DataSet, options: Options, results_dir: Path, backend: str = "n
         summary, keep = summarise(ss, ds, options, backend, steps_per_beat)
         files = {"summary.json": metrics.summary_json(summary), "waveforms.csv": keep.to_csv()}
         include = os.path.relpath(assemble.DIODE_LIBRARY_PATH, results_dir.resolve())
-        files["deck.cir"] = netlist.write(dataclasses.replace(ss.circuit, includes=[include]))
+        periodic, _ = assemble.build(ds, options, assemble.Experiment(steady.FIRST_RUN_BEATS, steps_per_beat),
+                                     state=ss.final_state, diode_library=include)
+        files["deck.cir"] = netlist.write(periodic)
         log = stage / "work" / f"steady_{ss.runs}.log"
         if log.exists():
             files["ngspice.log"] = log.read_text(errors="replace")

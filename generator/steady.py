@@ -1,9 +1,12 @@
 """Periodic steady state: where "steady" is decided.
 
-Criterion (both must hold between the last two simulated beats):
+Criterion (all must hold for the last simulated beat):
     * every node's pressure within ``PRESSURE_TOL_MMHG`` (0.1 mmHg) of its value at
       the same instant one beat earlier, on the output grid;
-    * every valve's net stroke volume within ``STROKE_TOL`` (0.5 %) of the beat before.
+    * every valve's net stroke volume within ``STROKE_TOL`` (0.5 %) of the beat before;
+    * flow balance: the four valves' net volumes within ``STROKE_TOL`` of each other.
+      The first two alone are too weak for the slow modes: 1 ml a beat still moving
+      into the veins (109 ml/mmHg) changes their pressure by only 0.01 mmHg a beat.
 
 Method. One beat maps the circuit's state x (capacitor voltages, inductor
 currents) to the next, x_{k+1} = F(x_k); the periodic state is F's fixed point.
@@ -52,12 +55,14 @@ MAX_RUNS = 8
 class Periodicity:
     max_beat_change_mmhg: float
     worst_node: str
-    max_stroke_change: float  # relative
+    max_stroke_change: float  # relative, beat to beat
     worst_valve: str
+    flow_imbalance: float  # (max - min) / max of the four valves' net volumes in the last beat
 
     @property
     def steady(self) -> bool:
-        return self.max_beat_change_mmhg <= PRESSURE_TOL_MMHG and self.max_stroke_change <= STROKE_TOL
+        return (self.max_beat_change_mmhg <= PRESSURE_TOL_MMHG and self.max_stroke_change <= STROKE_TOL
+                and self.flow_imbalance <= STROKE_TOL)
 
 
 @dataclass
@@ -71,6 +76,7 @@ class SteadyState:
     periodicity: Periodicity
     history: list[dict] = field(default_factory=list)
     deck: str = ""  # text of the last run's deck
+    final_state: dict[str, float] = field(default_factory=dict)  # state at the end of the last run
 
 
 def periodicity(raw: RawData, circuit: Circuit, layout: assemble.Layout, beats: int,
@@ -85,14 +91,16 @@ def periodicity(raw: RawData, circuit: Circuit, layout: assemble.Layout, beats: 
             d = float(np.max(np.abs(v[n:] - v[: len(v) - n])))
             if d > worst:
                 worst, worst_node = d, name[len("pressure:"):]
-    worst_sv, worst_valve = 0.0, ""
+    worst_sv, worst_valve, nets = 0.0, "", []
     for valve, meter in layout.valve_meter.items():
         q = w.flow(meter)
         sv = [np.trapezoid(q[:n + 1], w.time_s[:n + 1]), np.trapezoid(q[n:], w.time_s[n:])]
+        nets.append(sv[1])
         rel = abs(sv[1] - sv[0]) / max(abs(sv[1]), 1e-12)
         if rel > worst_sv:
             worst_sv, worst_valve = rel, valve
-    return Periodicity(worst, worst_node, worst_sv, worst_valve)
+    imbalance = (max(nets) - min(nets)) / max(abs(max(nets)), 1e-12)
+    return Periodicity(worst, worst_node, worst_sv, worst_valve, float(imbalance))
 
 
 def mpe(states: list[np.ndarray]) -> np.ndarray:
@@ -146,9 +154,11 @@ def solve(ds: DataSet, options: Options, workdir: Path, steps_per_beat: int | No
         step = layout.period_s / steps_per_beat
         per = periodicity(raw, circuit, layout, beats, step)
         history.append({"run": k, "beats": beats, "max_beat_change_mmhg": per.max_beat_change_mmhg,
-                        "worst_node": per.worst_node, "max_stroke_change": per.max_stroke_change})
+                        "worst_node": per.worst_node, "max_stroke_change": per.max_stroke_change,
+                        "flow_imbalance": per.flow_imbalance})
         if per.steady or k == max_runs:
-            return SteadyState(circuit, layout, raw, beats, total, k, per, history, deck)
+            final = results.format_state(results.state_at(raw, circuit, beats * layout.period_s))
+            return SteadyState(circuit, layout, raw, beats, total, k, per, history, deck, final)
         names = [e.name for e in circuit.elements() if e.kind in "CL"]
         weight = np.array([CURRENT_WEIGHT_OHM if n.startswith("L_") else 1.0 for n in names])
         ends = []
