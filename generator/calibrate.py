@@ -19,7 +19,7 @@ Targets (paper section 2.1 and 3) and the tolerances that weight them:
     ascending aorta 120 / 68 mmHg (2), LV 120 / 11 (1), RV 29 / 7 (1), output 100 ml/s (2).
 
 Method: scipy.optimize.least_squares (trust region, finite differences) on the
-residuals (simulated - target) / tolerance, plus a weak pull of each parameter
+residuals weight x (simulated - target) / tolerance (``FIT_WEIGHT``), plus a weak pull of each parameter
 toward its literature start, ``REGULARISATION`` x log(value / start), which
 makes the under-determined fit unique. Each residual evaluation is one periodic
 steady state of the default model (paper convention, default valves).
@@ -31,12 +31,11 @@ import csv
 import dataclasses
 import io
 import math
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from . import metrics, results, steady, units
+from . import units
 from .compartments import Options
 from .data import DataSet, load
 from .fileio import atomic_write_text, number
@@ -47,6 +46,10 @@ TARGETS = (  # (summary key, target, tolerance)
     ("rv_max_mmhg", 29.0, 1.0), ("rv_min_mmhg", 7.0, 1.0),
     ("cardiac_output_ml_s", 100.0, 2.0),
 )
+# Fit weight of each target relative to 1 / tolerance. The aortic diastolic target is out of
+# reach of this circuit (docs/reconstruction.md 5); at full weight it pulls every other target to
+# the edge of its tolerance, so it counts half. The pass/fail tolerances above are unchanged.
+FIT_WEIGHT = {"aorta_diastolic_mmhg": 0.5}
 PARAMETERS = ("lv_start", "lv_peak", "rv_start", "rv_peak", "systole_fraction", "stressed_volume", "capillaries_r",
               "capillaries_c", "veins_r_scale", "pulm_r_scale")
 BOUNDS = {"lv_start": (-40, 40), "lv_peak": (60, 200), "rv_start": (-20, 20), "rv_peak": (10, 60),
@@ -120,15 +123,9 @@ def apply(ds: DataSet, theta: dict[str, float]) -> DataSet:
 
 def evaluate(ds: DataSet, options: Options = Options()) -> dict:
     """Steady-state metrics of a data set (no files published)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        ss = steady.solve(ds, options, Path(tmp), progress=False)
-    T = ss.layout.period_s
-    end = ss.beats_in_last_run * T
-    step = T / steady.assemble.Experiment().steps(options.convention)
-    beat = results.waveforms(ss.raw, ss.circuit, ss.layout, end - T, end, step)
-    m = metrics.beat_metrics(beat, ss.layout, ds.parameters["heart_rate"].value)
-    m["steady_state"] = ss.periodicity.steady
-    return m
+    from .simulate import steady_summary
+
+    return steady_summary(ds, options)[0]
 
 
 def fit(ds: DataSet, max_evaluations: int = 400, log=print) -> tuple[dict[str, float], dict]:
@@ -146,7 +143,7 @@ def fit(ds: DataSet, max_evaluations: int = 400, log=print) -> tuple[dict[str, f
         theta = dict(zip(PARAMETERS, z * scale))
         m = evaluate(apply(ds, theta))
         count[0] += 1
-        r = [(m[key] - target) / tol for key, target, tol in TARGETS]
+        r = [FIT_WEIGHT.get(key, 1.0) * (m[key] - target) / tol for key, target, tol in TARGETS]
         reg = [REGULARISATION * math.log(max(abs(z[i] * scale[i]), 1e-9) / max(abs(x0[i]), 1e-9))
                if not PARAMETERS[i].endswith(("start", "peak", "fraction")) else 0.0 for i in range(len(z))]
         if count[0] % 10 == 1:

@@ -76,6 +76,17 @@ def summarise(ss: steady.SteadyState, ds: DataSet, options: Options, backend: st
     return summary, keep
 
 
+def steady_summary(ds: DataSet, options: Options, backend: str = "ngspice",
+                   steps_per_beat: int | None = None) -> tuple[dict, results.Waveforms, steady.SteadyState]:
+    """Summary and last beats of the periodic steady state, computed in a temporary folder
+    (nothing published): for calibration, validation and regression tests."""
+    steps = assemble.Experiment(steps_per_beat=steps_per_beat).steps(options.convention)
+    with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
+        ss = steady.solve(ds, options, Path(tmp), steps, backend, progress=False)
+    summary, keep = summarise(ss, ds, options, backend, steps)
+    return summary, keep, ss
+
+
 def simulate(ds: DataSet, options: Options, results_dir: Path, backend: str = "ngspice",
              steps_per_beat: int | None = None, committed: Path | None = None, figures: bool = True,
              timeout_s: float = 300.0, progress: bool = True) -> dict:
