@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SIMS   := $(VENV)/.simulators-stamp
 
-.PHONY: all simulate test elements netlists benchmark setup clean help
+.PHONY: all simulate test elements netlists benchmark golden validation setup clean help
 all: simulate
 
 help:
@@ -14,6 +14,8 @@ help:
 	@echo "make elements   write results/elements.csv (element table of the default model)"
 	@echo "make netlists   regenerate the committed netlists in netlists/"
 	@echo "make benchmark  time to steady state and accuracy (writes docs/benchmark.md)"
+	@echo "make golden     regenerate the golden waveforms of the regression test, print what changed"
+	@echo "make validation regenerate docs/validation.md and its figures"
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -39,6 +41,12 @@ simulate: setup
 	$(PY) -m generator generate --convention paper
 	$(PY) -m generator generate --convention consistent
 	$(PY) -m generator simulate
+
+validation: setup
+	$(PY) -m generator validate
+
+golden: setup
+	$(PY) scripts/golden.py
 
 benchmark: setup
 	$(PY) scripts/benchmark.py --output docs/benchmark.md

@@ -15,8 +15,9 @@ Fitted (never a Table 1 value, nor the paper's heart and arteriole capacitors):
     veins_r_scale          multiplies both vein resistances
     pulm_r_scale           multiplies the three pulmonary resistances
 
-Targets (paper section 2.1 and 3) and the tolerances that weight them:
-    ascending aorta 120 / 68 mmHg (2), LV 120 / 11 (1), RV 29 / 7 (1), output 100 ml/s (2).
+Targets (data/paper_targets.csv, from the paper's sections 2.1 and 3) and the
+tolerances that weight them: ascending aorta 120 / 68 mmHg (2), LV 120 / 11 (1),
+RV 29 / 7 (1), output 100 ml/s (2 %).
 
 Method: scipy.optimize.least_squares (trust region, finite differences) on the
 residuals weight x (simulated - target) / tolerance (``FIT_WEIGHT``), plus a weak pull of each parameter
@@ -37,15 +38,17 @@ import numpy as np
 
 from . import units
 from .compartments import Options
-from .data import DataSet, load
+from .data import DataSet, load, load_targets
 from .fileio import atomic_write_text, number
 
-TARGETS = (  # (summary key, target, tolerance)
-    ("aorta_systolic_mmhg", 120.0, 2.0), ("aorta_diastolic_mmhg", 68.0, 2.0),
-    ("lv_max_mmhg", 120.0, 1.0), ("lv_min_mmhg", 11.0, 1.0),
-    ("rv_max_mmhg", 29.0, 1.0), ("rv_min_mmhg", 7.0, 1.0),
-    ("cardiac_output_ml_s", 100.0, 2.0),
-)
+FITTED_TARGETS = ("aorta_systolic_mmhg", "aorta_diastolic_mmhg", "lv_max_mmhg", "lv_min_mmhg", "rv_max_mmhg",
+                  "rv_min_mmhg", "cardiac_output_ml_s")  # of data/paper_targets.csv
+
+
+def targets() -> list[tuple[str, float, float]]:
+    """(summary key, target, tolerance) of the fitted targets, from data/paper_targets.csv."""
+    by_name = {t.name: t for t in load_targets()}
+    return [(n, by_name[n].value, by_name[n].allowed()) for n in FITTED_TARGETS]
 # Fit weight of each target relative to 1 / tolerance. The aortic diastolic target is out of
 # reach of this circuit (docs/reconstruction.md 5); at full weight it pulls every other target to
 # the edge of its tolerance, so it counts half. The pass/fail tolerances above are unchanged.
@@ -138,12 +141,13 @@ def fit(ds: DataSet, max_evaluations: int = 400, log=print) -> tuple[dict[str, f
     lo = np.array([BOUNDS[p][0] for p in PARAMETERS]) / scale
     hi = np.array([BOUNDS[p][1] for p in PARAMETERS]) / scale
     count = [0]
+    goals = targets()
 
     def residuals(z: np.ndarray) -> np.ndarray:
         theta = dict(zip(PARAMETERS, z * scale))
         m = evaluate(apply(ds, theta))
         count[0] += 1
-        r = [FIT_WEIGHT.get(key, 1.0) * (m[key] - target) / tol for key, target, tol in TARGETS]
+        r = [FIT_WEIGHT.get(key, 1.0) * (m[key] - target) / tol for key, target, tol in goals]
         reg = [REGULARISATION * math.log(max(abs(z[i] * scale[i]), 1e-9) / max(abs(x0[i]), 1e-9))
                if not PARAMETERS[i].endswith(("start", "peak", "fraction")) else 0.0 for i in range(len(z))]
         if count[0] % 10 == 1:
@@ -209,7 +213,7 @@ def _write_csv(path: Path, rows: list[dict]) -> Path:
 
 def report(m: dict) -> str:
     lines = [f"{'target':<24}{'simulated':>11}{'paper':>9}{'tolerance':>11}"]
-    for key, target, tol in TARGETS:
+    for key, target, tol in targets():
         ok = "ok" if abs(m[key] - target) <= tol else "OUTSIDE"
         lines.append(f"{key:<24}{m[key]:>11.2f}{target:>9.1f}{'±' + format(tol, 'g'):>11}  {ok}")
     return "\n".join(lines)

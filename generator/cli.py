@@ -150,6 +150,14 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     return calibrate.main(args.data, args.write)
 
 
+def cmd_validate(args: argparse.Namespace) -> int:
+    from . import validate
+
+    validate.main(data.load(args.data), args.output, with_figures=not args.no_figures)
+    print(f"wrote {args.output}" + ("" if args.no_figures else f" and figures in {validate.FIGURE_DIR}"))
+    return 0
+
+
 def cmd_elements(args: argparse.Namespace) -> int:
     ds, options = model_from_args(args)
     out = args.output or RESULTS_DIR / "elements.csv"
@@ -191,6 +199,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--data", type=Path, default=data.DATA_DIR, help="folder of the data files (default: data/)")
     p.add_argument("--write", action="store_true", help="write the fitted values into the data files")
     p.set_defaults(func=cmd_calibrate)
+
+    p = sub.add_parser("validate", help="write docs/validation.md: the paper's targets against fresh runs")
+    p.add_argument("--data", type=Path, default=data.DATA_DIR, help="folder of the data files (default: data/)")
+    p.add_argument("-o", "--output", type=Path, default=data.PROJECT_ROOT / "docs" / "validation.md")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("summarise", help="print the key numbers of a results folder")
     p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")

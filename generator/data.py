@@ -567,6 +567,48 @@ def load_valve_sets(path: Path, problems: list[Problem]) -> dict[str, dict[str, 
     return out
 
 
+@dataclass(frozen=True)
+class Target:
+    """One of the paper's published numbers, with the tolerance we hold it to."""
+
+    name: str  # a key of results/summary.json (or of its capacitance block)
+    value: float
+    tolerance: float
+    relative: bool
+    unit: str
+    source: str
+
+    def allowed(self) -> float:
+        return self.tolerance * abs(self.value) if self.relative else self.tolerance
+
+    def error(self, simulated: float) -> float:
+        return simulated - self.value
+
+
+TARGET_COLUMNS = (Column("target", "str"), Column("value"), Column("tolerance", minimum=0, minimum_inclusive=True),
+                  Column("tolerance_kind", "str"), Column("unit", "str"), Column("source", "str"))
+
+
+def load_targets(path: Path | str = DATA_DIR / "paper_targets.csv") -> list[Target]:
+    problems: list[Problem] = []
+    table = read_table(Path(path), TARGET_COLUMNS, problems)
+    _unique(table, "target", problems)
+    out = []
+    for row in table.rows:
+        kind = row["tolerance_kind"]
+        if kind not in ("absolute", "relative"):
+            problems.append(Problem(table.path, "unknown tolerance kind", int(row["_row"]), "tolerance_kind",
+                                    str(kind), allowed="absolute, relative"))
+            continue
+        if any(row[c] is None for c in ("target", "value", "tolerance", "unit", "source")):
+            continue
+        out.append(Target(str(row["target"]), float(row["value"]), float(row["tolerance"]), kind == "relative",
+                          str(row["unit"]), str(row["source"])))
+    if problems:
+        raise InputError(problems)
+    return out
+
+
 def load(data_dir: Path | str = DATA_DIR, *, vessels: Path | str | None = None,
          topology: Path | str | None = None) -> DataSet:
     """Load and validate every data file; raise one InputError listing all problems."""

@@ -29,3 +29,14 @@ def edit(path: Path, old: str, new: str, count: int = 1) -> None:
     text = path.read_text()
     assert old in text, f"{old!r} not in {path}"
     path.write_text(text.replace(old, new, count))
+
+
+@pytest.fixture(scope="session")
+def validation_runs(dataset):
+    """The validation matrix (both conventions x default and paper valves, LV sweeps), run once."""
+    from simulators import require_ngspice
+
+    from generator import validate
+
+    require_ngspice()
+    return validate.run(dataset)
