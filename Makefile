@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SIMS   := $(VENV)/.simulators-stamp
 
-.PHONY: all simulate test elements netlists benchmark golden validation setup clean help
+.PHONY: all simulate test elements netlists benchmark golden validation verification setup clean help
 all: simulate
 
 help:
@@ -16,6 +16,7 @@ help:
 	@echo "make benchmark  time to steady state and accuracy (writes docs/benchmark.md)"
 	@echo "make golden     regenerate the golden waveforms of the regression test, print what changed"
 	@echo "make validation regenerate docs/validation.md and its figures"
+	@echo "make verification regenerate docs/verification.md and its figures"
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -44,6 +45,9 @@ simulate: setup
 
 validation: setup
 	$(PY) -m generator validate
+
+verification: setup
+	$(PY) -m generator verify
 
 golden: setup
 	$(PY) scripts/golden.py

@@ -158,6 +158,15 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_verify(args: argparse.Namespace) -> int:
+    from . import verification
+
+    text = verification.report(data.load(args.data), with_model_study=not args.quick)
+    atomic_write_text(args.output, text + "\n")
+    print(f"wrote {args.output} and figures in {verification.FIGURE_DIR}")
+    return 0
+
+
 def cmd_elements(args: argparse.Namespace) -> int:
     ds, options = model_from_args(args)
     out = args.output or RESULTS_DIR / "elements.csv"
@@ -205,6 +214,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, default=data.PROJECT_ROOT / "docs" / "validation.md")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("verify", help="write docs/verification.md: analytic, conservation, impedance, gnucap")
+    p.add_argument("--data", type=Path, default=data.DATA_DIR, help="folder of the data files (default: data/)")
+    p.add_argument("-o", "--output", type=Path, default=data.PROJECT_ROOT / "docs" / "verification.md")
+    p.add_argument("--quick", action="store_true", help="skip the default-model compartment study")
+    p.set_defaults(func=cmd_verify)
 
     p = sub.add_parser("summarise", help="print the key numbers of a results folder")
     p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")

@@ -48,8 +48,9 @@ def element_card(e: Element) -> list[str]:
     raise ValueError(f"no card for element kind {e.kind}")  # circuit.check prevents this
 
 
-def write(circuit: Circuit) -> str:
-    """The netlist text, byte-identical for identical circuits."""
+def write(circuit: Circuit, analyses: list[str] | None = None) -> str:
+    """The netlist text, byte-identical for identical circuits. ``analyses``: cards
+    (for example ``.op`` or ``.ac dec 20 0.1 25``) written instead of the ``.tran``."""
     out = [circuit.title]
     out += [comment(line) for line in circuit.header]
     out.append("")
@@ -65,6 +66,9 @@ def write(circuit: Circuit) -> str:
             out += element_card(e)
     tstep, tstop, tmax = circuit.tran
     out.append("")
-    out.append(f".tran {number(tstep)} {number(tstop)} 0 {number(tmax)}" + (" uic" if circuit.uic else ""))
+    if analyses is None:
+        out.append(f".tran {number(tstep)} {number(tstop)} 0 {number(tmax)}" + (" uic" if circuit.uic else ""))
+    else:
+        out += analyses
     out.append(".end")
     return "\n".join(out) + "\n"

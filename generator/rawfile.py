@@ -4,8 +4,8 @@ Why our own: PySpice reads raw data only through its shared-library backend and
 spicelib pulls in a large dependency for one function. The format is short: a
 text header (Title, Date, Plotname, Flags, No. Variables, No. Points, Variables)
 then ``Binary:`` with float64 rows (point-major) or ``Values:`` in ASCII.
-Only real-valued transient/operating-point plots are read; complex (AC) data
-raise a clear error. Tested in tests/test_rawfile.py against decks with
+Real (transient, operating point) and complex (AC) plots are read; complex
+data come back as complex128 (ngspice stores each value as a real/imaginary pair). Tested in tests/test_rawfile.py against decks with
 hand-derivable results.
 """
 
@@ -23,7 +23,7 @@ from .errors import SimulationError
 class RawData:
     plotname: str
     names: list[str]  # lower-case, as ngspice writes them: time, v(node) or node, l_x#branch
-    data: np.ndarray  # shape (points, variables)
+    data: np.ndarray  # shape (points, variables); complex128 for AC plots
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -78,15 +78,19 @@ def _read_plot(raw: bytes, pos: int, where: str) -> tuple[RawData, int]:
             n_points = int(value)
     if n_vars is None or n_points is None:
         raise SimulationError(f"{where}: raw header lacks variable or point counts")
-    if "complex" in header.get("flags", "").lower():
-        raise SimulationError(f"{where}: complex (AC) raw data are not supported by this reader")
+    is_complex = "complex" in header.get("flags", "").lower()
     if key == "binary":
-        size = n_vars * n_points * 8
+        width = 2 if is_complex else 1
+        size = n_vars * n_points * 8 * width
         if len(raw) - pos < size:
             raise SimulationError(f"{where}: raw file truncated ({len(raw) - pos} of {size} data bytes)")
-        data = np.frombuffer(raw, dtype="<f8", count=n_vars * n_points, offset=pos).reshape(n_points, n_vars)
+        flat = np.frombuffer(raw, dtype="<f8", count=n_vars * n_points * width, offset=pos)
+        data = (flat[0::2] + 1j * flat[1::2]) if is_complex else flat
+        data = data.reshape(n_points, n_vars)
         pos += size
     else:
+        if is_complex:
+            raise SimulationError(f"{where}: ASCII complex raw data are not supported; use binary raw files")
         tokens = []
         text_end = raw.find(b"Title:", pos)
         chunk = raw[pos: text_end if text_end >= 0 else len(raw)].decode("latin-1").split()

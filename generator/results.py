@@ -5,8 +5,11 @@ Names of waveforms:
     flow:<element>         ml/s   current of an inductor or a valve flow meter
     volume:<chamber>       ml     stressed volume of a ventricle, C (P_v - P_act)
 
-``Waveforms`` holds a uniform time grid (resampled from the simulator's own time
-points by linear interpolation; every PWL corner is a simulator time point).
+``Waveforms`` holds either the simulator's own time points in a window (with the two
+window ends interpolated in), for metrics: integrals over valve flows, whose edges the
+simulator resolves with small steps, stay exact there (resampling them on a uniform
+grid overestimated the stroke volume by 0.18 %); or a uniform grid, for comparing a
+beat with the one before.
 """
 
 from __future__ import annotations
@@ -75,12 +78,24 @@ def node_voltage(raw: RawData, node: str) -> np.ndarray:
     return np.zeros(len(raw["time"])) if node == GROUND else _vector(raw, f"v({node})")
 
 
-def waveforms(raw: RawData, circuit: Circuit, layout, t0: float, t1: float, step_s: float) -> Waveforms:
-    """Every node pressure, inductor and meter flow and ventricle volume on a uniform grid in [t0, t1]."""
+def window_grid(t_raw: np.ndarray, t0: float, t1: float) -> np.ndarray:
+    """The simulator's time points strictly inside (t0, t1), and t0 and t1 themselves."""
+    eps = 1e-9 * max(1.0, abs(t1))
+    inside = t_raw[(t_raw > t0 + eps) & (t_raw < t1 - eps)]
+    return np.concatenate([[t0], inside, [t1]])
+
+
+def waveforms(raw: RawData, circuit: Circuit, layout, t0: float, t1: float,
+              step_s: float | None = None) -> Waveforms:
+    """Every node pressure, inductor and meter flow and ventricle volume in [t0, t1]: on the
+    simulator's own time points (``step_s`` None) or on a uniform grid of ``step_s``."""
     conv = units.convention(layout.convention)
     t_raw = _vector(raw, "time")
-    n = int(round((t1 - t0) / step_s))
-    grid = t0 + step_s * np.arange(n + 1)
+    if step_s is None:
+        grid = window_grid(t_raw, t0, t1)
+    else:
+        n = int(round((t1 - t0) / step_s))
+        grid = t0 + step_s * np.arange(n + 1)
     series: dict[str, np.ndarray] = {}
     for node in circuit.nodes():
         series[f"pressure:{node}"] = np.interp(grid, t_raw, node_voltage(raw, node)) * units.VOLT_PER_MMHG
@@ -93,6 +108,15 @@ def waveforms(raw: RawData, circuit: Circuit, layout, t0: float, t1: float, step
         dv = node_voltage(raw, e.nodes[0]) - node_voltage(raw, e.nodes[1])
         series[f"volume:{chamber}_ventricle"] = conv.volume_ml(e.value * np.interp(grid, t_raw, dv))
     return Waveforms(grid, series)
+
+
+def volume_ml(raw: RawData, element: str, t0: float, t1: float, convention: str) -> float:
+    """Volume through an inductor or flow meter between t0 and t1, by the trapezoidal rule on
+    the simulator's own time points, in ml."""
+    t_raw = _vector(raw, "time")
+    grid = window_grid(t_raw, t0, t1)
+    current = np.interp(grid, t_raw, _vector(raw, f"i({element})"))
+    return units.convention(convention).volume_ml(float(np.trapezoid(current, grid)))
 
 
 def state_at(raw: RawData, circuit: Circuit, t: float) -> dict[str, float]:

@@ -48,10 +48,10 @@ def summarise(ss: steady.SteadyState, ds: DataSet, options: Options, backend: st
               steps_per_beat: int) -> tuple[dict, results.Waveforms]:
     layout, circuit = ss.layout, ss.circuit
     T = layout.period_s
-    step = T / steps_per_beat
     end = ss.beats_in_last_run * T
-    keep = results.waveforms(ss.raw, circuit, layout, end - KEEP_BEATS * T, end, step)
-    beat = keep.window(end - T, end)
+    # the simulator's own time points: integrals of the valve flows stay exact (results.py)
+    keep = results.waveforms(ss.raw, circuit, layout, end - KEEP_BEATS * T, end)
+    beat = results.waveforms(ss.raw, circuit, layout, end - T, end)
     m = metrics.beat_metrics(beat, layout, ds.parameters["heart_rate"].value)
     per = ss.periodicity
     conv = units.convention(options.convention)

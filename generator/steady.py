@@ -93,8 +93,8 @@ def periodicity(raw: RawData, circuit: Circuit, layout: assemble.Layout, beats: 
                 worst, worst_node = d, name[len("pressure:"):]
     worst_sv, worst_valve, nets = 0.0, "", []
     for valve, meter in layout.valve_meter.items():
-        q = w.flow(meter)
-        sv = [np.trapezoid(q[:n + 1], w.time_s[:n + 1]), np.trapezoid(q[n:], w.time_s[n:])]
+        sv = [results.volume_ml(raw, meter, (beats - 2 + k) * T, (beats - 1 + k) * T, layout.convention)
+              for k in (0, 1)]
         nets.append(sv[1])
         rel = abs(sv[1] - sv[0]) / max(abs(sv[1]), 1e-12)
         if rel > worst_sv:
