@@ -5,7 +5,8 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SIMS   := $(VENV)/.simulators-stamp
 
-.PHONY: all simulate test elements netlists benchmark golden validation verification setup clean help
+.PHONY: all simulate test elements netlists benchmark golden validation verification compare gallery setup clean help
+SCENARIO ?= scenarios/carotid_stenosis_70.toml
 all: simulate
 
 help:
@@ -17,6 +18,8 @@ help:
 	@echo "make golden     regenerate the golden waveforms of the regression test, print what changed"
 	@echo "make validation regenerate docs/validation.md and its figures"
 	@echo "make verification regenerate docs/verification.md and its figures"
+	@echo "make compare SCENARIO=scenarios/x.toml   base against scenario (results/compare/x/)"
+	@echo "make gallery    every scenario of scenarios/, with its expected directions checked"
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -45,6 +48,12 @@ simulate: setup
 
 validation: setup
 	$(PY) -m generator validate
+
+compare: setup
+	$(PY) -m generator compare $(SCENARIO)
+
+gallery: setup
+	@for f in scenarios/*.toml; do echo "== $$f"; $(PY) -m generator compare --check $$f || exit 1; done
 
 verification: setup
 	$(PY) -m generator verify

@@ -78,6 +78,7 @@ class Layout:
     ventricle_cap: dict[str, str] = field(default_factory=dict)  # chamber -> series capacitor
     ventricle_source: dict[str, str] = field(default_factory=dict)  # chamber -> PWL source
     capacitor_group: dict[str, str] = field(default_factory=dict)  # C element -> group
+    heart_elements: set[str] = field(default_factory=set)  # valve and ventricle elements
     terminal_vessels: list[str] = field(default_factory=list)
 
 
@@ -144,6 +145,7 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
         source = Element(f"V_{block}", (src, GROUND), pwl=heart.pwl_points(beat, period, experiment.beats))
         layout.ventricle_cap[chamber] = cap.name
         layout.ventricle_source[chamber] = source.name
+        layout.heart_elements.update((cap.name, source.name))
         layout.capacitor_group[cap.name] = "heart"
         lo, hi = min(beat.pressure_mmhg), max(beat.pressure_mmhg)
         return Section(f"{block.replace('_', ' ')}: PWL source in series with the ventricle's compliance", [
@@ -154,9 +156,18 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
 
     def valve_section(valve: str, upstream: str, downstream: str) -> Section:
         v = valves[valve]
+        series = ds.valve_series_r.get(valve)
+        leak = ds.valve_leak_r.get(valve)
         layout.valve_meter[valve] = f"V_flow_{valve}"
-        return Section(f"{valve} valve ({v.model}, valve set '{options.valve_set}')",
-                       [f"source: {v.source}"], heart.valve_elements(valve, v.model, upstream, downstream))
+        elements = heart.valve_elements(valve, v.model, upstream, downstream,
+                                        conv.ohm(series) if series else None, conv.ohm(leak) if leak else None)
+        layout.heart_elements.update(e.name for e in elements)
+        notes = [f"source: {v.source}"]
+        if series:
+            notes.append(f"valve stenosis: + {number(units.resistance_si_to_pa_s_per_ml(series))} Pa s/ml in series")
+        if leak:
+            notes.append(f"regurgitation: leak of {number(units.resistance_si_to_pa_s_per_ml(leak))} Pa s/ml across it")
+        return Section(f"{valve} valve ({v.model}, valve set '{options.valve_set}')", notes, elements)
 
     # left heart outflow
     sections.append(ventricle_section("left", "left_ventricle"))
@@ -180,7 +191,9 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
             f"L = {number(units.inertance_si_to_pa_s2_per_ml(whole.l_pa_s2_per_m3))} Pa s2/ml, "
             f"C = {number(units.compliance_si_to_ml_per_pa(whole.c_m3_per_pa))} ml/Pa; "
             f"{n} compartment{'s' if n > 1 else ''}; parent: {v.parent or 'aortic valve'}",
-            f"source: {p.source}; tree: {v.source}"])
+            f"source: {p.source}; tree: {v.source}"]
+            + ([f"scenario: segments (length fraction, area factor) {v.segments}, resistance x {number(v.r_factor)}"]
+               if v.segments != ((1.0, 1.0),) or v.r_factor != 1.0 else []))
         sec.elements = _vessel_chain(v.name, inlet, outlet, n, conv.ohm(part.r_pa_s_per_m3),
                                      conv.henry(part.l_pa_s2_per_m3), conv.farad(part.c_m3_per_pa), ic,
                                      valve_fed=v.parent is None)

@@ -40,6 +40,7 @@ from . import units
 from .compartments import Options
 from .data import DataSet, load, load_targets
 from .fileio import atomic_write_text, number
+from .heart import systole_fraction, warp_systole
 
 FITTED_TARGETS = ("aorta_systolic_mmhg", "aorta_diastolic_mmhg", "lv_max_mmhg", "lv_min_mmhg", "rv_max_mmhg",
                   "rv_min_mmhg", "cardiac_output_ml_s")  # of data/paper_targets.csv
@@ -81,16 +82,6 @@ def current(ds: DataSet) -> dict[str, float]:
             "veins_r_scale": 1.0, "pulm_r_scale": 1.0}
 
 
-def systole_fraction(beat) -> float:
-    """t_fraction of the first point after the peak within a quarter of the pulse of the start."""
-    p = beat.pressure_mmhg
-    i_peak = int(np.argmax(p))
-    for t, v in zip(beat.t_fraction[i_peak:], p[i_peak:]):
-        if v <= p[0] + 0.25 * (p[i_peak] - p[0]):
-            return t
-    return beat.t_fraction[-1]
-
-
 def _rescale(beat, start: float, peak: float, systole: float):
     """The same shape: pressures mapped affinely to [start, peak], times warped so that
     systole ends at ``systole`` (linear on [0, systole] and on [systole, 1])."""
@@ -98,9 +89,8 @@ def _rescale(beat, start: float, peak: float, systole: float):
     p0, pmax = p[0], p.max()
     shape = (p - p0) / (pmax - p0)
     new = tuple(float(number(start + (peak - start) * s)) for s in shape)
-    s0 = systole_fraction(beat)
-    times = tuple(float(number(t * systole / s0 if t <= s0 else systole + (t - s0) * (1 - systole) / (1 - s0)))
-                  for t in beat.t_fraction)
+    warped = warp_systole(beat, systole, systole_fraction(beat))
+    times = tuple(float(number(t)) for t in warped.t_fraction)
     return dataclasses.replace(beat, pressure_mmhg=new, t_fraction=times)
 
 

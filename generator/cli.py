@@ -167,6 +167,51 @@ def cmd_verify(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from . import compare, scenario
+
+    ds = data.load(args.data)
+    sc = scenario.load(args.scenario, ds)
+    out = args.results or compare.RESULTS_DIR / "compare" / Path(args.scenario).stem
+    result = compare.compare(ds, sc, out, figures=not args.no_figures)
+    print(sc.name)
+    print(compare.table(result))
+    print(compare.expectations_text(sc, result["checks"]).split("\n", 2)[2].rstrip())
+    print(f"results in {out}: comparison.csv, comparison.png, summary_base.json, summary_scenario.json")
+    return 0 if all(ok for *_, ok in result["checks"]) or not args.check else 1
+
+
+def _values(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from . import compare, scenario
+
+    ds = data.load(args.data)
+    scenario.load(args.scenario, ds)  # validate the base scenario first
+    params = [(args.parameter, args.values)]
+    if args.parameter2:
+        params.append((args.parameter2, args.values2 or []))
+    n = len(args.values) * (len(args.values2) if args.parameter2 else 1)
+    if not 1 <= n <= compare.MAX_SWEEP_POINTS:
+        raise InputError([Problem("option --values", "sweep size out of range", value=str(n),
+                                  allowed=f"1 to {compare.MAX_SWEEP_POINTS} points (MAX_SWEEP_POINTS in generator/compare.py)")])
+    rows, elapsed = compare.sweep(args.data, args.scenario, params, args.jobs)
+    out = args.results or compare.RESULTS_DIR / "sweep" / Path(args.scenario).stem
+    atomic_write_text(out / "sweep.csv", compare.sweep_csv(rows))
+    compare.sweep_figure(rows, params, out / "sweep.png", scenario.load(args.scenario, ds).name)
+    failed = [r for r in rows if r["error"]]
+    print(f"{len(rows)} points in {elapsed:.1f} s on {args.jobs} worker(s); {len(failed)} failed")
+    for r in failed:
+        print(f"  failed: {', '.join(f'{p}={r[p]:g}' for p, _ in params)}: {r['error'][:300]}")
+    print(f"results in {out}: sweep.csv, sweep.png")
+    return 0
+
+
 def cmd_elements(args: argparse.Namespace) -> int:
     ds, options = model_from_args(args)
     out = args.output or RESULTS_DIR / "elements.csv"
@@ -220,6 +265,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, default=data.PROJECT_ROOT / "docs" / "verification.md")
     p.add_argument("--quick", action="store_true", help="skip the default-model compartment study")
     p.set_defaults(func=cmd_verify)
+
+    p = sub.add_parser("compare", help="simulate a scenario against its base model; write a comparison")
+    p.add_argument("scenario", type=Path, help="scenario file (TOML; gallery in scenarios/)")
+    p.add_argument("--data", type=Path, default=data.DATA_DIR, help="folder of the data files (default: data/)")
+    p.add_argument("--results", type=Path, help="output folder (default: results/compare/<scenario>)")
+    p.add_argument("--no-figures", action="store_true", help="skip the figure")
+    p.add_argument("--check", action="store_true", help="exit 1 when an expected direction is not met")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("sweep", help="run a scenario over a grid of one or two parameters, in parallel")
+    p.add_argument("scenario", type=Path, help="scenario file (TOML)")
+    p.add_argument("--parameter", required=True, help="key path in the scenario, e.g. stenosis.0.area_reduction_percent")
+    p.add_argument("--values", required=True, type=_values, help="comma-separated values")
+    p.add_argument("--parameter2", help="a second key path (two-parameter grid)")
+    p.add_argument("--values2", type=_values, help="its comma-separated values")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: the cores)")
+    p.add_argument("--data", type=Path, default=data.DATA_DIR, help="folder of the data files (default: data/)")
+    p.add_argument("--results", type=Path, help="output folder (default: results/sweep/<scenario>)")
+    p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("summarise", help="print the key numbers of a results folder")
     p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")

@@ -60,9 +60,16 @@ def check_options(options: Options, ds: DataSet) -> None:
 
 
 def vessel_rlc(ds: DataSet, vessel: Vessel) -> physics.RLC:
+    """R, L, C of a whole vessel: formulas (1)-(3), summed over its segments when its area
+    changes along it (the radius follows the area; wall thickness and modulus are kept)."""
     p = vessel.properties
-    return physics.vessel_rlc(p.length_m, p.area_m2, p.radius_m, p.thickness_m, p.modulus_pa,
-                              ds.viscosity_pa_s, ds.density_kg_m3)
+    r = l = c = 0.0
+    for fraction, area_factor in vessel.segments:
+        area = p.area_m2 * area_factor
+        part = physics.vessel_rlc(p.length_m * fraction, area, p.radius_m * area_factor ** 0.5, p.thickness_m,
+                                  p.modulus_pa, ds.viscosity_pa_s, ds.density_kg_m3)
+        r, l, c = r + part.r_pa_s_per_m3, l + part.l_pa_s2_per_m3, c + part.c_m3_per_pa
+    return physics.RLC(r * vessel.r_factor, l, c)
 
 
 @dataclass(frozen=True)

@@ -201,13 +201,20 @@ class VesselRow:
 
 @dataclass(frozen=True)
 class Vessel:
-    """One vessel of the body tree: its properties and its place in the tree."""
+    """One vessel of the body tree: its properties and its place in the tree.
+
+    ``segments`` describe a vessel whose area changes along it (a stenosis or an
+    aneurysm over part of its length): (fraction of the length, area factor) pairs
+    summing to 1 in length; R, L and C are the sums of the segments' formulas (1)-(3).
+    ``r_factor`` scales the resistance (a bed's peripheral resistance change)."""
 
     name: str
     parent: str | None
     properties: VesselRow
     mirrored: bool  # True when the properties are borrowed from another vessel's row
     source: str
+    segments: tuple[tuple[float, float], ...] = ((1.0, 1.0),)
+    r_factor: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -259,6 +266,9 @@ class DataSet:
     beats: dict[str, Beat]
     valve_sets: dict[str, dict[str, Valve]]
     files: dict[str, str] = field(default_factory=dict)
+    # valve -> added series resistance (stenosis) / parallel leak resistance (regurgitation), Pa s/m^3
+    valve_series_r: dict[str, float] = field(default_factory=dict)
+    valve_leak_r: dict[str, float] = field(default_factory=dict)
 
     def vessel(self, name: str) -> Vessel:
         for v in self.vessels:

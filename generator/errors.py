@@ -26,9 +26,12 @@ class Problem:
     value: str | None = None
     unit: str | None = None
     allowed: str | None = None
+    line: int | None = None  # 1-based line of a text file (TOML scenarios)
 
     def __str__(self) -> str:
         where = self.file
+        if self.line is not None:
+            where += f", line {self.line}"
         if self.row is not None:
             where += f", row {self.row}"
         if self.column is not None:

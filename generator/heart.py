@@ -47,9 +47,43 @@ def value_at(beat: Beat, fraction: float) -> float:
     return p[-1]
 
 
-def valve_elements(valve: str, model: str, upstream: str, downstream: str) -> list[Element]:
-    """Flow meter and diode of one valve; the meter's current is the valve flow."""
+def valve_elements(valve: str, model: str, upstream: str, downstream: str, series_ohm: float | None = None,
+                   leak_ohm: float | None = None) -> list[Element]:
+    """Flow meter and diode of one valve; the meter's current is the valve flow.
+
+        upstream ──(V_flow_x)── x_in ──[R_x_stenosis]── x_valve ──▶|── downstream
+                                  └──────────[R_x_leak]──────────────────┘
+    ``series_ohm``: valve stenosis (an added series resistance); ``leak_ohm``: regurgitation
+    (a leak across the closed valve)."""
     inner = f"{valve}_in"
     meter = Element(f"V_flow_{valve}", (upstream, inner), value=0.0)
     kind = "X" if model in SUBCIRCUIT_MODELS else "D"
-    return [meter, Element(f"{kind}_{valve}", (inner, downstream), model=model)]
+    out = [meter]
+    anode = inner
+    if series_ohm:
+        anode = f"{valve}_valve"
+        out.append(Element(f"R_{valve}_stenosis", (inner, anode), series_ohm))
+    out.append(Element(f"{kind}_{valve}", (anode, downstream), model=model))
+    if leak_ohm:
+        out.append(Element(f"R_{valve}_leak", (inner, downstream), leak_ohm))
+    return out
+
+
+def warp_systole(beat: Beat, systole: float, current: float) -> Beat:
+    """The same beat with its times warped so that the point at t_fraction ``current`` (the
+    end of contraction and relaxation) moves to ``systole``; linear on either side."""
+    import dataclasses
+
+    times = tuple(t * systole / current if t <= current else systole + (t - current) * (1 - systole) / (1 - current)
+                  for t in beat.t_fraction)
+    return dataclasses.replace(beat, t_fraction=times)
+
+
+def systole_fraction(beat) -> float:
+    """t_fraction of the first point after the peak within a quarter of the pulse of the start."""
+    p = beat.pressure_mmhg
+    i_peak = max(range(len(p)), key=lambda i: p[i])
+    for t, v in zip(beat.t_fraction[i_peak:], p[i_peak:]):
+        if v <= p[0] + 0.25 * (p[i_peak] - p[0]):
+            return t
+    return beat.t_fraction[-1]

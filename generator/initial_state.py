@@ -76,7 +76,7 @@ def mean_flow_state(ds, circuit: Circuit, layout, conv: units.Convention) -> dic
     q0_amp = conv.amp(ds.parameters["initial_flow"].value)
     la_minus_ra_v = ds.parameters["initial_la_minus_ra"].value  # 1 V = 1 mmHg
     heart_caps = set(layout.ventricle_cap.values())
-    elements = [e for e in circuit.elements() if e.kind in "RLC" and e.name not in heart_caps]
+    elements = [e for e in circuit.elements() if e.kind in "RLC" and e.name not in layout.heart_elements]
     nodes = sorted({n for e in elements for n in e.nodes if n != GROUND})
     resistors = [(e.nodes[0], e.nodes[1], e.value) for e in elements if e.kind == "R"]
     shorts = [(e.name, e.nodes[0], e.nodes[1]) for e in elements if e.kind == "L"]

@@ -81,6 +81,18 @@ def cli_cold(conv: str) -> float:
         return time.perf_counter() - t0
 
 
+SWEEP = ["scenarios/carotid_stenosis_70.toml", "--parameter", "stenosis.0.area_reduction_percent",
+         "--values", "0,10,20,30,40,50,60,70,80,90"]
+
+
+def sweep_wall(jobs: int) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "generator", "sweep", *SWEEP, "--jobs", str(jobs), "--results", tmp],
+                       cwd=ROOT, check=True, capture_output=True)
+        return time.perf_counter() - t0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     ap.add_argument("--repeat", type=int, default=7)
@@ -120,6 +132,13 @@ def main() -> int:
               "a tenfold finer step (period / 10 N), largest pressure difference over the beat:", "",
               "| convention | N (steps per beat) | site | max difference (mmHg) |", "|---|---|---|---|"]
     lines += [f"| {c} | {n} | {s} | {d:.3f} |" for c, n, s, d in accuracy]
+    serial = statistics.median(sweep_wall(1) for _ in range(max(3, args.repeat // 2)))
+    parallel = statistics.median(sweep_wall(os.cpu_count() or 2) for _ in range(max(3, args.repeat // 2)))
+    lines += ["", "10-point stenosis sweep (`hemospice sweep " + " ".join(SWEEP) + "`), whole command, cold:", "",
+              "| workers | wall time (s) |", "|---|---|",
+              f"| 1 | {serial:.2f} |", f"| {os.cpu_count()} | {parallel:.2f} |", "",
+              f"Speed-up {serial / parallel:.2f} on {os.cpu_count()} cores (process start-up and the two "
+              "imports of numpy and matplotlib are included)."]
     report = "\n".join(lines) + "\n"
     print(report)
     if args.output:

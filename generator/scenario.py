@@ -1,0 +1,366 @@
+"""Scenarios: changes to the base model, read from TOML, validated, applied to a copy.
+
+A scenario file (gallery in ``scenarios/``; every key below is optional except ``name``):
+
+    name = "70 % right internal carotid stenosis"
+    note = "why, and what physiology predicts"
+    sites = ["r_int_carotid", "asc_aorta"]        # waveforms to overlay (vessels or blocks)
+
+    [model]                                      # circuit choices
+    convention = "paper"                         # or "consistent"
+    valve_set = "default"
+    compartments = 1
+
+    [[stenosis]]                                 # also an occlusion (up to 99.9 %)
+    vessel = "r_int_carotid"
+    area_reduction_percent = 70                  # 0 <= x < 100
+    length_fraction = 1.0                        # the narrowed part of the vessel, 0 < f <= 1
+
+    [[aneurysm]]
+    vessel = "abdominal_aorta_2"
+    area_increase_percent = 150                  # 0 < x <= 1000
+    length_fraction = 0.5
+
+    [stiffening]                                 # Young's modulus x factor
+    factor = 2.0                                 # 0.1 <= factor <= 10
+    vessels = ["asc_aorta", "thoracic_aorta"]    # default: every vessel
+
+    [peripheral_resistance]                      # arterioles (default) or named beds
+    factor = 1.4                                 # 0.1 <= factor <= 10
+    beds = ["coeliac"]                           # terminal vessels; default: the arteriole block
+
+    [heart_rate]
+    hz = 2.0                                     # 0.5 <= hz <= 3.5
+
+    [[valve_stenosis]]                           # an added series resistance
+    valve = "aortic"
+    resistance_pa_s_per_ml = 20                  # > 0
+
+    [[valve_regurgitation]]                      # a leak across the valve
+    valve = "mitral"
+    leak_resistance_pa_s_per_ml = 150            # > 0
+
+    [[expect]]                                   # direction tests (tests/test_scenarios.py)
+    metric = "terminal_bed_flow_ml_s.r_int_carotid"   # a key path of summary.json
+    change = "decrease"                          # "increase" or "decrease"
+    at_least_percent = 50                        # optional: the relative change, at least
+
+Stenosis and aneurysm recompute R, L and C from formulas (1)-(3) with the changed area
+over the changed part of the vessel (the radius follows the area; the wall keeps its
+thickness and modulus). Heart rate: the beat is rescaled by Bazett's rule, the duration
+of contraction and relaxation proportional to the square root of the period
+(S' = S sqrt(T'/T)), diastole taking the rest; at most 0.85 of the beat.
+A nonlinear stenosis pressure loss (Young-Tsai) is not implemented.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import units
+from .compartments import Options
+from .data import VALVES, DataSet
+from .errors import InputError, Problem, suggest
+from .heart import systole_fraction, warp_systole
+
+TOP_KEYS = {"name", "note", "sites", "model", "stenosis", "aneurysm", "stiffening", "peripheral_resistance",
+            "heart_rate", "valve_stenosis", "valve_regurgitation", "expect"}
+TABLE_KEYS = {
+    "model": {"convention", "valve_set", "compartments"},
+    "stenosis": {"vessel", "area_reduction_percent", "length_fraction"},
+    "aneurysm": {"vessel", "area_increase_percent", "length_fraction"},
+    "stiffening": {"factor", "vessels"},
+    "peripheral_resistance": {"factor", "beds"},
+    "heart_rate": {"hz"},
+    "valve_stenosis": {"valve", "resistance_pa_s_per_ml"},
+    "valve_regurgitation": {"valve", "leak_resistance_pa_s_per_ml"},
+    "expect": {"metric", "change", "at_least_percent", "at_most_percent"},
+}
+RANGES = {  # key: (low, low inclusive, high, high inclusive, unit)
+    "area_reduction_percent": (0.0, True, 100.0, False, "%"),
+    "area_increase_percent": (0.0, False, 1000.0, True, "%"),
+    "length_fraction": (0.0, False, 1.0, True, ""),
+    "factor": (0.1, True, 10.0, True, ""),
+    "hz": (0.5, True, 3.5, True, "Hz"),
+    "resistance_pa_s_per_ml": (0.0, False, 1e4, True, "Pa s/ml"),
+    "leak_resistance_pa_s_per_ml": (0.0, False, 1e6, True, "Pa s/ml"),
+    "compartments": (1, True, 64, True, ""),
+    "at_least_percent": (0.0, True, 1e6, True, "%"),
+    "at_most_percent": (0.0, True, 1e6, True, "%"),
+}
+MAX_SYSTOLE_FRACTION = 0.85
+
+
+@dataclass
+class Expectation:
+    metric: str
+    change: str
+    at_least_percent: float | None = None
+    at_most_percent: float | None = None
+
+
+@dataclass
+class Scenario:
+    name: str
+    note: str
+    path: str
+    raw: dict
+    options: Options
+    sites: list[str] = field(default_factory=list)
+    expectations: list[Expectation] = field(default_factory=list)
+
+
+def _line_of(text: str, table: str | None, index: int, key: str | None) -> int | None:
+    """Best-effort line number (1-based) of ``key`` in the index-th [table] / [[table]]."""
+    lines = text.splitlines()
+    start, count = 0, -1
+    if table is not None:
+        header = re.compile(r"^\s*\[\[?\s*" + re.escape(table) + r"\s*\]\]?\s*(#.*)?$")
+        for i, line in enumerate(lines):
+            if header.match(line):
+                count += 1
+                if count == index:
+                    start = i
+                    break
+        else:
+            return None
+        if key is None:
+            return start + 1
+    keypat = re.compile(r"^\s*" + re.escape(key or "") + r"\s*=")
+    for i in range(start + (1 if table else 0), len(lines)):
+        if table is not None and i > start and re.match(r"^\s*\[", lines[i]):
+            break
+        if keypat.match(lines[i]):
+            return i + 1
+    return start + 1 if table else None
+
+
+def load(path: Path | str, ds: DataSet) -> Scenario:
+    """Read and validate a scenario; one InputError lists every problem (file, line, value)."""
+    path = Path(path)
+    file = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+        raw = tomllib.loads(text)
+    except FileNotFoundError:
+        raise InputError([Problem(file, "no such scenario file")]) from None
+    except UnicodeDecodeError:
+        raise InputError([Problem(file, "not UTF-8 text")]) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError([Problem(file, f"not valid TOML: {exc}")]) from None
+    return from_dict(raw, text, file, ds)
+
+
+def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
+    """Validate a parsed scenario (``text``: its source, for line numbers)."""
+    problems: list[Problem] = []
+    vessels = [v.name for v in ds.vessels]
+    terminals = ds.terminal_vessels()
+
+    def where(table, index, key):
+        return _line_of(text, table, index, key)
+
+    def problem(msg, table=None, index=0, key=None, value=None, allowed=None, unit=None):
+        problems.append(Problem(file, msg, None, key, None if value is None else str(value), unit, allowed,
+                                line=where(table, index, key)))
+
+    for key in raw:
+        if key not in TOP_KEYS:
+            problem(f"unknown key '{key}'{suggest(key, TOP_KEYS)}", key=key, allowed=", ".join(sorted(TOP_KEYS)))
+    if not isinstance(raw.get("name"), str) or not raw.get("name", "").strip():
+        problem("a scenario needs a name (name = \"...\")", key="name")
+
+    def entries(table: str) -> list[dict]:
+        value = raw.get(table)
+        if value is None:
+            return []
+        return value if isinstance(value, list) else [value]
+
+    def number(table, i, entry, key, required=True):
+        if key not in entry:
+            if required:
+                problem(f"[{table}] needs '{key}'", table, i, None)
+            return None
+        v = entry[key]
+        lo, lo_in, hi, hi_in, unit = RANGES[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            problem(f"'{key}' must be a finite number", table, i, key, v, unit=unit)
+            return None
+        if (v < lo or (v == lo and not lo_in)) or (v > hi or (v == hi and not hi_in)):
+            allowed = f"{'≥' if lo_in else '>'} {lo:g} and {'≤' if hi_in else '<'} {hi:g}" + (f" {unit}" if unit else "")
+            problem(f"'{key}' out of range", table, i, key, v, allowed=allowed, unit=unit)
+            return None
+        return float(v)
+
+    def name_in(table, i, entry, key, choices, what):
+        v = entry.get(key)
+        if v is None:
+            problem(f"[{table}] needs '{key}'", table, i, None)
+            return None
+        if v not in choices:
+            problem(f"unknown {what}{suggest(str(v), choices)}", table, i, key, v)
+            return None
+        return v
+
+    for table, keys in TABLE_KEYS.items():
+        for i, entry in enumerate(entries(table)):
+            if not isinstance(entry, dict):
+                problem(f"'{table}' must be a table", table, i)
+                continue
+            for k in entry:
+                if k not in keys:
+                    problem(f"unknown key '{k}' in [{table}]{suggest(k, keys)}", table, i, k,
+                            allowed=", ".join(sorted(keys)))
+
+    # model choices
+    m = raw.get("model", {}) if isinstance(raw.get("model", {}), dict) else {}
+    convention = m.get("convention", units.DEFAULT_CONVENTION)
+    if convention not in units.CONVENTIONS:
+        problem(f"unknown unit convention{suggest(str(convention), units.CONVENTIONS)}", "model", 0, "convention",
+                convention, allowed=", ".join(units.CONVENTIONS))
+    valve_set = m.get("valve_set", "default")
+    if valve_set not in ds.valve_sets:
+        problem(f"unknown valve set{suggest(str(valve_set), ds.valve_sets)}", "model", 0, "valve_set", valve_set,
+                allowed=", ".join(sorted(ds.valve_sets)))
+    n = number("model", 0, m, "compartments", required=False) if "compartments" in m else 1
+
+    # one change of area per vessel
+    touched: dict[str, str] = {}
+    for table in ("stenosis", "aneurysm"):
+        for i, entry in enumerate(entries(table)):
+            if not isinstance(entry, dict):
+                continue
+            v = name_in(table, i, entry, "vessel", vessels, "vessel")
+            number(table, i, entry, "area_reduction_percent" if table == "stenosis" else "area_increase_percent")
+            if "length_fraction" in entry:
+                number(table, i, entry, "length_fraction")
+            if v is not None:
+                if v in touched:
+                    problem(f"conflicting changes to vessel '{v}': {touched[v]} and {table}", table, i, "vessel", v,
+                            allowed="one stenosis or aneurysm per vessel")
+                touched[v] = table
+    for table in ("stiffening", "peripheral_resistance"):
+        for i, entry in enumerate(entries(table)):
+            if isinstance(entry, dict):
+                number(table, i, entry, "factor")
+                listed = entry.get("vessels" if table == "stiffening" else "beds", [])
+                choices = vessels if table == "stiffening" else terminals
+                for name in listed if isinstance(listed, list) else [listed]:
+                    if name not in choices:
+                        what = "vessel" if table == "stiffening" else "terminal vessel (bed)"
+                        problem(f"unknown {what}{suggest(str(name), choices)}", table, i,
+                                "vessels" if table == "stiffening" else "beds", name)
+    for i, entry in enumerate(entries("heart_rate")):
+        if isinstance(entry, dict):
+            number("heart_rate", i, entry, "hz")
+    for table, key in (("valve_stenosis", "resistance_pa_s_per_ml"), ("valve_regurgitation", "leak_resistance_pa_s_per_ml")):
+        seen = set()
+        for i, entry in enumerate(entries(table)):
+            if isinstance(entry, dict):
+                valve = name_in(table, i, entry, "valve", VALVES, "valve")
+                number(table, i, entry, key)
+                if valve in seen:
+                    problem(f"conflicting changes: valve '{valve}' given twice in [[{table}]]", table, i, "valve", valve)
+                seen.add(valve)
+    expectations = []
+    for i, entry in enumerate(entries("expect")):
+        if not isinstance(entry, dict):
+            continue
+        change = entry.get("change")
+        if change not in ("increase", "decrease"):
+            problem("'change' must be \"increase\" or \"decrease\"", "expect", i, "change", change)
+        for k in ("at_least_percent", "at_most_percent"):
+            if k in entry:
+                number("expect", i, entry, k)
+        if not isinstance(entry.get("metric"), str):
+            problem("[[expect]] needs 'metric', a key path of summary.json", "expect", i, "metric")
+        else:
+            expectations.append(Expectation(entry["metric"], str(change), entry.get("at_least_percent"),
+                                            entry.get("at_most_percent")))
+    sites = raw.get("sites", ["asc_aorta"])
+    site_choices = vessels + list(ds.blocks)
+    for s in sites if isinstance(sites, list) else [sites]:
+        if s not in site_choices:
+            problem(f"unknown site{suggest(str(s), site_choices)}", None, 0, "sites", s)
+    if problems:
+        raise InputError(problems)
+    return Scenario(raw["name"], str(raw.get("note", "")), file, raw,
+                    Options(convention, int(n or 1), (), valve_set), list(sites), expectations)
+
+
+def apply(ds: DataSet, sc: Scenario) -> DataSet:
+    """A copy of the data set with the scenario's changes."""
+    raw = sc.raw
+
+    def entries(table):
+        value = raw.get(table)
+        return [] if value is None else value if isinstance(value, list) else [value]
+
+    vessels = {v.name: v for v in ds.vessels}
+    for table, key, sign in (("stenosis", "area_reduction_percent", -1), ("aneurysm", "area_increase_percent", 1)):
+        for e in entries(table):
+            v = vessels[e["vessel"]]
+            f = float(e.get("length_fraction", 1.0))
+            factor = 1 + sign * float(e[key]) / 100
+            segments = ((f, factor),) if f >= 1.0 else ((1 - f, 1.0), (f, factor))
+            vessels[v.name] = dataclasses.replace(v, segments=segments)
+    for e in entries("stiffening"):
+        names = e.get("vessels") or list(vessels)
+        for name in names:
+            v = vessels[name]
+            props = dataclasses.replace(v.properties, modulus_pa=v.properties.modulus_pa * float(e["factor"]))
+            vessels[name] = dataclasses.replace(v, properties=props)
+    blocks = dict(ds.blocks)
+    for e in entries("peripheral_resistance"):
+        if e.get("beds"):
+            for name in e["beds"]:
+                vessels[name] = dataclasses.replace(vessels[name], r_factor=vessels[name].r_factor * float(e["factor"]))
+        else:
+            b = blocks["arterioles"]
+            blocks["arterioles"] = dataclasses.replace(b, r_pa_s_per_m3=b.r_pa_s_per_m3 * float(e["factor"]))
+    params, beats = dict(ds.parameters), dict(ds.beats)
+    for e in entries("heart_rate"):
+        old_t = 1.0 / params["heart_rate"].value
+        new_t = 1.0 / float(e["hz"])
+        params["heart_rate"] = dataclasses.replace(params["heart_rate"], value=float(e["hz"]),
+                                                   source=f"scenario {sc.name}")
+        for chamber, beat in beats.items():
+            s0 = systole_fraction(beat)
+            s1 = min(MAX_SYSTOLE_FRACTION, s0 * math.sqrt(old_t / new_t))  # S'/T' = (S/T) sqrt(T/T')
+            beats[chamber] = warp_systole(beat, s1, s0)
+    series = dict(ds.valve_series_r)
+    for e in entries("valve_stenosis"):
+        series[e["valve"]] = units.resistance_pa_s_per_ml_to_si(float(e["resistance_pa_s_per_ml"]))
+    leak = dict(ds.valve_leak_r)
+    for e in entries("valve_regurgitation"):
+        leak[e["valve"]] = units.resistance_pa_s_per_ml_to_si(float(e["leak_resistance_pa_s_per_ml"]))
+    return dataclasses.replace(ds, vessels=[vessels[v.name] for v in ds.vessels], blocks=blocks, parameters=params,
+                               beats=beats, valve_series_r=series, valve_leak_r=leak)
+
+
+def metric(summary: dict, path: str) -> float:
+    """A value of summary.json by its key path, e.g. ``vessels.r_femoral.mean_mmhg``."""
+    node = summary
+    for part in path.split("."):
+        node = node[part]
+    return float(node)
+
+
+def check_expectations(sc: Scenario, base: dict, changed: dict) -> list[tuple[Expectation, float, float, bool]]:
+    """(expectation, base value, scenario value, met) for each [[expect]]."""
+    out = []
+    for e in sc.expectations:
+        b, s = metric(base, e.metric), metric(changed, e.metric)
+        rel = (s - b) / abs(b) * 100 if b else math.inf
+        ok = (s > b) if e.change == "increase" else (s < b)
+        if e.at_least_percent is not None:
+            ok = ok and abs(rel) >= e.at_least_percent
+        if e.at_most_percent is not None:
+            ok = ok and abs(rel) <= e.at_most_percent
+        out.append((e, b, s, ok))
+    return out

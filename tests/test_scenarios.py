@@ -1,0 +1,126 @@
+"""Scenarios: the gallery's physiological directions, the formulas behind a stenosis,
+sweeps with a failing point, and every bad input with its wording."""
+
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT
+from generator import compare, compartments, scenario
+from generator.errors import InputError
+from simulators import require_ngspice
+
+GALLERY = sorted((ROOT / "scenarios").glob("*.toml"))
+
+
+def test_gallery_has_at_least_six_scenarios():
+    assert len(GALLERY) >= 6
+
+
+@pytest.mark.parametrize("path", GALLERY, ids=[p.stem for p in GALLERY])
+def test_gallery_direction(dataset, path):
+    require_ngspice()
+    sc = scenario.load(path, dataset)
+    assert sc.expectations, "every gallery scenario states what physiology predicts"
+    result = compare.compare(dataset, sc)
+    failed = [(e.metric, e.change, b, s) for e, b, s, ok in result["checks"] if not ok]
+    assert not failed, compare.expectations_text(sc, result["checks"])
+
+
+def test_stenosis_recomputes_formulas(dataset, tmp_path):
+    # full length, 70 %: A -> 0.3 A, so R x 1/0.09 (formula 1), L x 1/0.3 (2), C x 0.3^1.5 (3: r^3)
+    f = tmp_path / "s.toml"
+    f.write_text('name = "s"\n[[stenosis]]\nvessel = "r_femoral"\narea_reduction_percent = 70\n')
+    ds2 = scenario.apply(dataset, scenario.load(f, dataset))
+    a = compartments.vessel_rlc(dataset, dataset.vessel("r_femoral"))
+    b = compartments.vessel_rlc(ds2, ds2.vessel("r_femoral"))
+    assert b.r_pa_s_per_m3 / a.r_pa_s_per_m3 == pytest.approx(1 / 0.09, rel=1e-12)
+    assert b.l_pa_s2_per_m3 / a.l_pa_s2_per_m3 == pytest.approx(1 / 0.3, rel=1e-12)
+    assert b.c_m3_per_pa / a.c_m3_per_pa == pytest.approx(0.3 ** 1.5, rel=1e-12)
+    # over a fifth of its length: R = R0 (0.8 + 0.2 / 0.09)
+    f.write_text('name = "s"\n[[stenosis]]\nvessel = "r_femoral"\narea_reduction_percent = 70\nlength_fraction = 0.2\n')
+    ds3 = scenario.apply(dataset, scenario.load(f, dataset))
+    c = compartments.vessel_rlc(ds3, ds3.vessel("r_femoral"))
+    assert c.r_pa_s_per_m3 / a.r_pa_s_per_m3 == pytest.approx(0.8 + 0.2 / 0.09, rel=1e-12)
+
+
+def test_heart_rate_rule(dataset, tmp_path):
+    from generator.heart import systole_fraction
+
+    f = tmp_path / "hr.toml"
+    f.write_text('name = "hr"\n[heart_rate]\nhz = 2.0\n')
+    ds2 = scenario.apply(dataset, scenario.load(f, dataset))
+    s0, s1 = systole_fraction(dataset.beats["left"]), systole_fraction(ds2.beats["left"])
+    # Bazett: S' = S sqrt(T'/T), so S'/T' = (S/T) sqrt(T/T') = s0 sqrt(2.0 / 1.219)
+    assert s1 == pytest.approx(min(0.85, s0 * (2.0 / 1.219) ** 0.5), rel=1e-9)
+    assert ds2.parameters["heart_rate"].value == 2.0
+
+
+def bad(tmp_path, dataset, text):
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    with pytest.raises(InputError) as info:
+        scenario.load(f, dataset)
+    return str(info.value)
+
+
+def test_unknown_vessel_suggests(tmp_path, dataset):
+    msg = bad(tmp_path, dataset, 'name = "x"\n\n[[stenosis]]\nvessel = "r_femorl"\narea_reduction_percent = 50\n')
+    assert "bad.toml, line 4, column 'vessel': unknown vessel (did you mean 'r_femoral'?) (value 'r_femorl')" in msg
+
+
+def test_area_reduction_of_100_percent_refused(tmp_path, dataset):
+    msg = bad(tmp_path, dataset, 'name = "x"\n[[stenosis]]\nvessel = "r_femoral"\narea_reduction_percent = 100\n')
+    assert ("line 4, column 'area_reduction_percent': 'area_reduction_percent' out of range (value '100' %); "
+            "allowed: ≥ 0 and < 100 %") in msg
+
+
+def test_negative_modulus_factor_refused(tmp_path, dataset):
+    msg = bad(tmp_path, dataset, 'name = "x"\n[stiffening]\nfactor = -2\n')
+    assert "line 3, column 'factor': 'factor' out of range (value '-2'); allowed: ≥ 0.1 and ≤ 10" in msg
+
+
+def test_conflicting_changes_to_one_vessel(tmp_path, dataset):
+    msg = bad(tmp_path, dataset, 'name = "x"\n[[stenosis]]\nvessel = "coeliac"\narea_reduction_percent = 50\n'
+                                 '[[aneurysm]]\nvessel = "coeliac"\narea_increase_percent = 50\n')
+    assert ("line 6, column 'vessel': conflicting changes to vessel 'coeliac': stenosis and aneurysm "
+            "(value 'coeliac'); allowed: one stenosis or aneurysm per vessel") in msg
+
+
+def test_unknown_keys_valves_and_beds(tmp_path, dataset):
+    msg = bad(tmp_path, dataset, 'name = "x"\nstenosys = 1\n[[valve_stenosis]]\nvalve = "aortc"\n'
+                                 'resistance_pa_s_per_ml = 5\n[peripheral_resistance]\nfactor = 2\nbeds = ["r_femoral"]\n')
+    assert "line 2, column 'stenosys': unknown key 'stenosys' (did you mean 'stenosis'?)" in msg
+    assert "line 4, column 'valve': unknown valve (did you mean 'aortic'?) (value 'aortc')" in msg
+    assert ("line 8, column 'beds': unknown terminal vessel (bed) (did you mean 'r_peroneal'?) "
+            "(value 'r_femoral')") in msg
+
+
+def test_not_toml(tmp_path, dataset):
+    assert "bad.toml: not valid TOML: " in bad(tmp_path, dataset, 'name = "x\n')
+
+
+def test_nothing_runs_on_bad_input(tmp_path, capsys):
+    from generator import cli
+
+    f = tmp_path / "bad.toml"
+    f.write_text('name = "x"\n[heart_rate]\nhz = 50\n')
+    out = tmp_path / "out"
+    assert cli.main(["compare", str(f), "--results", str(out)]) == 2
+    assert "'hz' out of range (value '50' Hz); allowed: ≥ 0.5 and ≤ 3.5 Hz" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_sweep_reports_a_failed_point_and_completes(tmp_path):
+    require_ngspice()
+    rows, _ = compare.sweep(Path("data"), ROOT / "scenarios" / "carotid_stenosis_70.toml",
+                            [("stenosis.0.area_reduction_percent", [50.0, 100.0])], jobs=2, progress=False)
+    ok, failed = rows[0], rows[1]
+    assert ok["error"] == "" and ok["steady_state"] is True
+    assert "out of range" in failed["error"] and failed["cardiac_output_ml_s"] == ""
+    assert compare.sweep_csv(rows).count("\n") == 3
+
+
+def test_sweep_unknown_parameter():
+    with pytest.raises(InputError, match="no such entry in the scenario"):
+        compare.set_path({"stenosis": [{"vessel": "x", "area_reduction_percent": 1}]}, "stenosis.0.area", 5)
