@@ -31,8 +31,9 @@ TERMINAL_NODE = "arterioles_in"
 DIODE_LIBRARY_PATH = PROJECT_ROOT / "models" / "diodes.lib"
 DIODE_LIBRARY = "../models/diodes.lib"  # as seen from netlists/
 INTEGRATION_METHOD = "gear"
+MIN_STEP_S = 1e-6  # a smaller .tran step is refused before anything runs
 ARTERIOLE_C_AT_INLET = True
-LIMITS = {"beats": (1, 10_000), "steps_per_beat": (20, 100_000)}
+LIMITS = {"beats": (1, 10_000), "steps_per_beat": (20, 1_000_000)}
 
 
 # Output step and largest time step = period / steps_per_beat. Measured with
@@ -231,6 +232,10 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
         layout.vessel_node[name] = name if name.endswith("atrium") else f"{name}_out"
 
     step = period / experiment.steps(options.convention)
+    if step < MIN_STEP_S:
+        raise InputError([Problem("option --steps-per-beat", "time step below the limit",
+                                  value=f"{step:.3g} s (period {period:.4g} s / {experiment.steps(options.convention)})",
+                                  allowed=f"at least {MIN_STEP_S:g} s (MIN_STEP_S in generator/assemble.py)")])
     header = [
         f"hemospice {__version__}: closed-loop cardiovascular circuit after Ghasemalizadeh et al.",
         f"made by: {canonical_command(options, experiment)}",
