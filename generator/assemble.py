@@ -25,6 +25,7 @@ from .compartments import Options
 from .data import PROJECT_ROOT, DataSet
 from .errors import InputError, Problem
 from .fileio import number
+from .initial_state import mean_flow_state
 
 ROOT_NODE = "aortic_root"
 TERMINAL_NODE = "arterioles_in"
@@ -256,7 +257,6 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
         tran=(step, experiment.beats * period, step), uic=True,
         options=(("method", INTEGRATION_METHOD),))
     if state is None:
-        from .initial_state import mean_flow_state
         circuit = with_state(circuit, mean_flow_state(ds, circuit, layout, conv))
     return circuit, layout
 

@@ -16,13 +16,17 @@ from __future__ import annotations
 import copy
 import csv
 import io
+import itertools
 import math
 import sys
 import time
+import tomllib
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from . import metrics, scenario
+from .data import load as load_data
+from .plots import save_figure
 from .data import PROJECT_ROOT, DataSet
 from .errors import HemospiceError, InputError, Problem
 from .fileio import atomic_write_text
@@ -63,16 +67,11 @@ def rows_csv(rows) -> str:
 
 
 def overlay_figure(sc, runs: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from .plots import _save
 
     fig, axes = plt.subplots(1, len(sc.sites), figsize=(4.2 * len(sc.sites), 3.6), squeeze=False)
     for ax, site in zip(axes[0], sc.sites):
-        for label, (summary, keep, ss) in runs.items():
+        for label, (_, keep, ss) in runs.items():
             T = ss.layout.period_s
             beat = keep.window(keep.time_s[-1] - T, keep.time_s[-1])
             ax.plot(beat.time_s - beat.time_s[0], beat.pressure(ss.layout.vessel_node[site]), label=label,
@@ -84,7 +83,7 @@ def overlay_figure(sc, runs: dict, path: Path) -> None:
     axes[0][0].legend()
     fig.suptitle(sc.name, fontsize=10)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def compare(ds: DataSet, sc: scenario.Scenario, out_dir: Path | None = None, figures: bool = True) -> dict:
@@ -149,9 +148,7 @@ def set_path(raw: dict, path: str, value: float) -> dict:
 def _point(args) -> dict:
     """One sweep point, in a worker process."""
     data_dir, text, file, raw, label = args
-    from .data import load
-
-    ds = load(data_dir)
+    ds = load_data(data_dir)
     try:
         sc = scenario.from_dict(raw, text, f"{file} ({label})", ds)
         summary = steady_summary(scenario.apply(ds, sc), sc.options)[0]
@@ -164,9 +161,6 @@ def _point(args) -> dict:
 
 def sweep(data_dir: Path, sc_path: Path, params: list[tuple[str, list[float]]], jobs: int = 2,
           progress: bool = True) -> tuple[list[dict], float]:
-    import itertools
-    import tomllib
-
     text = Path(sc_path).read_text()
     raw = tomllib.loads(text)
     points = []
@@ -191,6 +185,7 @@ def sweep(data_dir: Path, sc_path: Path, params: list[tuple[str, list[float]]], 
                 results[r["label"]] = r
                 _bar(i, len(tasks), progress)
     elapsed = time.perf_counter() - start
+    sites = scenario.from_dict(raw, text, str(sc_path), load_data(data_dir)).sites
     rows = []
     for (combo, _), t in zip(points, tasks):
         r = results[t[4]]
@@ -198,7 +193,7 @@ def sweep(data_dir: Path, sc_path: Path, params: list[tuple[str, list[float]]], 
         row["steady_state"] = r["summary"]["steady_state"] if r["summary"] else ""
         for m in SWEEP_METRICS:
             row[m] = r["summary"][m] if r["summary"] else ""
-        for site in scenario.from_dict(raw, text, str(sc_path), _load(data_dir)).sites:
+        for site in sites:
             if r["summary"]:
                 row[f"{site}_mean_mmhg"] = r["summary"]["vessels"][site]["mean_mmhg"]
                 row[f"{site}_flow_ml_s"] = r["summary"]["vessels"][site].get("mean_flow_ml_s", "")
@@ -207,12 +202,6 @@ def sweep(data_dir: Path, sc_path: Path, params: list[tuple[str, list[float]]], 
         row["error"] = r["error"]
         rows.append(row)
     return rows, elapsed
-
-
-def _load(data_dir):
-    from .data import load
-
-    return load(data_dir)
 
 
 def _bar(done: int, total: int, show: bool) -> None:
@@ -235,12 +224,7 @@ def sweep_csv(rows: list[dict]) -> str:
 
 
 def sweep_figure(rows: list[dict], params, path: Path, title: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from .plots import _save
 
     first = params[0][0]
     keys = [k for k in rows[0] if k.endswith(("_mmhg", "_ml_s")) and k != first]
@@ -263,5 +247,5 @@ def sweep_figure(rows: list[dict], params, path: Path, title: str) -> None:
     failed = [r for r in rows if r["error"]]
     fig.suptitle(title + (f" ({len(failed)} failed points)" if failed else ""), fontsize=10)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
 

@@ -19,6 +19,8 @@ with a diode or diode subcircuit from models/diodes.lib:
 
 from __future__ import annotations
 
+import dataclasses
+
 from .circuit import Element
 from .data import Beat
 
@@ -72,8 +74,6 @@ def valve_elements(valve: str, model: str, upstream: str, downstream: str, serie
 def warp_systole(beat: Beat, systole: float, current: float) -> Beat:
     """The same beat with its times warped so that the point at t_fraction ``current`` (the
     end of contraction and relaxation) moves to ``systole``; linear on either side."""
-    import dataclasses
-
     times = tuple(t * systole / current if t <= current else systole + (t - current) * (1 - systole) / (1 - current)
                   for t in beat.t_fraction)
     return dataclasses.replace(beat, t_fraction=times)

@@ -45,17 +45,16 @@ def peaks(y: np.ndarray, prominence: float = PEAK_PROMINENCE_MMHG) -> list[int]:
     for i in range(1, n - 1):
         if not (y[i] > y[i - 1] and y[i] >= y[i + 1]):
             continue
-        left = y[:i][::-1]
-        right = y[i + 1:]
-
-        def base(side: np.ndarray) -> float:
-            higher = np.nonzero(side > y[i])[0]
-            seg = side if len(higher) == 0 else side[: higher[0]]
-            return float(seg.min()) if len(seg) else float(y[i])
-
-        if y[i] - max(base(left), base(right)) >= prominence:
+        if y[i] - max(_base(y[:i][::-1], y[i]), _base(y[i + 1:], y[i])) >= prominence:
             out.append(i)
     return out
+
+
+def _base(side: np.ndarray, top: float) -> float:
+    """Lowest point of ``side`` before it first rises above ``top`` (a peak's key col)."""
+    higher = np.nonzero(side > top)[0]
+    seg = side if len(higher) == 0 else side[: higher[0]]
+    return float(seg.min()) if len(seg) else float(top)
 
 
 def beat_metrics(w: Waveforms, layout, heart_rate_hz: float) -> dict:

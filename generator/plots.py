@@ -20,7 +20,8 @@ FIGURES = ("right_ventricle.png", "left_ventricle.png", "ascending_aorta.png", "
            "terminal_flows.png")
 
 
-def _save(fig, path: Path) -> None:
+def save_figure(fig, path: Path) -> None:
+    """PNG without metadata that changes between runs, written atomically."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
     plt.close(fig)
@@ -39,7 +40,7 @@ def _pressure_figure(w: Waveforms, node: str, title: str, paper: str, lo: float,
     ax.set_title(f"{title}: {p.max():.1f} / {p.min():.1f} mmHg (paper {paper}: {hi:g} / {lo:g})")
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def heart_figures(w: Waveforms, layout, out_dir: Path) -> list[Path]:
@@ -73,7 +74,7 @@ def path_figure(w: Waveforms, layout, summary: dict, lengths_cm: dict[str, float
     a2.legend()
     a2.grid(alpha=0.3)
     fig.tight_layout()
-    _save(fig, out)
+    save_figure(fig, out)
     return out
 
 
@@ -88,5 +89,5 @@ def beds_figure(summary: dict, out: Path) -> Path:
     ax.set_title(f"mean flow into each terminal bed (total {sum(beds.values()):.1f} ml/s)")
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
-    _save(fig, out)
+    save_figure(fig, out)
     return out

@@ -29,6 +29,7 @@ from .compartments import Options
 from .data import DataSet
 from .errors import HemospiceError
 from .fileio import atomic_write_text
+from .initial_state import stored_volume_ml
 
 KEEP_BEATS = 2
 
@@ -55,8 +56,6 @@ def summarise(ss: steady.SteadyState, ds: DataSet, options: Options, backend: st
     m = metrics.beat_metrics(beat, layout, ds.parameters["heart_rate"].value)
     per = ss.periodicity
     conv = units.convention(options.convention)
-    from .initial_state import stored_volume_ml
-
     summary = {
         **m,
         "beats_simulated": ss.beats_simulated, "simulator_runs": ss.runs,

@@ -24,7 +24,7 @@ from .compartments import Options  # noqa: E402
 from .data import PROJECT_ROOT, DataSet, load_targets  # noqa: E402
 from .fileio import atomic_write_text  # noqa: E402
 from .metrics import VALVES  # noqa: E402
-from .plots import _save  # noqa: E402
+from .plots import save_figure  # noqa: E402
 from .simulate import steady_summary  # noqa: E402
 
 CONFIGS = (("paper", "default"), ("paper", "paper"), ("consistent", "default"), ("consistent", "paper"))
@@ -158,7 +158,7 @@ def report(ds: DataSet, results: dict) -> str:
 
 def figures(results: dict, out_dir: Path = FIGURE_DIR) -> list[Path]:
     out = []
-    for cfg, (summary, keep, ss) in results["runs"].items():
+    for cfg, (_, keep, ss) in results["runs"].items():
         fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
         t = keep.time_s - keep.time_s[0]
         for ax, (node, title, lo, hi) in zip(axes, (
@@ -176,7 +176,7 @@ def figures(results: dict, out_dir: Path = FIGURE_DIR) -> list[Path]:
         fig.suptitle(f"{cfg[0]} convention, {cfg[1]} valve set (dashed: the paper's values)")
         fig.tight_layout()
         path = out_dir / f"{cfg[0]}_{cfg[1]}.png"
-        _save(fig, path)
+        save_figure(fig, path)
         out.append(path)
     return out
 

@@ -17,14 +17,20 @@ Checks (tests/test_verification.py asserts each; tolerances below):
 
 from __future__ import annotations
 
+import csv
+import io
 import math
+import shutil
+import subprocess
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from . import assemble, compartments, run, units
+from . import assemble, compartments, results, run, units
+from .plots import save_figure
+from .run import resolve_includes
 from .circuit import GROUND, Circuit, Element, Section, check
 from .compartments import Options
 from .data import DataSet
@@ -121,8 +127,7 @@ def windkessel_decay(ds: DataSet) -> Check:
 
 def tree_elements(ds: DataSet, options: Options, terminal: str) -> list[Element]:
     """The arterial tree alone as generated, its terminal node renamed ``terminal``."""
-    circuit, layout = assemble.build(ds, options, state={})
-    vessels = {v.name for v in ds.vessels}
+    circuit, _ = assemble.build(ds, options, state={})
     out = []
     for s in circuit.sections:
         if not s.title.startswith("vessel "):
@@ -132,14 +137,10 @@ def tree_elements(ds: DataSet, options: Options, terminal: str) -> list[Element]
             if nodes[0] == nodes[1]:
                 continue  # a terminal vessel's last C, shorted when the terminal node is ground
             out.append(Element(e.name, nodes, e.value, ic=0.0 if e.kind in "CL" else None))
-    assert vessels
     return out
 
 
 def _rows(path_csv: str) -> list[dict]:
-    import csv
-    import io
-
     return list(csv.DictReader(io.StringIO(path_csv)))
 
 
@@ -188,8 +189,8 @@ def impedance_by_recursion(ds: DataSet, options: Options, f_hz: np.ndarray) -> n
     for v in ds.vessels:
         children.setdefault(v.parent or "", []).append(v.name)
     w = 2 * np.pi * f_hz
-    root_pi = True  # the valve-fed root is a pi-section: C/2 at the inlet, C/2 at the outlet
 
+    # the valve-fed root is a pi-section (assemble._vessel_chain): C/2 at its inlet, C/2 at its outlet
     def z_in(v: str, is_root: bool = False) -> np.ndarray:
         kids = children.get(v, [])
         z_down = 1.0 / sum(1.0 / z_in(k) for k in kids) if kids else None
@@ -197,12 +198,12 @@ def impedance_by_recursion(ds: DataSet, options: Options, f_hz: np.ndarray) -> n
         z = z_down
         for k in range(len(comps) - 1, -1, -1):
             r, l, c = comps[k]
-            c_out = c / 2 if (is_root and root_pi and k == 0) else c
+            c_out = c / 2 if (is_root and k == 0) else c
             if z is None:  # the terminal outlet is at 0 V: the last C is shorted
                 z = r + 1j * w * l
             else:
                 z = r + 1j * w * l + 1.0 / (1j * w * c_out + 1.0 / z)
-        if is_root and root_pi:
+        if is_root:
             z = 1.0 / (1j * w * comps[0][2] / 2 + 1.0 / z)
         return z
 
@@ -322,8 +323,6 @@ def conservation(ds: DataSet) -> list[Check]:
             worst, worst_node = m, node
     checks = [Check(f"KCL at every node of R, L, C and sources ({checked} nodes, every sample)", worst / co_amp,
                     KCL_TOL, "of the output", f"worst {worst:.3g} A at {worst_node}; output {co_amp:.4g} A")]
-    from . import results
-
     T = layout.period_s
     t_end = float(raw["time"][-1])
     for chamber, inflow, outflow in (("left", "mitral", "aortic"), ("right", "tricuspid", "pulmonary")):
@@ -360,8 +359,6 @@ def spice_number(text: str) -> float:
 
 
 def gnucap_path() -> str | None:
-    import shutil
-
     return shutil.which("gnucap")
 
 
@@ -371,10 +368,6 @@ def run_gnucap(deck_text: str, nodes: list[str], timeout_s: float = 300.0) -> tu
     gnucap does not read ngspice's `-r` raw output request, so this adapter adds the
     output request to a copy of the deck (the only change), and resolves .include paths
     absolutely (gnucap reads them against its working directory)."""
-    import subprocess
-
-    from .run import resolve_includes
-
     exe = gnucap_path()
     if exe is None:
         raise FileNotFoundError("gnucap is not installed (Debian: apt-get install gnucap)")
@@ -406,7 +399,6 @@ def run_gnucap(deck_text: str, nodes: list[str], timeout_s: float = 300.0) -> tu
 def gnucap_comparison(ds: DataSet) -> dict:
     """The default model from its periodic state, two beats in ngspice and in gnucap; the
     largest pressure difference over the last beat at GNUCAP_SITES."""
-    from .rawfile import RawData  # noqa: F401
     from .simulate import steady_summary
 
     options = Options()
@@ -465,12 +457,7 @@ def default_model_convergence(ds: DataSet, convention: str, counts=MODEL_COUNTS)
 
 
 def _impedance_figure(curves: dict, hr: float, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from .plots import _save
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for conv, d in curves.items():
@@ -489,16 +476,11 @@ def _impedance_figure(curves: dict, hr: float, path: Path) -> None:
     a2.set_xlabel("frequency (Hz)")
     a2.legend(fontsize=8)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def _convergence_figure(results: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from .plots import _save
 
     fig, ax = plt.subplots(figsize=(6, 4))
     for vessel, (errors, order) in results.items():
@@ -509,7 +491,7 @@ def _convergence_figure(results: dict, path: Path) -> None:
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def checks_table(checks: list[Check]) -> list[str]:

@@ -5,7 +5,7 @@ import io
 
 import pytest
 
-from generator import compartments, data
+from generator import compartments
 
 TABLE1_TOLERANCE = 1e-4  # 0.01 %
 ROW7_C_TOLERANCE = 2e-3  # row 7's C is printed with three digits (0.000277)

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from conftest import ROOT
 from generator import assemble, circuit, cli, compartments, data, netlist
-from generator.errors import HemospiceError, InputError
+from generator.errors import InputError
 from simulators import require_ngspice
 
 EXAMPLES = 40  # per property: fixed budget so the suite stays fast (docs/input-checks.md)

@@ -1,6 +1,5 @@
 """The raw reader against ngspice output of a deck with a closed-form answer."""
 
-import math
 import subprocess
 
 import numpy as np

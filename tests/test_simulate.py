@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from generator import cli, compartments, data, run, simulate, steady
+from generator import cli, compartments, run, simulate, steady
 from generator.errors import SimulationError
 from simulators import require_ngspice
 
