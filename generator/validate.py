@@ -151,8 +151,7 @@ def report(ds: DataSet, results: dict) -> str:
               "paper's dicrotic \"two peaks\", which neither convention reproduces with one compartment per vessel.",
               "The calibration was made in the paper convention (the default); the consistent convention is not",
               "tuned to the targets. Its time step is period/4000, because its LC resonances reach about 100 Hz",
-              "(docs/benchmark.md); how many compartments per vessel it needs is the subject of the convergence study",
-              "(issue 6).", ""]
+              "(docs/benchmark.md); how many compartments per vessel it needs is measured in docs/verification.md.", ""]
     return "\n".join(lines)
 
 

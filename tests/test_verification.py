@@ -73,3 +73,12 @@ def test_gnucap_agrees_with_ngspice(dataset):
                                         ("120.05", 120.05), ("1.2E-3", 1.2e-3)])
 def test_spice_number(text, value):
     assert v.spice_number(text) == pytest.approx(value)
+
+
+def test_paper_convention_compartment_count(dataset):
+    """Paper convention: two compartments per vessel bring the aorta and the femoral within 1 mmHg
+    of four (docs/verification.md, 'Compartments per vessel in the default model')."""
+    rows = {r["n"]: r for r in v.default_model_convergence(dataset, "paper", counts=(1, 2, 4))}
+    assert all(r["steady"] for r in rows.values())
+    assert rows[2]["aorta_diff_mmhg"] <= 1.0 and rows[2]["femoral_diff_mmhg"] <= 1.0, rows[2]
+    assert rows[1]["femoral_diff_mmhg"] > rows[2]["femoral_diff_mmhg"]  # refining converges
