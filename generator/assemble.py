@@ -9,9 +9,12 @@ The loop, in the order the netlist lists it (one compartment per block shown):
   pulm_veins_out ─R─ left_atrium ─mitral▶ left_ventricle
 
 Every block and vessel compartment is R (and L when non-zero) in series with C to
-ground at its outlet (``compartments``). Terminal vessels all end on one node,
-``arterioles_in`` (paper: "the vessels which are end to capillaries should be
-connected to the arterioles"), so their last capacitors are in parallel there.
+ground at its outlet (``compartments``), with two exceptions (docs/reconstruction.md):
+the two compartments fed by a valve (ascending aorta, pulmonary arteries) are
+pi-sections C/2 - R - L - C/2, and the arteriole block has its C on its inlet, the
+arterial side of its 72 kOhm. Terminal vessels all end on one node, ``arterioles_in``
+(paper: "the vessels which are end to capillaries should be connected to the
+arterioles"), so their last capacitors are in parallel there.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ DIODE_LIBRARY_PATH = PROJECT_ROOT / "models" / "diodes.lib"
 DIODE_LIBRARY = "../models/diodes.lib"  # as seen from netlists/
 INTEGRATION_METHOD = "gear"
 MIN_STEP_S = 1e-6  # a smaller .tran step is refused before anything runs
-ARTERIOLE_C_AT_INLET = True
+ARTERIOLE_C_AT_INLET = True  # docs/reconstruction.md 4: the arterioles' compliance is arterial
 LIMITS = {"beats": (1, 10_000), "steps_per_beat": (20, 1_000_000)}
 
 
@@ -75,7 +78,6 @@ class Layout:
     convention: str
     vessel_node: dict[str, str] = field(default_factory=dict)  # vessel -> node of its pressure
     vessel_flow: dict[str, str] = field(default_factory=dict)  # vessel -> element of its inflow
-    vessel_outflow: dict[str, str] = field(default_factory=dict)  # vessel -> element of its outflow
     valve_meter: dict[str, str] = field(default_factory=dict)  # valve -> 0 V source
     ventricle_cap: dict[str, str] = field(default_factory=dict)  # chamber -> series capacitor
     ventricle_source: dict[str, str] = field(default_factory=dict)  # chamber -> PWL source
@@ -203,7 +205,6 @@ def build(ds: DataSet, options: Options, experiment: Experiment = Experiment(),
             if e.kind == "C":
                 layout.capacitor_group[e.name] = "systemic_arterial"
         layout.vessel_flow[v.name] = f"L_{v.name}_1"
-        layout.vessel_outflow[v.name] = f"L_{v.name}_{n}"
         # pressure of a vessel: its outlet; a terminal vessel's outlet is the shared
         # arteriole node, so its last internal node (n > 1) or its inlet (n = 1)
         layout.vessel_node[v.name] = (f"{v.name}_out" if v.name not in terminals
