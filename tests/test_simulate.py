@@ -101,12 +101,14 @@ def test_ngspice_error_shows_log_lines(tmp_path):
     assert "nosuchmodel" in msg.lower()
 
 
-def test_timeout(tmp_path):
+def test_timeout_and_progress(tmp_path, capsys):
     require_ngspice()
     deck = tmp_path / "long.cir"
     deck.write_text("* long\nV1 a 0 SIN(0 1 1k)\nR1 a b 1k\nC1 b 0 1u\n.tran 1n 10 0 1n\n.end\n")
-    with pytest.raises(SimulationError, match=r"did not finish within 0.5 s"):
-        run.run_cli(deck, tmp_path, "long", timeout_s=0.5, progress=False)
+    with pytest.raises(SimulationError, match=r"did not finish within 3.5 s"):
+        run.run_cli(deck, tmp_path, "long", timeout_s=3.5, progress=True)
+    # progress is shown once a run takes longer than PROGRESS_AFTER_S (2 s)
+    assert "ngspice running ... 3 s" in capsys.readouterr().err
 
 
 def test_stale_committed_netlist(tmp_path, dataset):
