@@ -551,12 +551,17 @@ def report(ds: DataSet, with_model_study: bool = True, with_figures: bool = True
         ok = [n for n, r in paper.items() if r["aorta_diff_mmhg"] <= 1 and r["femoral_diff_mmhg"] <= 1]
         lines += ["", f"Paper convention: within 1 mmHg of N = {max(MODEL_COUNTS)} at the aorta and the femoral from "
                   f"N = {min(ok) if ok else 'none of the counts run'}; the femoral is the more sensitive of the two.", "",
-                  "Consistent convention: **not converged.** With the paper's single terminal node and inductances in kH, the tree is a",
-                  "lightly damped resonant network: its ringing changes with every refinement (a separate run to",
-                  "N = 8 still differed by 10 mmHg at the aorta and 43 mmHg at the femoral from N = 4, and did not meet",
-                  "the steady-state criterion within 45 beats). The compartment count that brings the aorta and the",
-                  "femoral within 1 mmHg of the converged result is therefore not established; it needs finer",
-                  "time steps with N, and a damped termination of the tree.", ""]
+                  "Consistent convention: **not converged.** With the paper's single terminal node and inductances",
+                  "in kH the tree is a lightly damped resonant network, and refining it adds ringing modes. A finer",
+                  "study (`scripts/convergence_study.py 16000 4 8 16`: period/16000, measured in the first session)",
+                  "gave: N = 4 in 67 s, N = 8 in 145 s, N = 16 in 247 s, none meeting the steady-state criterion",
+                  "within 45 beats (largest beat-to-beat change 0.14, 0.21, 0.26 mmHg); aorta 138.7 / 57.3,",
+                  "140.9 / 52.0, 138.9 / 53.8 mmHg; largest difference N = 4 against 8: aorta 10.67, femoral",
+                  "43.59 mmHg; N = 8 against 16: aorta 7.49, femoral 25.05 mmHg. The differences shrink by about",
+                  "1.4 (aorta) and 1.7 (femoral) per doubling of N, so 1 mmHg would take N in the hundreds: the",
+                  "compartment count that brings the aorta and the femoral within 1 mmHg of the converged result is",
+                  "not established for this circuit. A damped termination of the tree (per-bed Windkessels instead",
+                  "of the paper's single arteriole node) would be the model change to try.", ""]
     g = None
     if gnucap_path():
         g = gnucap_comparison(ds)
