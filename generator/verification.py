@@ -56,6 +56,13 @@ class Check:
         return self.measured <= self.tolerance
 
 
+def _run_text(text: str, name: str):
+    with tempfile.TemporaryDirectory(prefix="hemospice-verify-") as tmp:
+        deck = Path(tmp) / f"{name}.cir"
+        deck.write_text(text)
+        return run.run_cli(deck, Path(tmp), name, progress=False)
+
+
 def _run(elements: list[Element], analyses: list[str] | None, tran: tuple[float, float, float] = (1e-3, 1.0, 1e-3),
          title: str = "* hemospice verification", saves: list[str] = ()):
     c = Circuit(title, [], [], [Section("case", [], elements)], tran, uic=True, options=(("method", "gear"),))
@@ -63,10 +70,7 @@ def _run(elements: list[Element], analyses: list[str] | None, tran: tuple[float,
     text = write(c, analyses)
     if saves:
         text = text.replace("\n.end\n", "\n" + "\n".join(saves) + "\n.end\n")
-    with tempfile.TemporaryDirectory(prefix="hemospice-verify-") as tmp:
-        deck = Path(tmp) / "case.cir"
-        deck.write_text(text)
-        return run.run_cli(deck, Path(tmp), "case", progress=False)
+    return _run_text(text, "case")
 
 
 # --- analytic cases --------------------------------------------------------------
@@ -217,11 +221,7 @@ def input_impedance(ds: DataSet, convention: str, points_per_decade: int = 40) -
     text_card = f".ac dec {points_per_decade} {lo:g} {hi:g}"
     c = Circuit("* hemospice input impedance", [], [], [Section("tree", [], els)], (1e-3, 1.0, 1e-3), uic=True)
     check(c)
-    deck_text = write(c, [text_card]).replace("V_in aortic_root 0 DC 0", "V_in aortic_root 0 DC 0 AC 1")
-    with tempfile.TemporaryDirectory(prefix="hemospice-verify-") as tmp:
-        deck = Path(tmp) / "ac.cir"
-        deck.write_text(deck_text)
-        raw = run.run_cli(deck, Path(tmp), "ac", progress=False)
+    raw = _run_text(write(c, [text_card]).replace("V_in aortic_root 0 DC 0", "V_in aortic_root 0 DC 0 AC 1"), "ac")
     f = raw["frequency"].real
     z_spice = -1.0 / raw["i(v_in)"]  # the source current flows into its + terminal
     z_numpy = impedance_by_recursion(ds, options, f)
@@ -265,11 +265,7 @@ def vessel_convergence(ds: DataSet, vessel: str, convention: str = "consistent",
         c = Circuit("* convergence", [], [], [Section("v", [], els)], (1e-3, 1.0, 1e-3), uic=True)
         check(c)
         cards = [f".ac lin 10 {f[0]:.10g} {f[-1]:.10g}"]
-        text = write(c, cards).replace("V_in in 0 DC 0", "V_in in 0 DC 0 AC 1")
-        with tempfile.TemporaryDirectory(prefix="hemospice-verify-") as tmp:
-            deck = Path(tmp) / "conv.cir"
-            deck.write_text(text)
-            raw = run.run_cli(deck, Path(tmp), "conv", progress=False)
+        raw = _run_text(write(c, cards).replace("V_in in 0 DC 0", "V_in in 0 DC 0 AC 1"), "conv")
         z = -1.0 / raw["i(v_in)"]
         errors.append((n, float(np.max(np.abs(z / exact - 1)))))
     ns, es = np.log([n for n, _ in errors[-4:]]), np.log([e for _, e in errors[-4:]])
@@ -279,22 +275,24 @@ def vessel_convergence(ds: DataSet, vessel: str, convention: str = "consistent",
 
 # --- conservation -------------------------------------------------------------------
 
-def periodic_run(ds: DataSet, options: Options = Options(), beats: int = 2):
-    """The default model from its periodic state, with every R and C current saved."""
+def periodic_circuit(ds: DataSet, options: Options = Options(), beats: int = 2):
+    """The model started from its periodic steady state: (summary, circuit, layout), the
+    .include absolute so the deck runs from any folder."""
     from .simulate import steady_summary
 
     summary, _, ss = steady_summary(ds, options)
     steps = assemble.Experiment().steps(options.convention)
-    with tempfile.TemporaryDirectory(prefix="hemospice-verify-") as tmp:
-        lib = str(assemble.DIODE_LIBRARY_PATH)
-        c, layout = assemble.build(ds, options, assemble.Experiment(beats, steps), state=ss.final_state,
-                                   diode_library=lib)
-        check(c)
-        saves = [".save all"] + [f".save @{e.name.lower()}[i]" for e in c.elements() if e.kind in "RC"]
-        text = write(c).replace("\n.end\n", "\n" + "\n".join(saves) + "\n.end\n")
-        deck = Path(tmp) / "periodic.cir"
-        deck.write_text(text)
-        raw = run.run_cli(deck, Path(tmp), "periodic", progress=False)
+    c, layout = assemble.build(ds, options, assemble.Experiment(beats, steps), state=ss.final_state,
+                               diode_library=str(assemble.DIODE_LIBRARY_PATH))
+    check(c)
+    return summary, c, layout
+
+
+def periodic_run(ds: DataSet, options: Options = Options(), beats: int = 2):
+    """The periodic model with every R and C current saved (.save @x[i]), simulated."""
+    summary, c, layout = periodic_circuit(ds, options, beats)
+    saves = [".save all"] + [f".save @{e.name.lower()}[i]" for e in c.elements() if e.kind in "RC"]
+    raw = _run_text(write(c).replace("\n.end\n", "\n" + "\n".join(saves) + "\n.end\n"), "periodic")
     return summary, c, layout, raw
 
 
@@ -399,19 +397,9 @@ def run_gnucap(deck_text: str, nodes: list[str], timeout_s: float = 300.0) -> tu
 def gnucap_comparison(ds: DataSet) -> dict:
     """The default model from its periodic state, two beats in ngspice and in gnucap; the
     largest pressure difference over the last beat at GNUCAP_SITES."""
-    from .simulate import steady_summary
-
-    options = Options()
-    _, _, ss = steady_summary(ds, options)
-    steps = assemble.Experiment().steps(options.convention)
-    lib = str(assemble.DIODE_LIBRARY_PATH)
-    c, layout = assemble.build(ds, options, assemble.Experiment(2, steps), state=ss.final_state, diode_library=lib)
-    check(c)
+    _, c, layout = periodic_circuit(ds)
     text = write(c)
-    with tempfile.TemporaryDirectory(prefix="hemospice-verify-") as tmp:
-        deck = Path(tmp) / "both.cir"
-        deck.write_text(text)
-        raw = run.run_cli(deck, Path(tmp), "both", progress=False)
+    raw = _run_text(text, "both")
     nodes = list(GNUCAP_SITES.values())
     t_g, v_g, log = run_gnucap(text, nodes)
     T = layout.period_s
