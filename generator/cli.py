@@ -221,7 +221,10 @@ def cmd_elements(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="hemospice", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="hemospice",
+        description="A table of human blood vessels turned into a SPICE circuit of the cardiovascular system "
+                    "(after Ghasemalizadeh et al.), simulated in ngspice. Run as `python -m generator` or `hemospice`.")
     parser.add_argument("--version", action="version", version=f"hemospice {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="command")
     p = sub.add_parser("elements", help="write the element table (R, L, C of every compartment)")
