@@ -135,11 +135,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     options = compartments.Options(summary["convention"], summary["compartments"],
                                    tuple(summary["compartments_for"].items()), summary["valve_set"])
     _, layout = assemble.build(ds, options, state={})
-    plots.heart_figures(w, layout, args.results)
-    beat = w.window(w.time_s[-1] - layout.period_s, w.time_s[-1])
-    lengths = {v.name: v.properties.length_m * 100 for v in ds.vessels}
-    plots.path_figure(beat, layout, summary, lengths, args.results / "pressure_path.png")
-    plots.beds_figure(summary, args.results / "terminal_flows.png")
+    plots.write_figures(w, layout, summary, ds, args.results)
     print(f"wrote figures in {args.results}: " + ", ".join(plots.FIGURES))
     return 0
 

@@ -78,6 +78,17 @@ def path_figure(w: Waveforms, layout, summary: dict, lengths_cm: dict[str, float
     return out
 
 
+def write_figures(w: Waveforms, layout, summary: dict, ds, out_dir: Path) -> list[Path]:
+    """The figure set of a results folder (FIGURES) from its kept beats ``w``: the three
+    pressure figures over all of them, the path figure over the last beat, the beds."""
+    paths = heart_figures(w, layout, out_dir)
+    beat = w.window(w.time_s[-1] - layout.period_s, w.time_s[-1])
+    lengths_cm = {v.name: v.properties.length_m * 100 for v in ds.vessels}
+    paths.append(path_figure(beat, layout, summary, lengths_cm, out_dir / "pressure_path.png"))
+    paths.append(beds_figure(summary, out_dir / "terminal_flows.png"))
+    return paths
+
+
 def beds_figure(summary: dict, out: Path) -> Path:
     beds = summary["terminal_bed_flow_ml_s"]
     names = list(beds)

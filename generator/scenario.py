@@ -115,6 +115,12 @@ class Scenario:
     expectations: list[Expectation] = field(default_factory=list)
 
 
+def _entries(raw: dict, table: str) -> list:
+    """The entries of [table] or [[table]] as a list (empty when absent)."""
+    value = raw.get(table)
+    return [] if value is None else value if isinstance(value, list) else [value]
+
+
 def _line_of(text: str, table: str | None, index: int, key: str | None) -> int | None:
     """Best-effort line number (1-based) of ``key`` in the index-th [table] / [[table]]."""
     lines = text.splitlines()
@@ -175,12 +181,6 @@ def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
     if not isinstance(raw.get("name"), str) or not raw.get("name", "").strip():
         problem("a scenario needs a name (name = \"...\")", key="name")
 
-    def entries(table: str) -> list[dict]:
-        value = raw.get(table)
-        if value is None:
-            return []
-        return value if isinstance(value, list) else [value]
-
     def number(table, i, entry, key, required=True):
         if key not in entry:
             if required:
@@ -208,7 +208,7 @@ def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
         return v
 
     for table, keys in TABLE_KEYS.items():
-        for i, entry in enumerate(entries(table)):
+        for i, entry in enumerate(_entries(raw, table)):
             if not isinstance(entry, dict):
                 problem(f"'{table}' must be a table", table, i)
                 continue
@@ -232,7 +232,7 @@ def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
     # one change of area per vessel
     touched: dict[str, str] = {}
     for table in ("stenosis", "aneurysm"):
-        for i, entry in enumerate(entries(table)):
+        for i, entry in enumerate(_entries(raw, table)):
             if not isinstance(entry, dict):
                 continue
             v = name_in(table, i, entry, "vessel", vessels, "vessel")
@@ -245,7 +245,7 @@ def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
                             allowed="one stenosis or aneurysm per vessel")
                 touched[v] = table
     for table in ("stiffening", "peripheral_resistance"):
-        for i, entry in enumerate(entries(table)):
+        for i, entry in enumerate(_entries(raw, table)):
             if isinstance(entry, dict):
                 number(table, i, entry, "factor")
                 listed = entry.get("vessels" if table == "stiffening" else "beds", [])
@@ -255,12 +255,12 @@ def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
                         what = "vessel" if table == "stiffening" else "terminal vessel (bed)"
                         problem(f"unknown {what}{suggest(str(name), choices)}", table, i,
                                 "vessels" if table == "stiffening" else "beds", name)
-    for i, entry in enumerate(entries("heart_rate")):
+    for i, entry in enumerate(_entries(raw, "heart_rate")):
         if isinstance(entry, dict):
             number("heart_rate", i, entry, "hz")
     for table, key in (("valve_stenosis", "resistance_pa_s_per_ml"), ("valve_regurgitation", "leak_resistance_pa_s_per_ml")):
         seen = set()
-        for i, entry in enumerate(entries(table)):
+        for i, entry in enumerate(_entries(raw, table)):
             if isinstance(entry, dict):
                 valve = name_in(table, i, entry, "valve", VALVES, "valve")
                 number(table, i, entry, key)
@@ -268,7 +268,7 @@ def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
                     problem(f"conflicting changes: valve '{valve}' given twice in [[{table}]]", table, i, "valve", valve)
                 seen.add(valve)
     expectations = []
-    for i, entry in enumerate(entries("expect")):
+    for i, entry in enumerate(_entries(raw, "expect")):
         if not isinstance(entry, dict):
             continue
         change = entry.get("change")
@@ -297,26 +297,22 @@ def apply(ds: DataSet, sc: Scenario) -> DataSet:
     """A copy of the data set with the scenario's changes."""
     raw = sc.raw
 
-    def entries(table):
-        value = raw.get(table)
-        return [] if value is None else value if isinstance(value, list) else [value]
-
     vessels = {v.name: v for v in ds.vessels}
     for table, key, sign in (("stenosis", "area_reduction_percent", -1), ("aneurysm", "area_increase_percent", 1)):
-        for e in entries(table):
+        for e in _entries(raw, table):
             v = vessels[e["vessel"]]
             f = float(e.get("length_fraction", 1.0))
             factor = 1 + sign * float(e[key]) / 100
             segments = ((f, factor),) if f >= 1.0 else ((1 - f, 1.0), (f, factor))
             vessels[v.name] = dataclasses.replace(v, segments=segments)
-    for e in entries("stiffening"):
+    for e in _entries(raw, "stiffening"):
         names = e.get("vessels") or list(vessels)
         for name in names:
             v = vessels[name]
             props = dataclasses.replace(v.properties, modulus_pa=v.properties.modulus_pa * float(e["factor"]))
             vessels[name] = dataclasses.replace(v, properties=props)
     blocks = dict(ds.blocks)
-    for e in entries("peripheral_resistance"):
+    for e in _entries(raw, "peripheral_resistance"):
         if e.get("beds"):
             for name in e["beds"]:
                 vessels[name] = dataclasses.replace(vessels[name], r_factor=vessels[name].r_factor * float(e["factor"]))
@@ -324,7 +320,7 @@ def apply(ds: DataSet, sc: Scenario) -> DataSet:
             b = blocks["arterioles"]
             blocks["arterioles"] = dataclasses.replace(b, r_pa_s_per_m3=b.r_pa_s_per_m3 * float(e["factor"]))
     params, beats = dict(ds.parameters), dict(ds.beats)
-    for e in entries("heart_rate"):
+    for e in _entries(raw, "heart_rate"):
         old_t = 1.0 / params["heart_rate"].value
         new_t = 1.0 / float(e["hz"])
         params["heart_rate"] = dataclasses.replace(params["heart_rate"], value=float(e["hz"]),
@@ -334,10 +330,10 @@ def apply(ds: DataSet, sc: Scenario) -> DataSet:
             s1 = min(MAX_SYSTOLE_FRACTION, s0 * math.sqrt(old_t / new_t))  # S'/T' = (S/T) sqrt(T/T')
             beats[chamber] = warp_systole(beat, s1, s0)
     series = dict(ds.valve_series_r)
-    for e in entries("valve_stenosis"):
+    for e in _entries(raw, "valve_stenosis"):
         series[e["valve"]] = units.resistance_pa_s_per_ml_to_si(float(e["resistance_pa_s_per_ml"]))
     leak = dict(ds.valve_leak_r)
-    for e in entries("valve_regurgitation"):
+    for e in _entries(raw, "valve_regurgitation"):
         leak[e["valve"]] = units.resistance_pa_s_per_ml_to_si(float(e["leak_resistance_pa_s_per_ml"]))
     return dataclasses.replace(ds, vessels=[vessels[v.name] for v in ds.vessels], blocks=blocks, parameters=params,
                                beats=beats, valve_series_r=series, valve_leak_r=leak)

@@ -114,12 +114,7 @@ def simulate(ds: DataSet, options: Options, results_dir: Path, backend: str = "n
         for name, text in files.items():
             atomic_write_text(stage / name, text)
         if figures:
-            beat = keep
-            plots.heart_figures(beat, ss.layout, stage)
-            lengths = {v.name: v.properties.length_m * 100 for v in ds.vessels}
-            plots.path_figure(beat.window(beat.time_s[-1] - ss.layout.period_s, beat.time_s[-1]), ss.layout,
-                              summary, lengths, stage / "pressure_path.png")
-            plots.beds_figure(summary, stage / "terminal_flows.png")
+            plots.write_figures(keep, ss.layout, summary, ds, stage)
         with locked(results_dir):
             for f in sorted(stage.iterdir()):
                 if f.is_file():
