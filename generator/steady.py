@@ -75,7 +75,6 @@ class SteadyState:
     runs: int
     periodicity: Periodicity
     history: list[dict] = field(default_factory=list)
-    deck: str = ""  # text of the last run's deck
     final_state: dict[str, float] = field(default_factory=dict)  # state at the end of the last run
 
 
@@ -158,7 +157,7 @@ def solve(ds: DataSet, options: Options, workdir: Path, steps_per_beat: int | No
                         "flow_imbalance": per.flow_imbalance})
         if per.steady or k == max_runs:
             final = results.format_state(results.state_at(raw, circuit, beats * layout.period_s))
-            return SteadyState(circuit, layout, raw, beats, total, k, per, history, deck, final)
+            return SteadyState(circuit, layout, raw, beats, total, k, per, history, final)
         names = [e.name for e in circuit.elements() if e.kind in "CL"]
         weight = np.array([CURRENT_WEIGHT_OHM if n.startswith("L_") else 1.0 for n in names])
         ends = []
