@@ -16,7 +16,7 @@ from generator import resources
 from generator._version import __version__
 from generator.errors import HemospiceError, InputError, Problem
 from generator.io.files import atomic_write_text
-from generator.model import units
+from generator.model import units, variants
 from generator.model.model import MODELS, Model
 from generator.model.options import Experiment
 from generator.run import engines
@@ -55,17 +55,20 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--valve-set", default="default", help="valve set of data/valve_sets.csv (default: %(default)s)")
 
 
-def model_from_args(args: argparse.Namespace) -> Model:
-    physio = args.model == "physiological"
-    named = [v for v, _ in args.compartments_for]
+def model_from_args(args: argparse.Namespace, **options) -> Model:
+    """The one way the command line turns its arguments into a model: ``--model`` (the variant), ``--data``
+    and the options of ``add_model_arguments`` where the command has them, ``options`` over them."""
+    named = [v for v, _ in getattr(args, "compartments_for", [])]
     twice = sorted({v for v in named if named.count(v) > 1})
     if twice:
         raise InputError([Problem("option --compartments-for", "a vessel given twice", value=", ".join(twice))])
-    return Model.load(args.data, overlay=Path(args.data) / "physiological" if physio else None,
-                      vessels=args.vessels, topology=args.topology,
-                      convention=args.convention or ("consistent" if physio else units.DEFAULT_CONVENTION),
-                      valve_set=args.valve_set, compartments=args.compartments,
-                      compartments_for=tuple(args.compartments_for))
+    variant = variants.named(getattr(args, "model", variants.DEFAULT.name))
+    given = {"vessels": getattr(args, "vessels", None), "topology": getattr(args, "topology", None),
+             "convention": getattr(args, "convention", None) or variant.default_convention,
+             "valve_set": getattr(args, "valve_set", None), "compartments": getattr(args, "compartments", None),
+             "compartments_for": tuple(getattr(args, "compartments_for", ()))}
+    given.update(options)
+    return Model.of_variant(variant, args.data, **{k: v for k, v in given.items() if v is not None})
 
 
 def add_experiment_arguments(p: argparse.ArgumentParser, beats: int = 10) -> None:
@@ -97,8 +100,8 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
 
 def netlist_name(model: Model) -> str:
-    """The name of a model's committed deck: the convention (paper model) or ``physiological``."""
-    return "physiological" if model.kind == "physiological" else model.convention
+    """The name of a model's committed deck (``Variant.identity``)."""
+    return model.identity
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -120,8 +123,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _target_bands(summary: dict) -> dict[str, tuple[float, float]]:
-    """The physiological model's target bands for the key table (none for the paper model)."""
-    if summary.get("model") != "physiological":
+    """The target bands of the model's variant for the key table (none for a variant without targets)."""
+    variant = variants.VARIANTS.get(summary.get("model"))
+    if variant is None or not variant.targets:
         return {}
     from generator.studies import physiology
 
@@ -173,11 +177,11 @@ def cmd_plot(args: argparse.Namespace) -> int:
     except (ValueError, IndexError, UnicodeDecodeError) as exc:
         raise HemospiceError(f"{path} is not a complete hemospice waveform file ({exc}); "
                              "run 'hemospice simulate' again") from None
-    physio = summary.get("model") == "physiological"
     try:
-        model = Model.load(args.data, overlay=Path(args.data) / "physiological" if physio else None,
-                           convention=summary["convention"], compartments=summary["compartments"],
-                           compartments_for=summary["compartments_for"], valve_set=summary["valve_set"])
+        args.model = summary.get("model", variants.DEFAULT.name)
+        model = model_from_args(args, convention=summary["convention"], compartments=summary["compartments"],
+                                compartments_for=summary["compartments_for"],
+                                valve_set=summary["valve_set"])
     except (KeyError, TypeError, AttributeError) as exc:
         raise HemospiceError(f"{args.results / 'summary.json'} lacks the model it was made with ({exc}); "
                              "run 'hemospice simulate' again") from None
@@ -200,9 +204,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     # the Jacobian's columns on the executor; one worker: all in this process, as before
     ex = executor.executor(args.engine, args.jobs, args.scheduler) if (args.engine or args.scheduler or args.jobs > 1) \
         else None
-    if args.model == "physiological":
-        return calibrate.main_physiological(args.data, args.write, ex=ex)
-    return calibrate.main(args.data, args.write, ex=ex)
+    return calibrate.CALIBRATIONS[args.model](args.data, args.write, ex=ex)
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -288,12 +290,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from generator.model import scenario
     from generator.studies import compare
 
-    model = Model.named(args.model) if Path(args.data).resolve() == resources.DATA_DIR.resolve() else \
-        Model.load(args.data, overlay=Path(args.data) / "physiological" if args.model == "physiological" else None,
-                   convention="consistent" if args.model == "physiological" else units.DEFAULT_CONVENTION)
+    model = model_from_args(args)
     sc = scenario.load(args.scenario, model.data)
     out = args.results or RESULTS_DIR / "compare" / (Path(args.scenario).stem
-                                                     + ("_physiological" if args.model == "physiological" else ""))
+                                                     + "".join("_" + w for w in model.variant.command_words()[1:]))
     result, checks = compare.compare_scenario(model, sc, out, figures=not args.no_figures)
     print(sc.name)
     print(result.table())

@@ -33,9 +33,3 @@ SCENARIO_DIR = _ROOT / "scenarios"
 DIODE_LIBRARY = _ROOT / "models" / "diodes.lib"
 TARGETS_FILE = DATA_DIR / "paper_targets.csv"
 REFERENCE_BANDS = DATA_DIR / "cohorts" / "reference_bands.csv"  # published values by age, for cohorts
-
-
-def committed_netlist(convention: str) -> Path | None:
-    """The committed deck ``netlists/hemospice_<convention>.cir`` of a source checkout
-    (None in an installed package, which commits nothing)."""
-    return None if CHECKOUT is None else CHECKOUT / "netlists" / f"hemospice_{convention}.cir"

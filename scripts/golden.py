@@ -12,6 +12,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from generator.model import data
 from generator.studies import golden
 
+GOLDEN = Path(__file__).resolve().parent.parent / "tests" / "golden"
 
 def main() -> int:
     ds = data.load()

@@ -53,10 +53,13 @@ def test_solution_reads_by_name(solved):
     assert sol.time_s[-1] == pytest.approx(sol.period_s, abs=1e-9)
     assert float(p.max()) == pytest.approx(sol.metrics.aorta_systolic_mmhg, abs=1e-6)
     assert sol.metrics.aorta_systolic_mmhg == sol.summary["aorta_systolic_mmhg"]
-    # mean flow into the right femoral, integrated here, is the summary's
-    q = sol.flow_ml_s("r_femoral")
-    mean = np.trapezoid(q, sol.time_s) / sol.period_s
-    assert mean == pytest.approx(sol.summary["vessels"]["r_femoral"]["mean_flow_ml_s"], rel=1e-6)
+    # mass balance over the steady beat (not the summary's own arithmetic): what enters a vessel leaves
+    # it through its children, and the aortic valve's net volume is what reaches the arterioles
+    def mean(site):
+        return np.trapezoid(sol.flow_ml_s(site), sol.time_s) / sol.period_s
+    children = [v.name for v in model.data.vessels if v.parent == "thoracic_aorta"]
+    assert children and mean("thoracic_aorta") == pytest.approx(sum(mean(c) for c in children), rel=2e-3)
+    assert mean("aortic") == pytest.approx(sum(mean(v) for v in model.terminal_vessels), rel=2e-3)
     # a valve by name; stroke volume = the aortic valve's net volume
     sv = np.trapezoid(sol.flow_ml_s("aortic"), sol.time_s)
     assert sv == pytest.approx(sol.metrics.stroke_volume_ml, rel=1e-6)

@@ -7,7 +7,7 @@ import pytest
 
 from generator.netlist import compartments
 from generator.model.model import Model
-from generator.model.options import DEFAULT_STEPS_PER_BEAT, Experiment, Options
+from generator.model.options import Experiment, Options
 
 TABLE1_TOLERANCE = 1e-4  # 0.01 %
 ROW7_C_TOLERANCE = 2e-3  # row 7's C is printed with three digits (0.000277)

@@ -76,25 +76,35 @@ tables = st.dictionaries(st.sampled_from(KEYS + sorted(k for keys in scenario.TA
                          st.one_of(scalars, st.lists(scalars, max_size=3)), max_size=4)
 
 
-@settings(max_examples=FUZZ_EXAMPLES * 3, deadline=None)
-@given(top=st.dictionaries(st.sampled_from(KEYS), st.one_of(scalars, st.lists(scalars, max_size=3)), max_size=4),
-       sections=st.lists(st.tuples(st.sampled_from(sorted(scenario.TOP_KEYS)), st.booleans(), tables), max_size=4))
-def test_scenario_files_of_any_shape_give_our_error_or_a_scenario(tmp_path_factory, top, sections):
-    lines = [f"{k} = {toml_value(v)}" for k, v in top.items()]
-    for name, array, body in sections:
-        lines.append(f"[[{name}]]" if array else f"[{name}]")
-        lines += [f"{k} = {toml_value(v)}" for k, v in body.items()]
-    f = tmp_path_factory.mktemp("sc") / "s.toml"
-    f.write_text("\n".join(lines) + "\n")
-    try:
-        sc = scenario.load(f, DATASET)
-    except InputError:
-        return
-    # a scenario that loads applies to the model without any other error
-    try:
-        scenario.apply(scenario.base_model(MODEL, sc), sc)
-    except InputError:
-        pass
+def test_scenario_files_of_any_shape_give_our_error_or_a_scenario(tmp_path_factory):
+    """Scenario files of random shape: our InputError, or a scenario that applies without any other
+    error. Fails when every generated file was refused (the generator would test the reader only)."""
+    loaded = []
+
+    @settings(max_examples=FUZZ_EXAMPLES * 3, deadline=None)
+    @given(named=st.booleans(),
+           top=st.dictionaries(st.sampled_from(KEYS), st.one_of(scalars, st.lists(scalars, max_size=3)), max_size=4),
+           sections=st.lists(st.tuples(st.sampled_from(sorted(scenario.TOP_KEYS)), st.booleans(), tables), max_size=4))
+    def one(named, top, sections):
+        lines = (['name = "fuzz"'] if named and "name" not in top else []) + [f"{k} = {toml_value(v)}" for k, v in top.items()]
+        for name, array, body in sections:
+            lines.append(f"[[{name}]]" if array else f"[{name}]")
+            lines += [f"{k} = {toml_value(v)}" for k, v in body.items()]
+        f = tmp_path_factory.mktemp("sc") / "s.toml"
+        f.write_text("\n".join(lines) + "\n")
+        try:
+            sc = scenario.load(f, DATASET)
+        except InputError:
+            return
+        loaded.append(f)
+        # a scenario that loads applies to the model without any other error
+        try:
+            scenario.apply(scenario.base_model(MODEL, sc), sc)
+        except InputError:
+            pass
+
+    one()
+    assert loaded, "every generated scenario file was refused: nothing past the reader was tested"
 
 
 DATASET = data.load()
@@ -176,15 +186,23 @@ cohort_values = st.one_of(scalars, st.sampled_from(["stiffening_factor", "heart_
                           st.floats(allow_nan=True, allow_infinity=True), st.integers(-2 ** 70, 2 ** 70))
 
 
-@settings(max_examples=FUZZ_EXAMPLES * 2, deadline=None)
-@given(top=st.dictionaries(st.sampled_from(COHORT_KEYS + ["bogus"]), st.one_of(cohort_values, st.lists(cohort_values, max_size=3)),
-                           max_size=6),
-       params=st.lists(st.dictionaries(st.sampled_from(PARAMETER_KEYS + ["bogus"]), cohort_values, max_size=8), max_size=3),
-       age=st.one_of(st.none(), st.dictionaries(st.sampled_from(["min_years", "max_years", "x"]), cohort_values, max_size=3)))
-def test_cohort_and_study_files_of_any_shape_give_our_error_or_a_study(tmp_path_factory, top, params, age):
+# valid files the generator may start from (then changed by the drawn keys): without them almost every
+# random file is refused at its first key, and the loaders past it go untested
+BASE_COHORT = {"name": "fuzz", "model": "paper", "subjects": 2, "seed": 1}
+BASE_COHORT_PARAMETER = {"path": "heart_rate_hz", "distribution": "normal", "mean": 1.2, "sd": 0.1}
+BASE_STUDY = {"name": "fuzz", "model": "paper", "method": "morris", "samples": 4, "seed": 1,
+              "outputs": ["aorta_mean_mmhg"]}
+BASE_STUDY_PARAMETERS = [{"path": "heart_rate_hz", "low": 1.0, "high": 1.4, "source": "fuzz"},
+                         {"path": "stressed_volume_ml", "low": 500, "high": 900, "source": "fuzz"}]
+
+
+def test_cohort_and_study_files_of_any_shape_give_our_error_or_a_study(tmp_path_factory):
     """Cohort and sensitivity files of random shape and type: our InputError, or a file that loads
-    and samples (cohort) without any other exception."""
+    and samples (cohort) without any other exception. Fails when no generated file loaded as a
+    cohort or as a study."""
     from generator.studies import cohort, sensitivity
+
+    loaded = {"cohort": 0, "study": 0}
 
     def value(v):
         if isinstance(v, float) and v != v:
@@ -193,24 +211,44 @@ def test_cohort_and_study_files_of_any_shape_give_our_error_or_a_study(tmp_path_
             return "inf" if v > 0 else "-inf"
         return toml_value(v)
 
-    lines = [f"{k} = {value(v)}" if not isinstance(v, list) else f"{k} = [{', '.join(value(x) for x in v)}]"
-             for k, v in top.items() if k not in ("age", "parameter")]
-    if age is not None:
-        lines.append("[age]")
-        lines += [f"{k} = {value(v)}" for k, v in age.items()]
-    for p in params:
-        lines.append("[[parameter]]")
-        lines += [f"{k} = {value(v)}" for k, v in p.items()]
-    f = tmp_path_factory.mktemp("co") / "c.toml"
-    f.write_text("\n".join(lines) + "\n")
-    try:
-        c = cohort.load(f)
-    except InputError:
-        pass
-    else:
-        if c.subjects <= 2000:
-            cohort.sample(c)
-    try:
-        sensitivity.load(f)
-    except InputError:
-        pass
+    @settings(max_examples=FUZZ_EXAMPLES * 2, deadline=None)
+    @given(base=st.sampled_from(["none", "cohort", "study"]),
+           top=st.dictionaries(st.sampled_from(COHORT_KEYS + ["bogus"]),
+                               st.one_of(cohort_values, st.lists(cohort_values, max_size=3)), max_size=6),
+           params=st.lists(st.dictionaries(st.sampled_from(PARAMETER_KEYS + ["bogus"]), cohort_values, max_size=8),
+                           max_size=3),
+           age=st.one_of(st.none(), st.dictionaries(st.sampled_from(["min_years", "max_years", "x"]), cohort_values,
+                                                    max_size=3)))
+    def one(base, top, params, age):
+        if base != "none":
+            top = {**(BASE_COHORT if base == "cohort" else BASE_STUDY), **top}
+            given = [BASE_COHORT_PARAMETER] if base == "cohort" else BASE_STUDY_PARAMETERS
+            # the drawn tables change the base's first, then add to them
+            params = ([{**given[0], **params[0]}] + given[1:] + params[1:]) if params else list(given)
+        lines = [f"{k} = {value(v)}" if not isinstance(v, list) else f"{k} = [{', '.join(value(x) for x in v)}]"
+                 for k, v in top.items() if k not in ("age", "parameter")]
+        if age is not None:
+            lines.append("[age]")
+            lines += [f"{k} = {value(v)}" for k, v in age.items()]
+        for p in params:
+            lines.append("[[parameter]]")
+            lines += [f"{k} = {value(v)}" for k, v in p.items()]
+        f = tmp_path_factory.mktemp("co") / "c.toml"
+        f.write_text("\n".join(lines) + "\n")
+        try:
+            c = cohort.load(f)
+        except InputError:
+            pass
+        else:
+            loaded["cohort"] += 1
+            if c.subjects <= 2000:
+                cohort.sample(c)
+        try:
+            sensitivity.load(f)
+        except InputError:
+            pass
+        else:
+            loaded["study"] += 1
+
+    one()
+    assert loaded["cohort"] and loaded["study"], f"files that loaded: {loaded} (every one refused tests the reader only)"

@@ -24,7 +24,7 @@ from generator.model import data
 from generator.netlist import text as netlist
 from generator.errors import InputError
 from generator.model.model import Model
-from generator.model.options import DEFAULT_STEPS_PER_BEAT, Experiment, Options
+from generator.model.options import Experiment, Options
 from simulators import require_ngspice
 
 EXAMPLES = 40  # per property: fixed budget so the suite stays fast (docs/input-checks.md)
@@ -272,7 +272,7 @@ def test_two_runs_into_one_folder_do_not_interleave(tmp_path):
     assert f"({summary['convention']} convention)" in deck.splitlines()[0]
     assert len(list(out.glob(".run-*"))) == 0 and header.startswith("time_s,")
     n_points = len((out / "waveforms.csv").read_text().splitlines()) - 1
-    steps = DEFAULT_STEPS_PER_BEAT[summary["convention"]]
+    steps = Model.default(convention=summary["convention"]).default_steps_per_beat
     assert n_points >= 2 * steps  # the waveforms of that same run (its own time step)
 
 

@@ -10,7 +10,7 @@ from generator.netlist import compartments
 from generator.results import metrics
 from generator.results.waveforms import Waveforms
 from generator.model.model import Model
-from generator.model.options import DEFAULT_STEPS_PER_BEAT, Experiment, Options
+from generator.model.options import Experiment, Options
 
 
 def test_peaks_counts_prominent_maxima_only():

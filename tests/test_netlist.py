@@ -16,7 +16,7 @@ from generator.netlist import text as netlist
 from generator.netlist.circuit import Circuit, Element, Section
 from generator.errors import CircuitError, InputError
 from generator.model.model import Model
-from generator.model.options import DEFAULT_STEPS_PER_BEAT, Experiment, Options
+from generator.model.options import Experiment, Options
 from simulators import gnucap_or_skip, require_ngspice
 
 TWO = ROOT / "tests" / "data" / "two_vessels"
@@ -82,7 +82,7 @@ def test_every_valve_model_is_in_the_library():
 
 
 def test_paper_and_consistent_decks_differ_only_in_inductors_labels_and_step(dataset):
-    # the step differs by design: assemble.DEFAULT_STEPS_PER_BEAT
+    # the step differs by design: Paper.steps_per_beat (variants.py)
     a = netlist.write(build(dataset, convention="paper")[0]).splitlines()
     b = netlist.write(build(dataset, convention="consistent")[0]).splitlines()
     assert len(a) == len(b)

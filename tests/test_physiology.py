@@ -9,8 +9,9 @@ import pytest
 
 import generator as hs
 from conftest import ROOT, edit
-from generator.model import heart, units
+from generator.model import heart, units, variants
 from generator.netlist import assemble, compartments
+from generator.netlist.blocks import vessel as vessel_block
 from generator.studies import physiology, verification
 from simulators import require_ngspice
 
@@ -29,7 +30,7 @@ def solved(model):
 
 
 def test_model_is_the_tree_with_a_bed_per_terminal_vessel(model):
-    assert model.kind == "physiological" and model.convention == "consistent"
+    assert model.variant is variants.PHYSIOLOGICAL and model.convention == "consistent"
     assert len(model.vessel_names) == 36
     attached = {b.attach_to for b in model.data.beds}
     assert set(model.terminal_vessels) <= attached  # all 21 terminal vessels end in a bed
@@ -41,32 +42,47 @@ def test_model_is_the_tree_with_a_bed_per_terminal_vessel(model):
         model.with_options(convention="paper")
 
 
+def _deck_values(model) -> dict:
+    c, _ = assemble.build(model, state={})
+    return {e.name: e.value for e in c.elements()}
+
+
 def test_compartment_criterion_by_hand(model):
-    """N = ceil(K l f / c): K per wavelength, f = max harmonic x heart rate, c = l / sqrt(L C)."""
-    ds = model.data
-    v = model.vessel("thoracic_aorta")
-    w = compartments.vessel_rlc(ds, v)
-    c = v.properties.length_m / math.sqrt(w.l_pa_s2_per_m3 * w.c_m3_per_pa)
-    f = ds.parameters["max_harmonic"].value * ds.parameters["heart_rate"].value
-    k = ds.parameters["compartments_per_wavelength"].value
-    assert compartments.count(model, "thoracic_aorta") == math.ceil(k * v.properties.length_m * f / c)
-    assert compartments.count(model.with_options(compartments=2), "thoracic_aorta") == \
-        2 * compartments.count(model, "thoracic_aorta")
+    """N = ceil(K l f / c): K per wavelength and f = max harmonic x heart rate from model.csv (read here),
+    c = l / sqrt(L C) of the thoracic aorta with L and C summed from its elements in the deck (each
+    compartment's L_inf plus its ladder's inductance at the heart rate, Im Z / w)."""
+    import csv
+
+    params = {r["parameter"]: float(r["value"]) for r in csv.DictReader(open(ROOT / "data" / "physiological" / "model.csv"))}
+    values = _deck_values(model)
+    n = sum(1 for name in values if name.startswith("R_thoracic_aorta_") and name.split("_")[-1].isdigit())
+    w = 2 * math.pi * params["heart_rate"]
+    inductance = 0.0
+    for k in range(1, n + 1):
+        rx, lx = values[f"R_thoracic_aorta_{k}_x"], values[f"L_thoracic_aorta_{k}_x"]
+        z = rx * 1j * w * lx / (rx + 1j * w * lx)
+        inductance += values[f"L_thoracic_aorta_{k}"] + z.imag / w
+    capacitance = sum(values[name] for name in values if name.startswith("C_thoracic_aorta_"))
+    length = model.vessel("thoracic_aorta").properties.length_m
+    speed = length / math.sqrt(inductance * capacitance)
+    f = params["max_harmonic"] * params["heart_rate"]
+    assert n == math.ceil(params["compartments_per_wavelength"] * length * f / speed)
+    assert compartments.count(model.with_options(compartments=2), "thoracic_aorta") == 2 * n
 
 
 def test_bed_r1_is_the_characteristic_impedance(model):
-    """A bed that ends its vessel: R1 = sqrt(L / C) of the vessel's last compartment, with the ladder's
-    high-frequency inertance rho l / A; R1 + R2 = the bed's R1 + R2 x scale."""
-    c, layout = assemble.build(model, state={})
-    conv = units.convention("consistent")
-    values = {e.name: e.value for e in c.elements()}
+    """A bed that ends its vessel: R1 = sqrt(L / C) of the vessel's last compartment, read from the
+    deck (the ladder's first inductor, rho l / A, and twice the outlet's half capacitor); l_inf by
+    hand; R1 + R2 = the bed's R1 + R2 x scale."""
+    values = _deck_values(model)
     bed = next(b for b in model.data.beds if b.name == "r_renal_bed")
-    last = compartments.vessel_parts(model.data, model.vessel("r_renal"), compartments.count(model, "r_renal"))[-1]
+    n = compartments.count(model, "r_renal")
     area = model.vessel("r_renal").properties.area_m2
-    assert last.l_inf_pa_s2_per_m3 == pytest.approx(
-        1050 * model.vessel("r_renal").properties.length_m / compartments.count(model, "r_renal") / area, rel=1e-9)
-    assert values["R_r_renal_bed_1"] == pytest.approx(conv.ohm(math.sqrt(last.l_inf_pa_s2_per_m3 / last.c_m3_per_pa)),
-                                                      rel=1e-12)
+    conv = units.convention("consistent")
+    assert values[f"L_r_renal_{n}"] == pytest.approx(
+        conv.henry(1050 * model.vessel("r_renal").properties.length_m / n / area), rel=1e-6)
+    assert values["R_r_renal_bed_1"] == pytest.approx(math.sqrt(values[f"L_r_renal_{n}"] / (2 * values[f"C_r_renal_{n}"])),
+                                                      rel=1e-9)
     scale = model.data.parameters["bed_resistance_scale"].value
     assert values["R_r_renal_bed_1"] + values["R_r_renal_bed_2"] == pytest.approx(
         conv.ohm((bed.r1_pa_s_per_m3 + bed.r2_pa_s_per_m3) * scale), rel=1e-12)
@@ -191,8 +207,8 @@ def test_young_tsai_coefficient_by_hand(model):
     sten = model.with_stenosis("r_int_carotid", 90)
     a0 = sten.vessel("r_int_carotid").properties.area_m2
     k = 1.52 * 1050 / (2 * a0 ** 2) * (1 / 0.1 - 1) ** 2
-    assert assemble.young_tsai_coefficient(sten.vessel("r_int_carotid"), sten.data) == pytest.approx(k, rel=1e-9)
-    assert assemble.young_tsai_coefficient(model.vessel("r_int_carotid"), model.data) == 0.0  # no stenosis, no loss
+    assert vessel_block.young_tsai_coefficient(sten.vessel("r_int_carotid"), sten.data) == pytest.approx(k, rel=1e-9)
+    assert vessel_block.young_tsai_coefficient(model.vessel("r_int_carotid"), model.data) == 0.0  # no stenosis, no loss
     c, _ = assemble.build(sten, state={})
     conv = units.convention("consistent")
     card = next(e for e in c.elements() if e.name == "B_r_int_carotid_stenosis")

@@ -141,7 +141,7 @@ def test_committed_netlist_starts_at_its_periodic_steady_state(name, tmp_path):
     model = committed.named_model(name)
     circuit, layout = assemble.build(model)
     per = steady.periodicity(rawfile.read(tmp_path / "out.raw"), circuit, layout, 2,
-                             layout.period_s / Experiment().steps(model.steps_key))
+                             layout.period_s / Experiment().steps(model.default_steps_per_beat))
     assert per.steady, per
     assert per.max_beat_change_mmhg < 0.1 and layout.start == "known"
 

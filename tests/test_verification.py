@@ -6,7 +6,7 @@ import pytest
 from generator.run import engines as run_engines
 from generator.studies import verification as v
 from generator.model.model import Model
-from generator.model.options import DEFAULT_STEPS_PER_BEAT, Experiment, Options
+from generator.model.options import Experiment, Options
 from conftest import ROOT
 from simulators import gnucap_or_skip, require_ngspice
 
@@ -18,11 +18,23 @@ def _ngspice():
     require_ngspice()
 
 
+# the tolerance of these tests, independent of the study's own ANALYTIC_TOL: 0.1 % of the step
+ANALYTIC_TOLERANCE = 1e-3
+
+
 @pytest.mark.parametrize("case", [v.rc_step, v.rlc_step, v.windkessel_decay, v.tree_dc_resistance],
                          ids=["rc_step", "rlc_step", "windkessel", "tree_dc_resistance"])
 def test_analytic_case(dataset, case):
     check = case(dataset)
-    assert check.ok, f"{check.name}: error {check.measured:.3g} {check.unit} > {check.tolerance:g} ({check.detail})"
+    assert check.measured <= ANALYTIC_TOLERANCE, f"{check.name}: error {check.measured:.3g} {check.unit} ({check.detail})"
+    assert check.ok
+
+
+def test_rc_step_is_the_papers_arteriole_block(dataset):
+    """The R-C step's time constant is the paper's 72 kOhm x 1.4 uF (section 2.1), worked by hand."""
+    check = v.rc_step(dataset)
+    tau = float(check.detail.split("tau = ")[1].split(" s")[0])
+    assert tau == pytest.approx(72e3 * 1.4e-6, rel=1e-9)
 
 
 def test_tree_resistance_by_hand_matches_a_hand_sum(dataset):

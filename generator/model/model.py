@@ -23,7 +23,7 @@ from typing import Iterable, Mapping
 
 from generator import resources
 from generator.errors import InputError, Problem, suggest
-from generator.model import data, heart, units
+from generator.model import data, heart, units, variants
 from generator.model.data import VALVES, Block, DataSet, Vessel
 from generator.model.options import DEFAULT_VALVE_SET, Options
 
@@ -42,7 +42,7 @@ VESSEL_PROPERTIES = {"area_cm2": units.M2_PER_CM2, "length_cm": units.M_PER_CM, 
                      "radius_cm": units.M_PER_CM, "youngs_modulus_mpa": units.PA_PER_MPA}
 _VESSEL_FIELDS = {"area_cm2": "area_m2", "length_cm": "length_m", "thickness_cm": "thickness_m",
                   "radius_cm": "radius_m", "youngs_modulus_mpa": "modulus_pa"}
-MODELS = ("paper", "physiological")
+MODELS = variants.MODELS
 BLOCK_PROPERTIES = ("r_pa_s_per_ml", "l_pa_s2_per_ml", "c_ml_per_pa")
 # Parameter paths of ``Model.with_parameter`` (sweeps): the forms accepted.
 PARAMETER_FORMS = ("heart_rate_hz", "stressed_volume_ml", "vessel.<vessel>.<property>",
@@ -100,10 +100,7 @@ class Model:
 
     def __post_init__(self) -> None:
         problems: list[Problem] = []
-        if self.data.kind == "physiological" and self.options.convention != "consistent":
-            problems.append(Problem("option --convention", "the physiological model is built in the consistent "
-                                    "convention (inertance from the base mapping)", value=self.options.convention,
-                                    allowed="consistent"))
+        problems += self.variant.convention_problems(self.options.convention)
         names = self.vessel_names
         for vessel, _ in self.options.compartments_for:
             if vessel not in names:
@@ -143,16 +140,29 @@ class Model:
     def physiological(cls, **options) -> "Model":
         """The physiological model: Table 1's vessels in the consistent convention, a three-element
         Windkessel per bed, time-varying elastance ventricles (data/physiological/, docs/physiology.md)."""
-        options.setdefault("convention", "consistent")
-        return cls.load(resources.DATA_DIR, overlay=resources.PHYSIOLOGICAL_DIR, **options)
+        return cls.of_variant(variants.PHYSIOLOGICAL, **options)
+
+    @classmethod
+    def of_variant(cls, variant: variants.Variant, data_dir: Path | str = resources.DATA_DIR, **options) -> "Model":
+        """The model of ``variant`` from ``data_dir`` and its overlay, in the variant's own convention
+        unless ``convention`` is given."""
+        options.setdefault("convention", variant.default_convention)
+        return cls.load(data_dir, overlay=variant.overlay_dir(data_dir), **options)
 
     @classmethod
     def named(cls, name: str, **options) -> "Model":
-        """``paper`` (the default) or ``physiological``."""
-        if name not in MODELS:
-            raise InputError([Problem("option --model", f"unknown model{suggest(str(name), MODELS)}", value=str(name),
-                                      allowed=", ".join(MODELS))])
-        return cls.default(**options) if name == "paper" else cls.physiological(**options)
+        """A variant by its name (``variants.MODELS``: ``paper``, the default, or ``physiological``)."""
+        return cls.of_variant(variants.named(name), **options)
+
+    @classmethod
+    def of_identity(cls, identity: str) -> "Model":
+        """A named model by its identity (``variants.NAMED``: ``paper``, ``consistent``, ``physiological``):
+        the model of a committed netlist and a stored periodic state."""
+        if identity not in variants.NAMED:
+            raise InputError([Problem("named model", f"unknown named model{suggest(str(identity), variants.NAMED)}",
+                                      value=str(identity), allowed=", ".join(variants.NAMED))])
+        variant, convention = variants.NAMED[identity]
+        return cls.of_variant(variant, convention=convention)
 
     def with_options(self, **changes) -> "Model":
         """The same model with other circuit options (convention, compartments, compartments_for, valve_set)."""
@@ -168,14 +178,18 @@ class Model:
     # --- what it holds -----------------------------------------------------------------
 
     @property
-    def kind(self) -> str:
-        """``paper`` or ``physiological``."""
-        return self.data.kind
+    def variant(self) -> variants.Variant:
+        """What the model is made of (``variants.PAPER`` or ``variants.PHYSIOLOGICAL``): the data decide."""
+        return self.data.variant
 
     @property
-    def steps_key(self) -> str:
-        """The key of the default time step (``options.DEFAULT_STEPS_PER_BEAT``)."""
-        return "physiological" if self.kind == "physiological" else self.options.convention
+    def identity(self) -> str:
+        """The name of its committed netlist, stored periodic state and default step (``Variant.identity``)."""
+        return self.variant.identity(self.options.convention)
+
+    @property
+    def default_steps_per_beat(self) -> int:
+        return self.variant.default_steps_per_beat(self.options.convention)
 
     @property
     def convention(self) -> str:
@@ -291,7 +305,7 @@ class Model:
         f = check_range("peripheral resistance", "factor", factor)
         if isinstance(beds, str):
             beds = [beds]
-        if self.kind == "physiological":
+        if self.variant.vessel_beds:
             return self._with_bed_resistance(f, beds)
         if beds is None:
             b = self.block("arterioles")
@@ -339,9 +353,9 @@ class Model:
         """End-systolic elastance Ees x ``factor`` of an elastance ventricle (``left`` or ``right``;
         the physiological model: the paper model's ventricles are pressure sources)."""
         f = check_range("contractility", "factor", factor)
-        if self.kind != "physiological":
+        if not self.variant.elastance_ventricles:
             raise InputError([Problem("model change", "contractility needs elastance ventricles: the paper model's "
-                                      "ventricles are pressure sources", value=self.kind,
+                                      "ventricles are pressure sources", value=self.variant.name,
                                       allowed="the physiological model (Model.physiological())")])
         if chamber not in self.data.elastance:
             raise InputError([Problem("model change", f"unknown ventricle{suggest(str(chamber), list(self.data.elastance))}",

@@ -11,14 +11,8 @@ from generator.model import units
 
 MAX_COMPARTMENTS = 1000  # per vessel; larger splits are refused (docs/input-checks.md)
 LIMITS = {"beats": (1, 10_000), "steps_per_beat": (20, 1_000_000)}
-# Output step and largest time step = period / steps_per_beat. Measured with
-# scripts/benchmark.py (docs/benchmark.md): these keep the steady beat within 0.5 mmHg
-# of a run at a tenfold finer step. The consistent (kH) convention has lightly damped
-# LC resonances up to ~100 Hz in the small arteries and needs the finer step.
-DEFAULT_STEPS_PER_BEAT = {"paper": 500, "consistent": 4000,
-                          # the physiological model (consistent convention, damped by its viscoelastic
-                          # walls): period/1000 is within 0.05 mmHg of period/16000 (docs/verification.md)
-                          "physiological": 1000}
+# Output step and largest time step = period / steps_per_beat; the default is the variant's
+# (``Variant.steps_per_beat``, generator/model/variants.py).
 DEFAULT_VALVE_SET = "default"
 
 
@@ -52,7 +46,7 @@ class Experiment:
     """How long and how finely to simulate: not part of the model."""
 
     beats: int = 10
-    steps_per_beat: int | None = None  # None: DEFAULT_STEPS_PER_BEAT of the convention
+    steps_per_beat: int | None = None  # None: the model's default (``Model.default_steps_per_beat``)
 
     def __post_init__(self) -> None:
         problems = []
@@ -67,7 +61,6 @@ class Experiment:
         if problems:
             raise InputError(problems)
 
-    def steps(self, key: str) -> int:
-        """Steps per beat: the explicit value, or the default of ``key`` (a convention, or
-        "physiological": ``Model.steps_key``)."""
-        return self.steps_per_beat or DEFAULT_STEPS_PER_BEAT[key]
+    def steps(self, default: int) -> int:
+        """Steps per beat: the explicit value, or ``default`` (``Model.default_steps_per_beat``)."""
+        return self.steps_per_beat or default

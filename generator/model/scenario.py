@@ -52,7 +52,7 @@ thickness and modulus). Heart rate: the beat is rescaled by Bazett's rule, the d
 of contraction and relaxation proportional to the square root of the period
 (S' = S sqrt(T'/T)), diastole taking the rest; at most 0.85 of the beat.
 In the physiological model a stenosis also gets Young and Tsai's nonlinear expansion loss
-(``generator.netlist.assemble.young_tsai_elements``); the paper model keeps formula (1) alone.
+(``generator.netlist.blocks.vessel.young_tsai_elements``); the paper model keeps formula (1) alone.
 
 Each change is applied by the ``Model`` method of the same name (``generator.model.model``):
 a scenario file and a script make the same model.
@@ -223,9 +223,9 @@ def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
                 allowed="1 to 64")
         m = {k: v for k, v in m.items() if k != "compartments"}
     convention = m.get("convention", units.DEFAULT_CONVENTION)
-    if "convention" in m and ds.kind == "physiological" and convention != "consistent":
-        problem("the physiological model is built in the consistent convention", "model", 0, "convention",
-                convention, allowed="consistent")
+    if "convention" in m and convention in units.CONVENTIONS and convention not in ds.variant.conventions:
+        problem(f"the {ds.variant.name} model is built in the {' or '.join(ds.variant.conventions)} convention",
+                "model", 0, "convention", convention, allowed=", ".join(ds.variant.conventions))
     if convention not in units.CONVENTIONS:
         problem(f"unknown unit convention{suggest(str(convention), units.CONVENTIONS)}", "model", 0, "convention",
                 convention, allowed=", ".join(units.CONVENTIONS))

@@ -34,6 +34,8 @@ M2_PER_CM2 = 1e-4
 M_PER_CM = 1e-2
 PA_PER_MPA = 1e6
 KG_PER_G = 1e-3
+MICROFARAD_PER_FARAD = 1e6
+MS_PER_S = 1e3
 
 # --- the paper's base mapping ----------------------------------------------
 VOLT_PER_MMHG = 1.0
@@ -49,6 +51,11 @@ def mmhg_to_pa(pressure_mmhg: float) -> float:
 
 
 # Physiological per-ml units <-> SI per-m^3 units.
+def farad_to_microfarad(c_f: float) -> float:
+    """A capacitance in SPICE's farad, in the uF that Table 1 prints."""
+    return c_f * MICROFARAD_PER_FARAD
+
+
 def resistance_si_to_pa_s_per_ml(r_pa_s_per_m3: float) -> float:
     return r_pa_s_per_m3 * M3_PER_ML
 
@@ -99,6 +106,7 @@ class Convention:
     volt_per_pa: float
     amp_per_si: float
     description: str
+    inertance_label: str  # what 1 Pa s2/ml is in SPICE's inductance unit, as the deck header says
 
     @staticmethod
     def consistent() -> "Convention":
@@ -110,6 +118,7 @@ class Convention:
         return Convention(
             "consistent", ohm_per_si, henry_per_si, farad_per_si, volt_per_pa, amp_per_si,
             "derived from 1 V = 1 mmHg and 1 kOhm = 1 Pa s/ml alone (L in kH per Pa s^2/ml)",
+            "1 kH = 1 Pa s2/ml",
         )
 
     @staticmethod
@@ -121,6 +130,7 @@ class Convention:
             "paper", base.ohm_per_si, henry_per_si, base.farad_per_si, base.volt_per_pa,
             base.amp_per_si,
             "Table 1 numbers with their printed labels: R kOhm, C uF, L uH (1 Pa s^2/ml = 1 uH)",
+            "1 uH = 1 Pa s2/ml (the paper's label)",
         )
 
     # --- conversions used by the netlist and results layers ---------------

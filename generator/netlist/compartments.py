@@ -129,6 +129,15 @@ def vessel_parts(ds: DataSet, vessel: Vessel, n: int) -> list[physics.RLC]:
     return parts
 
 
+def parts(model: Model, vessel: Vessel, n: int) -> list[physics.RLC]:
+    """The ``n`` compartments of a vessel as the model's variant builds them: each integrated over its
+    own piece (``vessel_parts``; ``Variant.integrate_compartments``), or the whole vessel's R, L, C
+    (formulas (1)-(3), ``vessel_rlc``) split into equal parts."""
+    if model.variant.integrate_compartments:
+        return vessel_parts(model.data, vessel, n)
+    return [vessel_rlc(model.data, vessel).split(n)] * n
+
+
 def wave_speed_m_s(ds: DataSet, vessel: Vessel) -> float:
     """The circuit's own wave speed along a vessel, length / sqrt(L C) of its whole R-L-C (formulas
     (2) and (3): sqrt(16/27) of the Moens-Korteweg speed; Womersley's inertance, between 1 and 4/3
@@ -153,9 +162,12 @@ def count(model: Model, vessel: str) -> int:
     override = dict(o.compartments_for)
     if vessel in override:
         return override[vessel]
-    if model.kind != "physiological":
+    if not model.variant.compartments_by_wavelength:
         return o.compartments
     return o.compartments * criterion_count(model.data, model.data.vessel(vessel))
+
+
+VESSEL_ROW = "vessel"  # the kind column of a vessel's rows (a block's is its group)
 
 
 @dataclass(frozen=True)
@@ -163,7 +175,7 @@ class ElementRow:
     """One compartment of a vessel or block, physiological and SPICE values."""
 
     name: str  # vessel or block
-    kind: str  # "vessel" or the block's group
+    category: str  # "vessel" or the block's group (the element table's kind column)
     table1_row: int | None
     mirrored: bool
     compartment: int
@@ -172,6 +184,10 @@ class ElementRow:
     r_ohm: float
     l_h: float
     c_f: float
+
+    @property
+    def is_vessel(self) -> bool:
+        return self.category == VESSEL_ROW
 
 
 def element_rows(model: Model) -> list[ElementRow]:
@@ -189,8 +205,8 @@ def element_rows(model: Model) -> list[ElementRow]:
 
     for v in ds.vessels:
         n = count(model, v.name)
-        parts = vessel_parts(ds, v, n) if model.kind == "physiological" else [vessel_rlc(ds, v).split(n)] * n
-        add(v.name, "vessel", v.properties.table1_row, v.mirrored, parts)
+        parts_ = parts(model, v, n)
+        add(v.name, VESSEL_ROW, v.properties.table1_row, v.mirrored, parts_)
     for b in ds.blocks.values():
         add(b.name, b.group, None, False, [physics.RLC(b.r_pa_s_per_m3, b.l_pa_s2_per_m3, b.c_m3_per_pa)])
     return rows
@@ -206,7 +222,7 @@ PHYSIOLOGICAL_COLUMNS = ("inertance", "viscous_loss", "L_inf_pa_s2_per_ml", "R_x
 def element_table_csv(model: Model) -> str:
     """``results/elements.csv``: one line per compartment, SPICE and physiological units; the
     physiological model adds PHYSIOLOGICAL_COLUMNS (blank for blocks)."""
-    physio = model.kind == "physiological"
+    physio = model.variant.wave_vessels
     ds = model.data
     omega = womersley_omega_rad_s(ds)
     taus = {v.name: wall_relaxation_times(ds, v, count(model, v.name)) for v in ds.vessels} if physio else {}
@@ -214,14 +230,14 @@ def element_table_csv(model: Model) -> str:
     w = csv.writer(out, lineterminator="\n")
     w.writerow(ELEMENT_COLUMNS + (PHYSIOLOGICAL_COLUMNS if physio else ()))
     for r in element_rows(model):
-        line = [r.name, r.kind, "" if r.table1_row is None else r.table1_row,
+        line = [r.name, r.category, "" if r.table1_row is None else r.table1_row,
                 "yes" if r.mirrored else "no", r.compartment, r.compartments,
                 fmt(r.r_ohm), fmt(r.l_h), fmt(r.c_f),
                 fmt(units.resistance_si_to_pa_s_per_ml(r.rlc.r_pa_s_per_m3)),
                 fmt(units.inertance_si_to_pa_s2_per_ml(r.rlc.l_pa_s2_per_m3)),
                 fmt(units.compliance_si_to_ml_per_pa(r.rlc.c_m3_per_pa))]
         if physio:
-            if r.kind != "vessel":
+            if not r.is_vessel:
                 line += ["", "", "", "", "", ""]
             else:
                 ladder = (physics.viscous_ladder(r.rlc, omega) if ds.viscous_loss == "womersley" else None)

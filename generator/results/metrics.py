@@ -43,6 +43,7 @@ import math
 import numpy as np
 
 from generator._version import __version__
+from generator.model import data
 from generator.results.waveforms import Waveforms
 
 PEAK_PROMINENCE_MMHG = 0.5
@@ -75,7 +76,7 @@ ARTERY_FLOWS = {"common_carotid": ("r_common_carotid",), "internal_carotid": ("r
                 "superficial_femoral": ("r_femoral",), "profunda": ("r_profundis",),
                 "popliteal": ("r_ant_tibial_prox", "r_post_tibial", "r_peroneal"),
                 "thoracic_aorta": ("thoracic_aorta",), "infrarenal_aorta": ("abdominal_aorta_2",)}
-VALVES = ("aortic", "mitral", "tricuspid", "pulmonary")
+VALVES = data.VALVES  # one list (generator/model/data.py)
 
 
 def _integral(y: np.ndarray, t: np.ndarray) -> float:
@@ -133,7 +134,7 @@ def beat_metrics(w: Waveforms, layout, heart_rate_hz: float) -> dict:
         if vessel in layout.vessel_flow:
             q = w.flow(layout.vessel_flow[vessel])
             entry["mean_flow_ml_s"] = _mean(q, t)
-            if layout.kind == "physiological":
+            if layout.variant.tree_metrics:
                 entry.update(min_flow_ml_s=float(q.min()), max_flow_ml_s=float(q.max()))
         vessels[vessel] = entry
     valves = {}
@@ -161,7 +162,7 @@ def beat_metrics(w: Waveforms, layout, heart_rate_hz: float) -> dict:
         "valves": valves, "vessels": vessels, "terminal_bed_flow_ml_s": beds,
         "lv_volume_range_ml": float(np.ptp(w["volume:left_ventricle"])),
         "rv_volume_range_ml": float(np.ptp(w["volume:right_ventricle"])),
-        "model": layout.kind,
+        "model": layout.model,
     }
     summary.update(physiology_metrics(w, layout, summary))
     summary["mean_pressure_mmhg"] = {name: _mean(w.pressure(name), t) for name in ("right_atrium", "left_atrium")}
@@ -271,7 +272,7 @@ def physiology_metrics(w: Waveforms, layout, summary: dict) -> dict:
     out["aortic_root_peaks"] = len(peaks(root))
     out.update(aortic_root_systolic_mmhg=float(root.max()), aortic_root_diastolic_mmhg=float(root.min()),
                aortic_root_mean_mmhg=_mean(root, t), aortic_root_pulse_mmhg=float(root.max() - root.min()))
-    if layout.kind == "physiological":
+    if layout.variant.tree_metrics:
         out.update(tree_metrics(w, layout, root, q))
         # the steepest rise of the root pressure from the end of ejection to the window's end: positive
         # where the dicrotic wave lifts the pressure after the notch (a smooth measure for the fit)

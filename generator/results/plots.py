@@ -62,14 +62,14 @@ def heart_figures(w: Waveforms, layout, out_dir: Path) -> list[Path]:
     """Right and left ventricle and ascending aorta: beside the paper's Fig. 2, 4 and 6 for the
     paper model; the physiological model's own, without the paper's lines."""
     paths = [out_dir / n for n in FIGURES[:3]]
-    if layout.kind == "paper":
+    if layout.variant.paper_figures:
         _pressure_figure(w, "right_ventricle", "Right ventricle", "Fig. 2", 7, 29, paths[0])
         _pressure_figure(w, "left_ventricle", "Left ventricle", "Fig. 4", 11, 120, paths[1])
         _pressure_figure(w, layout.vessel_node["asc_aorta"], "Ascending aorta", "Fig. 6", 68, 120, paths[2])
     else:
-        _pressure_figure(w, "right_ventricle", "Right ventricle", None, None, None, paths[0], layout.kind)
-        _pressure_figure(w, "left_ventricle", "Left ventricle", None, None, None, paths[1], layout.kind)
-        _pressure_figure(w, "aortic_root", "Aortic root", None, None, None, paths[2], layout.kind)
+        _pressure_figure(w, "right_ventricle", "Right ventricle", None, None, None, paths[0], layout.model)
+        _pressure_figure(w, "left_ventricle", "Left ventricle", None, None, None, paths[1], layout.model)
+        _pressure_figure(w, "aortic_root", "Aortic root", None, None, None, paths[2], layout.model)
     return paths
 
 
@@ -108,7 +108,7 @@ def write_figures(w: Waveforms, layout, summary: dict, ds, out_dir: Path) -> lis
     lengths_cm = {v.name: v.properties.length_m * 100 for v in ds.vessels}
     paths.append(path_figure(beat, layout, summary, lengths_cm, out_dir / "pressure_path.png"))
     paths.append(beds_figure(summary, out_dir / "terminal_flows.png"))
-    if layout.kind == "physiological":
+    if layout.variant.tree_metrics:
         paths += physiology_figures(beat, layout, summary, ds.flow_groups, out_dir)
     return paths
 

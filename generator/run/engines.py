@@ -3,8 +3,9 @@
     NgspiceCLI      ``ngspice -b -r out.raw deck.cir`` (the default; the output request is
                     the ``-r`` flag, so the deck stays portable)
     PySpiceShared   the same text loaded into libngspice through PySpice 1.5, in-process
-    Gnucap          gnucap 2017.10 in batch mode (a second, independent engine, for
-                    verification); it prints the node voltages it is asked for
+
+gnucap 2017.10 runs in batch mode through ``run_gnucap`` (a second, independent engine for the
+verification): it prints only the node voltages a deck asks for, so it is not an ``Engine``.
 
 Every engine takes the deck file unchanged and returns ``rawfile.RawData`` with
 ngspice's lower-case vector names (``time``, ``v(node)``, ``i(element)``). This layer
@@ -22,7 +23,6 @@ import tempfile
 import threading
 import time
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
@@ -31,7 +31,6 @@ from generator.io import rawfile
 
 DEFAULT_TIMEOUT_S = 300.0
 PROGRESS_AFTER_S = 2.0
-BACKENDS = ("ngspice", "pyspice")
 LIBNGSPICE_CANDIDATES = (
     "/usr/lib/x86_64-linux-gnu/libngspice.so.0",
     "/usr/lib/aarch64-linux-gnu/libngspice.so.0",
@@ -180,12 +179,6 @@ def run_pyspice(deck: Path) -> rawfile.RawData:
         ng.destroy()
 
 
-def run(deck: Path, workdir: Path, backend: str = "ngspice", name: str = "deck",
-        timeout_s: float = DEFAULT_TIMEOUT_S, progress: bool = True) -> rawfile.RawData:
-    """Simulate the deck file with the named backend; ngspice's raw and log go to workdir."""
-    return engine(backend).run(deck, workdir, name, timeout_s, progress)
-
-
 # --- gnucap ------------------------------------------------------------------------
 
 _SUFFIX = {"f": 1e-15, "p": 1e-12, "n": 1e-9, "u": 1e-6, "m": 1e-3, "k": 1e3, "meg": 1e6, "g": 1e9, "t": 1e12}
@@ -283,21 +276,8 @@ class PySpiceShared(Engine):
         return run_pyspice(deck)
 
 
-class Gnucap(Engine):
-    """gnucap prints only what it is asked for: ``nodes`` are the node voltages returned."""
-
-    name = "gnucap"
-
-    def __init__(self, nodes: Sequence[str]):
-        self.nodes = list(nodes)
-
-    def run(self, deck, workdir, name="deck", timeout_s=DEFAULT_TIMEOUT_S, progress=True):
-        t, volts, _ = run_gnucap(Path(deck).read_text(), self.nodes, timeout_s)
-        names = ["time"] + [f"v({n.lower()})" for n in self.nodes]
-        return rawfile.RawData("gnucap transient", names, np.column_stack([t] + [volts[n] for n in self.nodes]))
-
-
 ENGINES = {"ngspice": NgspiceCLI, "pyspice": PySpiceShared}
+BACKENDS = tuple(ENGINES)  # the names ``simulate(model, backend=...)`` and ``--backend`` accept
 
 
 def engine(backend: str) -> Engine:

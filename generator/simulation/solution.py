@@ -33,11 +33,12 @@ import numpy as np
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io.files import atomic_write_text, move_in, number, staging
-from generator.model import units
+from generator.model import periodic_state, units, variants
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist import assemble, compartments
 from generator.netlist.initial_state import stored_volume_ml
+from generator.netlist.layout import Layout
 from generator.netlist.text import write as netlist_text
 from generator.results import metrics
 from generator.results import waveforms as results
@@ -195,7 +196,7 @@ class Solution:
     steady: steady.SteadyState
 
     @property
-    def layout(self) -> assemble.Layout:
+    def layout(self) -> Layout:
         return self.steady.layout
 
     @property
@@ -209,10 +210,8 @@ class Solution:
         return dict(self.steady.final_state)
 
     def state_table(self) -> str:
-        """``final_state`` as the CSV of a stored periodic state (data/periodic_state/)."""
-        lines = ["element,ic,unit"] + [f"{name},{number(value)},{'A' if name.startswith('L_') else 'V'}"
-                                       for name, value in sorted(self.steady.final_state.items())]
-        return "\n".join(lines) + "\n"
+        """``final_state`` as the CSV of a stored periodic state (``periodic_state.table_text``)."""
+        return periodic_state.table_text(self.steady.final_state)
 
     @property
     def beat(self) -> results.Waveforms:
@@ -318,7 +317,7 @@ class Solution:
         from generator._version import __version__
 
         lines = [f"hemospice {__version__} results set",
-                 f"model: {self.model.kind}, convention {s['convention']}, valve set {s['valve_set']}, "
+                 f"model: {self.model.variant.name}, convention {s['convention']}, valve set {s['valve_set']}, "
                  f"backend {s['backend']}, steps per beat {s['steps_per_beat']}",
                  *(f"model change: {c}" for c in self.model.changes),
                  f"steady state: {s['steady_state']} after {s['beats_simulated']} beats", "files (SHA-256):"]
@@ -404,7 +403,7 @@ def simulate(model: Model, *, backend: str = "ngspice", steps_per_beat: int | No
     if not isinstance(model, Model):
         raise InputError([Problem("simulate", "expects a generator.Model (for example Model.default())",
                                   value=type(model).__name__)])
-    steps = Experiment(steady.FIRST_RUN_BEATS, steps_per_beat).steps(model.steps_key)
+    steps = Experiment(steady.FIRST_RUN_BEATS, steps_per_beat).steps(model.default_steps_per_beat)
     with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
         ss = steady.solve(model, Path(tmp) / "work", steps, backend, timeout_s=timeout_s, progress=progress,
                           start=start, tolerance=tolerance, max_runs=max_runs)
@@ -423,7 +422,8 @@ def key_table(summary: dict, bands: dict[str, tuple[float, float]] | None = None
     """The short table ``make simulate`` prints: the paper model beside the paper's numbers; the
     physiological model beside its target bands (``bands``: target -> (low, high), from
     data/physiological/targets.csv; the caller loads them)."""
-    if summary.get("model") == "physiological":
+    variant = variants.VARIANTS.get(summary.get("model"))
+    if variant is not None and not variant.paper_figures:  # no paper numbers to stand beside: its target bands
         return _physiological_key_table(summary, bands or {})
     lines = [f"{'quantity':<30}{'hemospice':>18}{'paper':>12}"]
     for label, a, b, paper in KEY_ROWS:

@@ -37,7 +37,7 @@ the run folder.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +48,7 @@ from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist import assemble
 from generator.netlist.circuit import Circuit, check
+from generator.netlist.layout import Layout
 from generator.netlist.text import write
 from generator.results import waveforms as results
 from generator.run import engines
@@ -82,7 +83,7 @@ class Periodicity:
 @dataclass
 class SteadyState:
     circuit: Circuit  # circuit of the last run (its ICs are the accepted initial state)
-    layout: assemble.Layout
+    layout: Layout
     raw: RawData
     beats_in_last_run: int
     beats_simulated: int  # over all runs
@@ -93,7 +94,7 @@ class SteadyState:
     log: str = ""  # the simulator's log of the last run (empty for in-process engines)
 
 
-def periodicity(raw: RawData, circuit: Circuit, layout: assemble.Layout, beats: int,
+def periodicity(raw: RawData, circuit: Circuit, layout: Layout, beats: int,
                 step_s: float) -> Periodicity:
     """Compare beat ``beats`` with beat ``beats - 1`` of a run."""
     T = layout.period_s
@@ -121,12 +122,6 @@ def _weights(circuit: Circuit, names: list[str]) -> np.ndarray:
     """Inductor currents scaled to volts; the stored-energy norm (sqrt(C) V, sqrt(L) I) was tried
     and took as many beats on the gallery (51 against 51 for the paper model's seven scenarios)."""
     return np.array([CURRENT_WEIGHT_OHM if n.startswith("L_") else 1.0 for n in names])
-
-
-def mpe(states: list[np.ndarray]) -> np.ndarray:
-    """Minimal polynomial extrapolation of the limit of a vector sequence."""
-    x = np.column_stack(states)
-    return x @ mpe_weights(states)
 
 
 def mpe_weights(states: list[np.ndarray]) -> np.ndarray:
@@ -158,7 +153,7 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
     ``{}``: the mean-flow state. ``tolerance``: the criterion's tolerances times this.
     """
     workdir.mkdir(parents=True, exist_ok=True)
-    steps_per_beat = Experiment(steps_per_beat=steps_per_beat).steps(model.steps_key)
+    steps_per_beat = Experiment(steps_per_beat=steps_per_beat).steps(model.default_steps_per_beat)
     library = assemble.include_path(workdir)
     simulator = engines.engine(backend)
     circuit, layout = assemble.build(model, Experiment(CHECK_BEATS, steps_per_beat), start=start,
@@ -175,7 +170,7 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
         if k > 1 or beats != CHECK_BEATS:  # (the first circuit is the one built above)
             circuit, layout = assemble.build(model, Experiment(beats, steps_per_beat), state=state,
                                              diode_library=library)
-            layout.start = started
+            layout = replace(layout, start=started)
         check(circuit)
         deck_path = workdir / f"steady_{k}.cir"
         deck_path.write_text(write(circuit))
@@ -190,7 +185,7 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
             state = {n: v for n, v in state.items() if not n.startswith("v(")}
             circuit, layout = assemble.build(model, Experiment(beats, steps_per_beat), state=state,
                                              diode_library=library)
-            layout.start = started
+            layout = replace(layout, start=started)
             deck_path.write_text(write(circuit))
             raw = simulator.run(deck_path, workdir, name=f"steady_{k}", timeout_s=timeout_s, progress=progress)
         total += beats

@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from generator import resources
+from generator.model import variants
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist import assemble
@@ -98,7 +99,8 @@ def named_models() -> dict[str, Model]:
 
 
 def _model_args(name: str) -> list[str]:
-    return ["--model", "physiological"] if name == "physiological" else ["--convention", name]
+    variant, convention = variants.NAMED[name]
+    return variant.command_words() or ["--convention", convention]
 
 
 def whole_process(repeat: int) -> dict[str, float]:
@@ -116,7 +118,7 @@ def naive(repeat: int) -> dict[str, dict]:
     ngspice = engines.ngspice_path()
     for name, model in named_models().items():
         with tempfile.TemporaryDirectory(prefix="hemospice-bench-") as tmp:
-            steps = Experiment().steps(model.steps_key)
+            steps = Experiment().steps(model.default_steps_per_beat)
             circuit, layout = assemble.build(model, Experiment(NAIVE_BEATS, steps), start={},
                                              diode_library=assemble.include_path(tmp))
             check(circuit)
@@ -154,7 +156,7 @@ def accuracy(factor: int = 10) -> dict[str, dict]:
     ``factor`` times finer, on the union of both runs' time points."""
     out = {}
     for name, model in named_models().items():
-        steps = Experiment().steps(model.steps_key)
+        steps = Experiment().steps(model.default_steps_per_beat)
         coarse = simulate(model)
         fine = simulate(model, steps_per_beat=factor * steps, start=coarse.final_state)
         a, b = coarse.beat, fine.beat
@@ -290,7 +292,7 @@ def targets(m: dict) -> dict[str, float]:
         "paper_accuracy_mmhg": m["accuracy"]["paper"]["max_mmhg"],
         "physiological_simulate_s": m["whole"]["physiological"],
         "physiological_beats": m["beats"]["named"]["physiological"]["beats"],
-        "gallery_beats_paper": max(v["beats"] for (s, mod), v in m["beats"]["scenarios"].items() if mod == "paper"),
+        "gallery_beats_paper": max(v["beats"] for (s, mod), v in m["beats"]["scenarios"].items() if mod == variants.PAPER.name),
         "sweep_per_s": m["sweep"][2]["per_s"],
         "scale_exponent": exponent(rows, "beat_s"),
         "scale_memory_gib": max(max(r["generate_mib"], r["ngspice_mib"]) for r in rows if r["total"] >= 10000) / 1024,
@@ -298,11 +300,11 @@ def targets(m: dict) -> dict[str, float]:
 
 
 def _met(key: str, value: float) -> tuple[bool, str]:
-    _, bound, unit, kind = TARGETS[key]
-    ok = value <= bound if kind == "max" else value >= bound
+    _, bound, unit, bound_kind = TARGETS[key]
+    ok = value <= bound if bound_kind == "max" else value >= bound
     if ok:
         return True, "met"
-    by = (value / bound - 1) * 100 if kind == "max" else (1 - value / bound) * 100
+    by = (value / bound - 1) * 100 if bound_kind == "max" else (1 - value / bound) * 100
     return False, f"missed by {by:.1f} %"
 
 
@@ -316,9 +318,9 @@ def report(m: dict) -> str:
              f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
              f"{engines.ngspice_version()}.", "",
              "## Targets (issue 14)", "", "| target | bound | measured | |", "|---|---|---|---|"]
-    for key, (what, bound, unit, kind) in TARGETS.items():
+    for key, (what, bound, unit, bound_kind) in TARGETS.items():
         ok, word = _met(key, t[key])
-        lines.append(f"| {what} | {'≤' if kind == 'max' else '≥'} {bound:g} {unit} | {t[key]:.3g} {unit} | {word} |")
+        lines.append(f"| {what} | {'≤' if bound_kind == 'max' else '≥'} {bound:g} {unit} | {t[key]:.3g} {unit} | {word} |")
     lines += ["", "## Whole process against a naive run", "",
               f"`hemospice simulate --no-figures` in a fresh process (imports included), against one `ngspice -b` "
               f"of the same model's netlist from the mean-flow start for {NAIVE_BEATS} beats (what a deck without "

@@ -258,3 +258,7 @@ def main_physiological(data_dir: Path, write_files: bool, log=print, ex=None) ->
     from generator.studies import physio_fit
 
     return physio_fit.main(data_dir, write_files, log=log, ex=ex)
+
+
+#: ``hemospice calibrate --model <name>``: the calibration of each variant
+CALIBRATIONS = {"paper": main, "physiological": main_physiological}

@@ -237,7 +237,7 @@ class FileChecks:
         except InputError as exc:
             self.problem(f"{where}: {exc.problems[0].message}", "path", path, exc.problems[0].allowed)
             return False
-        if path == "contractility_factor" and model.kind != "physiological":
+        if path == "contractility_factor" and not model.variant.elastance_ventricles:
             self.problem(f"{where}: contractility needs elastance ventricles (the physiological model)", "path", path)
             return False
         return True
@@ -251,7 +251,7 @@ class FileChecks:
             later = paths[i + 1:]
             if base == "stiffening_factor":
                 targets = [f"vessel.{v}.youngs_modulus_mpa" for v in (names or model.vessel_names)]
-            elif base == "peripheral_resistance_factor" and names is None and model.kind != "physiological":
+            elif base == "peripheral_resistance_factor" and names is None and not model.variant.vessel_beds:
                 targets = ["block.arterioles.r_pa_s_per_ml"]
             else:
                 continue

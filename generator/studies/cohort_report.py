@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 from generator import resources
+from generator.model import variants
 from generator.studies import cohort as cohorts
 from generator.studies import executor
 
@@ -271,7 +272,8 @@ def _pp_lines(pp: list, check: list[dict] = (), model: str = "paper") -> list[st
              f"measured; at most {inside:.0%} of a band's subjects inside its mean +- SD."]
     above = [x for x in bands if x.median > x.band.high]
     ref = next((r for r in check if r.get("factor") == 1.0 and "root" in r), None)
-    if model == "physiological" and ref and len(above) >= len(bands) / 2:
+    variant = variants.VARIANTS.get(model)
+    if variant is not None and variant.targets and ref and len(above) >= len(bands) / 2:
         from generator.studies import physiology
 
         t = {b.name: b for b in physiology.load_targets()}

@@ -19,6 +19,7 @@ from generator import resources
 from generator.errors import SimulationError
 from generator.io.files import atomic_write_text
 from generator.model.data import STATE_DIR
+from generator.model import variants
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist import assemble
@@ -26,18 +27,17 @@ from generator.simulation.solution import simulate
 
 STATE_TOLERANCE = 0.5  # x the harness's tolerances: 0.05 mmHg beat to beat (the consistent convention rings at 0.035 mmHg)
 STATE_MAX_RUNS = 20
-NAMED = ("paper", "consistent", "physiological")
+NAMED = tuple(variants.NAMED)  # identities: paper, consistent, physiological
 
 
 def named_model(name: str) -> Model:
-    if name == "consistent":
-        return Model.default(convention="consistent")
-    return Model.named(name)
+    return Model.of_identity(name)
 
 
 def state_path(name: str) -> Path:
-    folder = resources.PHYSIOLOGICAL_DIR if name == "physiological" else resources.DATA_DIR
-    return folder / STATE_DIR / f"{name}.csv"
+    """Where a named model's periodic state is stored: in its variant's data (its overlay, or data/)."""
+    variant, _ = variants.NAMED[name]
+    return (variant.overlay_dir(resources.DATA_DIR) or resources.DATA_DIR) / STATE_DIR / f"{name}.csv"
 
 
 def netlist_path(name: str, folder: Path | None = None) -> Path:

@@ -175,13 +175,13 @@ def compare_scenario(model: Model, sc: scenario.Scenario, out_dir: Path | None =
 
 
 def check_expectation_paths(sc: scenario.Scenario, model: Model) -> None:
-    """Every [[expect]] 'metric' of this model's kind must be a key path to a number of
+    """Every [[expect]] 'metric' for this model's variant must be a key path to a number of
     summary.json: checked before anything runs (all of them, each with a suggestion)."""
-    wanted = [e for e in sc.expectations if model.kind in e.models]
+    wanted = [e for e in sc.expectations if model.variant.name in e.models]
     if not wanted:
         return
     paths = sorted(metric_paths(model))
-    problems = [Problem(sc.path, f"[[expect]] 'metric' is no number of summary.json for the {model.kind} model"
+    problems = [Problem(sc.path, f"[[expect]] 'metric' is no number of summary.json for the {model.variant.name} model"
                         f"{suggest(e.metric, paths)}", column="metric", value=e.metric, line=e.line,
                         allowed="a key path to a number, e.g. vessels.r_femoral.mean_mmhg (docs/summary-schema.md)")
                 for e in wanted if e.metric not in paths]

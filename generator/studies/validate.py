@@ -19,7 +19,8 @@ from generator.io.files import atomic_write_text
 from generator.model import units
 from generator.model.data import DataSet, load_targets
 from generator.model.model import Model
-from generator.model.options import DEFAULT_STEPS_PER_BEAT, Options
+from generator.model.options import Options
+from generator.model.variants import PAPER
 from generator.results.metrics import VALVES
 from generator.simulation.solution import simulate
 
@@ -184,7 +185,7 @@ def report(ds: DataSet, results: dict) -> str:
               "every ejection and the aortic pressure overshoots the ventricle's. These oscillations are not the",
               "paper's dicrotic \"two peaks\", which neither convention reproduces with one compartment per vessel.",
               "The calibration was made in the paper convention (the default); the consistent convention is not",
-              f"tuned to the targets. Its time step is period/{DEFAULT_STEPS_PER_BEAT['consistent']}, because the LC "
+              f"tuned to the targets. Its time step is period/{PAPER.default_steps_per_beat('consistent')}, because the LC "
               f"resonance of single vessels reaches {e['f_max_hz']:.0f} Hz ({e['f_max_vessel']})",
               "(docs/benchmark.md measures the step); how many compartments per vessel it needs is measured in",
               "docs/verification.md.", ""]

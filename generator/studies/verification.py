@@ -30,7 +30,10 @@ from generator.model import units
 from generator.model.data import DataSet
 from generator.model.model import Model
 from generator.model.options import Experiment, Options
+from generator.model.variants import TERMINAL_NODE
 from generator.netlist import assemble, compartments
+from generator.netlist.blocks import lumped
+from generator.netlist.blocks import vessel as vessel_block
 from generator.netlist.circuit import GROUND, Circuit, Element, Section, check
 from generator.netlist.text import write
 from generator.results import waveforms as results
@@ -83,7 +86,7 @@ def rc_step(ds: DataSet) -> Check:
     b = ds.blocks["arterioles"]
     r, c = conv.ohm(b.r_pa_s_per_m3), conv.farad(b.c_m3_per_pa)
     tau = r * c
-    els = [Element("V_step", ("src", GROUND), value=100.0)] + assemble._block_chain(
+    els = [Element("V_step", ("src", GROUND), value=100.0)] + lumped.chain(
         "arterioles", "src", "out", r, 0.0, c, {"C_arterioles": 0.0})
     raw = _run(els, None, (tau / 1000, 5 * tau, tau / 1000))
     t = raw["time"]
@@ -103,7 +106,7 @@ def rlc_step(ds: DataSet) -> Check:
     a = r / (2 * l)
     wd = math.sqrt(1 / (l * c) - a * a)
     period = 2 * math.pi / wd
-    els = [Element("V_step", ("src", GROUND), value=100.0)] + assemble._vessel_chain(
+    els = [Element("V_step", ("src", GROUND), value=100.0)] + vessel_block.chain(
         "thoracic_aorta", "src", "out", [(r, l, c, 0.0, None)], {"C_thoracic_aorta_1": 0.0, "L_thoracic_aorta_1": 0.0})
     step = period / 4000
     raw = _run(els, None, (step, 5 * period, step))
@@ -138,7 +141,7 @@ def tree_elements(ds: DataSet, options: Options, terminal: str) -> list[Element]
         if not s.title.startswith("vessel "):
             continue
         for e in s.elements:
-            nodes = tuple(terminal if n == assemble.TERMINAL_NODE else n for n in e.nodes)
+            nodes = tuple(terminal if n == TERMINAL_NODE else n for n in e.nodes)
             if nodes[0] == nodes[1]:
                 continue  # a terminal vessel's last C, shorted when the terminal node is ground
             out.append(Element(e.name, nodes, e.value, ic=0.0 if e.kind in "CL" else None))
@@ -195,7 +198,7 @@ def impedance_by_recursion(ds: DataSet, options: Options, f_hz: np.ndarray) -> n
         children.setdefault(v.parent or "", []).append(v.name)
     w = 2 * np.pi * f_hz
 
-    # the valve-fed root is a pi-section (assemble._vessel_chain): C/2 at its inlet, C/2 at its outlet
+    # the valve-fed root is a pi-section (vessel_block.chain): C/2 at its inlet, C/2 at its outlet
     def z_in(v: str, is_root: bool = False) -> np.ndarray:
         kids = children.get(v, [])
         z_down = 1.0 / sum(1.0 / z_in(k) for k in kids) if kids else None
@@ -261,7 +264,7 @@ def vessel_convergence(ds: DataSet, vessel: str, convention: str = "consistent",
     errors = []
     for n in counts:
         els = [Element("V_in", ("in", GROUND), value=0.0)]
-        els += assemble._vessel_chain(vessel, "in", "out", [(R / n, L / n, C / n, 0.0, None)] * n, {})
+        els += vessel_block.chain(vessel, "in", "out", [(R / n, L / n, C / n, 0.0, None)] * n, {})
         els = [Element(e.name, e.nodes, e.value, ic=0.0 if e.kind in "CL" else None) for e in els]
         els.append(Element("R_load", ("out", GROUND), r_load))
         c = Circuit("* convergence", [], [], [Section("v", [], els)], (1e-3, 1.0, 1e-3), uic=True)
@@ -286,7 +289,7 @@ def periodic_circuit(ds: DataSet, options: Options = Options(), beats: int = 2):
     model = Model(ds, options)
     sol = simulate(model)
     summary = sol.summary
-    steps = Experiment().steps(options.convention)
+    steps = Experiment().steps(model.default_steps_per_beat)
     c, layout = assemble.build(model, Experiment(beats, steps), state=sol.steady.final_state,
                                diode_library=str(resources.DIODE_LIBRARY))
     check(c)
@@ -392,7 +395,7 @@ def physiological_convergence(model=None) -> dict:
     from generator.simulation.solution import simulate
 
     base = model or Model.physiological()
-    steps = Experiment().steps(base.steps_key)
+    steps = Experiment().steps(base.default_steps_per_beat)
     runs = {"as built": simulate(base), "compartments x 2": simulate(base.with_options(compartments=2 * base.options.compartments)),
             "time step / 4": simulate(base, steps_per_beat=4 * steps)}
     reported = {name: {site: tuple(sol.summary["tree_pressure_mmhg"][site][k]
@@ -536,7 +539,7 @@ def report(ds: DataSet, with_model_study: bool = True, figure_dir: Path | None =
         for r in study:
             lines.append(f"| {r['convention']} | {r['n']} | {r['steady']} | {r['beats']} | {r['aorta']} | {r['aorta_diff_mmhg']:.2f} | "
                          f"{r['femoral_diff_mmhg']:.2f} |")
-        paper = {r["n"]: r for r in study if r["convention"] == "paper"}
+        paper = {r["n"]: r for r in study if r["convention"] == units.DEFAULT_CONVENTION}
         ok = [n for n, r in paper.items() if r["aorta_diff_mmhg"] <= 1 and r["femoral_diff_mmhg"] <= 1]
         coarse = paper[min(MODEL_COUNTS)]
         sensitive = "femoral" if coarse["femoral_diff_mmhg"] > coarse["aorta_diff_mmhg"] else "aorta"
@@ -559,7 +562,7 @@ def report(ds: DataSet, with_model_study: bool = True, figure_dir: Path | None =
         lines += ["## Second engine: gnucap", "",
                   f"The default model from its periodic state, two beats, in gnucap{f' {gv} (Debian package)' if gv else ''}"
                   f" and {run.ngspice_version()}. The",
-                  "adapter (`generator/run/engines.py`, `Gnucap`) adds `.print tran v(...)` to a copy of the deck. Last beat:", "",
+                  "adapter (`generator/run/engines.py`, `run_gnucap`) adds `.print tran v(...)` to a copy of the deck. Last beat:", "",
                   "| site | node | ngspice max / min (mmHg) | gnucap max / min (mmHg) | largest difference (mmHg) |",
                   "|---|---|---|---|---|"]
         for site, d in g["sites"].items():

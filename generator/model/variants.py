@@ -1,0 +1,238 @@
+"""Model variants: one class per variant of the circulation, and the one place that knows them.
+
+A variant says what a model is made of and how it is named; the data say its numbers. Each
+variant states:
+
+* ``name`` (``--model``), the data overlay it reads (a folder beside ``data/``'s files whose
+  files replace those of the same name and add its own) and the unit conventions it allows;
+* ``loop``: its blocks in the order the netlist lists them, by the names of the block registry
+  (``generator.netlist.blocks.REGISTRY``, like svZeroDSolver's block names) with their nodes;
+* ``identity(convention)``: the name of its committed netlist (``netlists/hemospice_<id>.cir``),
+  of its stored periodic state (``periodic_state/<id>.csv``) and of its default time step;
+* the choices other layers take from it (``compartments_by_wavelength``, ``paper_figures``,
+  ``tree_metrics``...), so that no other module tests a model's name.
+
+A new variant is a subclass here and one line in ``VARIANTS``; a new block is a module of
+``generator/netlist/blocks/`` and one line in its registry (docs/architecture.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from generator.errors import InputError, Problem, suggest
+
+#: nodes the loops below share with the results layer (metrics name them)
+ROOT_NODE = "aortic_root"
+TERMINAL_NODE = "arterioles_in"  # the paper model: where every terminal vessel ends
+VENULES = "venules"  # the physiological model: where every bed drains
+
+
+@dataclass(frozen=True)
+class Step:
+    """One block of a loop: its registry name, its own name (a row of the data or a chamber) and
+    its settings (inlet and outlet nodes, a title, options of that block)."""
+
+    block: str
+    name: str = ""
+    settings: tuple[tuple[str, object], ...] = ()
+
+    def get(self, key: str, default: object = None) -> object:
+        return dict(self.settings).get(key, default)
+
+
+def step(block: str, name: str = "", **settings: object) -> Step:
+    return Step(block, name, tuple(settings.items()))
+
+
+_SHARED_RETURN = (
+    step("lumped", "veins_1", inlet=None, outlet="veins_1_out", title="systemic veins, segment 1"),
+    step("lumped", "veins_2", inlet="veins_1_out", outlet="veins_2_out", title="systemic veins, segment 2"),
+    step("lumped", "right_atrium", inlet="veins_2_out", outlet="right_atrium", title="right atrium: R-C segment"),
+    step("valve", "tricuspid", upstream="right_atrium", downstream="right_ventricle"),
+)
+_LUNGS = (
+    step("valve", "pulmonary", upstream="right_ventricle", downstream="pulm_root"),
+    step("lumped", "pulm_arteries", inlet="pulm_root", outlet="pulm_arteries_out",
+         title="pulmonary arteries (pi-section: fed by a valve)", valve_fed=True),
+    step("lumped", "pulm_capillaries", inlet="pulm_arteries_out", outlet="pulm_capillaries_out",
+         title="pulmonary capillaries"),
+    step("lumped", "pulm_veins", inlet="pulm_capillaries_out", outlet="pulm_veins_out", title="pulmonary veins"),
+    step("lumped", "left_atrium", inlet="pulm_veins_out", outlet="left_atrium", title="left atrium: R-C segment"),
+    step("valve", "mitral", upstream="left_atrium", downstream="left_ventricle"),
+)
+
+
+def _return(venous_in: str) -> tuple[Step, ...]:
+    first = _SHARED_RETURN[0]
+    return (Step(first.block, first.name, tuple((k, venous_in if k == "inlet" else v) for k, v in first.settings)),
+            ) + _SHARED_RETURN[1:]
+
+
+class Variant:
+    """What a model variant is made of and how its files are named. A variant is a class; its one
+    instance (``PAPER``, ``PHYSIOLOGICAL``) is what a ``DataSet`` and a ``Model`` carry."""
+
+    name: str = ""
+    description: str = ""
+    overlay: str | None = None  # folder of its own data files inside the data folder
+    conventions: tuple[str, ...] = ("paper", "consistent")  # the first is its default
+    # default steps per beat by identity (docs/benchmark.md and docs/verification.md measure them)
+    steps_per_beat: dict[str, int] = {}
+    loop: tuple[Step, ...] = ()
+    block_rows: tuple[str, ...] = ()  # the rows of blocks.csv it needs, each exactly once
+    parameters: dict[str, tuple[str, float, float]] = {}  # model.csv: parameter -> (unit, low, high)
+    optional_files: tuple[str, ...] = ()  # files of its overlay it reads when they are there
+    targets: str | None = None  # the file of its overlay that holds its physiological targets
+    compartments_by_wavelength = False  # the compartment count follows the shortest wavelength
+    integrate_compartments = False  # each compartment integrated over its own piece (tapers)
+    wave_vessels = False  # its vessels carry the inertance and viscous-loss choices and walls (element table)
+    paper_figures = False  # the paper's Fig. 2, 4 and 6 lines beside its pressures
+    tree_metrics = False  # impedance, regional PWV, artery flows, per-vessel flow extremes
+    vessel_beds = False  # resistance changes act on per-bed Windkessels, not on the arteriole block
+    elastance_ventricles = False  # the ventricles are time-varying elastances (contractility acts)
+    deck_note: tuple[str, ...] = ()  # header lines of its decks
+
+    @property
+    def default_convention(self) -> str:
+        return self.conventions[0]
+
+    def deck_title(self, convention: str) -> str:
+        """What the title line of its decks says it is."""
+        return f"{convention} convention"
+
+    def identity(self, convention: str) -> str:
+        """The name of its committed netlist, its stored periodic state and its default step."""
+        return convention
+
+    def default_steps_per_beat(self, convention: str) -> int:
+        return self.steps_per_beat[self.identity(convention)]
+
+    def command_words(self) -> list[str]:
+        """The words of ``hemospice generate`` that choose this variant."""
+        return [] if self is DEFAULT else ["--model", self.name]
+
+    def overlay_dir(self, data_dir: Path | str) -> Path | None:
+        return None if self.overlay is None else Path(data_dir) / self.overlay
+
+    def convention_problems(self, convention: str, where: str = "option --convention") -> list[Problem]:
+        if convention in self.conventions:
+            return []
+        return [Problem(where, f"the {self.name} model is built in the {' or '.join(self.conventions)} convention"
+                        + (" (inertance from the base mapping)" if self.conventions == ("consistent",) else ""),
+                        value=convention, allowed=", ".join(self.conventions))]
+
+    def __repr__(self) -> str:
+        return f"<variant {self.name}>"
+
+    def __reduce__(self):  # pickled by name: one instance per variant in every process
+        return (named, (self.name,))
+
+
+class Paper(Variant):
+    """The paper's circuit: Table 1's 36 vessels from formulas (1)-(3) (formula (2) as printed), PWL
+    ventricle sources, diode valves, one arteriole block (72 kOhm, 1.4 uF) that every terminal vessel
+    ends on, capillaries, veins and lungs (docs/reconstruction.md)."""
+
+    name = "paper"
+    description = ("the paper's circuit: Table 1's 36 vessels (formulas 1-3), PWL ventricle sources, one "
+                   "arteriole block (72 kOhm, 1.4 uF)")
+    conventions = ("paper", "consistent")
+    # the consistent (kH) convention has lightly damped LC resonances up to ~100 Hz in the small
+    # arteries and needs the finer step (docs/benchmark.md)
+    steps_per_beat = {"paper": 500, "consistent": 4000}
+    loop = ((step("pwl_ventricle", "left_ventricle", chamber="left"),
+             step("valve", "aortic", upstream="left_ventricle", downstream=ROOT_NODE),
+             step("arterial_tree", root=ROOT_NODE, terminal_node=TERMINAL_NODE),
+             # docs/reconstruction.md 4: the arterioles' compliance is arterial (C on the inlet)
+             step("lumped", "arterioles", inlet=TERMINAL_NODE, outlet="arterioles_out",
+                  title="arterioles: one compartment (paper: 72 kOhm, 1.4 uF), C on the arterial side",
+                  c_at_inlet=True),
+             step("lumped", "capillaries", inlet="arterioles_out", outlet="capillaries_out",
+                  title="systemic capillaries"))
+            + _return("capillaries_out")
+            + (step("pwl_ventricle", "right_ventricle", chamber="right"),) + _LUNGS)
+    block_rows = ("arterioles", "capillaries", "veins_1", "veins_2", "right_atrium", "right_ventricle",
+                  "pulm_arteries", "pulm_capillaries", "pulm_veins", "left_atrium", "left_ventricle")
+    parameters = {
+        "heart_rate": ("Hz", 0.2, 5.0),
+        "stressed_volume": ("ml", 1.0, 10000.0),
+        "initial_flow": ("ml/s", 1.0, 1000.0),
+        "initial_la_minus_ra": ("mmHg", -50.0, 50.0),
+    }
+    paper_figures = True
+
+
+class Physiological(Variant):
+    """The physiological model: Table 1's tree with anatomical geometry and tapers, Womersley's
+    inertance and viscous ladder, Kelvin-Voigt walls, a three-element Windkessel per bed, time-varying
+    elastance ventricles (data/physiological/, docs/physiological-model.md). Consistent convention only."""
+
+    name = "physiological"
+    description = ("per-bed Windkessels, elastance ventricles, Womersley's inertance and wave travel "
+                   "(data/physiological/, docs/physiological-model.md)")
+    overlay = "physiological"
+    conventions = ("consistent",)
+    # damped by its viscoelastic walls: period/1000 is within 0.05 mmHg of period/16000 (docs/verification.md)
+    steps_per_beat = {"physiological": 1000}
+    loop = ((step("elastance_ventricle", "left_ventricle", chamber="left", inflow="mitral", outflow="aortic"),
+             step("valve", "aortic", upstream="left_ventricle", downstream=ROOT_NODE),
+             step("wave_tree", root=ROOT_NODE),
+             step("beds", outlet=VENULES))
+            + _return(VENULES)
+            + (step("elastance_ventricle", "right_ventricle", chamber="right", inflow="tricuspid",
+                    outflow="pulmonary"),)
+            + _LUNGS)
+    block_rows = ("veins_1", "veins_2", "right_atrium", "pulm_arteries", "pulm_capillaries", "pulm_veins",
+                  "left_atrium")
+    parameters = {
+        **Paper.parameters,
+        "bed_resistance_scale": ("1", 0.1, 10.0),
+        "bed_compliance_scale": ("1", 0.1, 10.0),
+        "max_harmonic": ("1", 1.0, 50.0),
+        "compartments_per_wavelength": ("1", 1.0, 100.0),
+        "stenosis_kt": ("1", 0.0, 10.0),
+    }
+    optional_files = ("choices.csv", "geometry.csv", "wave_speeds.csv", "walls.csv")
+    targets = "targets.csv"
+    compartments_by_wavelength = True
+    integrate_compartments = True
+    wave_vessels = True
+    tree_metrics = True
+    vessel_beds = True
+    elastance_ventricles = True
+    deck_note = ("physiological model: B sources (ngspice, LTspice, Xyce syntax; not gnucap) drive the ventricles",)
+
+    def identity(self, convention: str) -> str:
+        return self.name
+
+    def deck_title(self, convention: str) -> str:
+        return "physiological model"
+
+
+PAPER = Paper()
+PHYSIOLOGICAL = Physiological()
+DEFAULT = PAPER
+VARIANTS = {v.name: v for v in (PAPER, PHYSIOLOGICAL)}
+MODELS = tuple(VARIANTS)
+
+#: the named models with a committed netlist and a stored periodic state: identity -> (variant, convention)
+NAMED = {v.identity(c): (v, c) for v in VARIANTS.values() for c in v.conventions}
+
+
+def named(name: str, where: str = "option --model") -> Variant:
+    """The variant called ``name``; an InputError with the closest name otherwise."""
+    if name not in VARIANTS:
+        raise InputError([Problem(where, f"unknown model{suggest(str(name), MODELS)}", value=str(name),
+                                  allowed=", ".join(MODELS))])
+    return VARIANTS[name]
+
+
+def of_overlay(overlay: Path | None) -> Variant:
+    """The variant a data overlay makes: a folder with ``beds.csv`` the physiological model, none the paper's."""
+    return PHYSIOLOGICAL if overlay is not None and (Path(overlay) / "beds.csv").exists() else PAPER
+
+
+#: every row name of blocks.csv some variant reads (names a vessel or bed may not take)
+ALL_BLOCK_ROWS = tuple(dict.fromkeys(name for v in VARIANTS.values() for name in v.block_rows))
