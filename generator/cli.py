@@ -1,12 +1,14 @@
 """Command line: ``python -m generator <command>`` (also installed as ``hemospice``).
 
-Every command exits 0 on success, 2 on bad input (a HemospiceError), with the
-message on stderr and nothing half-written.
+Every command exits with one of ``Exit`` (the one list of exit codes; the README's "Exit codes"
+says the same, and a test checks that they agree): 0 done, 2 on bad input (a HemospiceError) with
+the message on stderr and nothing half-written.
 """
 
 from __future__ import annotations
 
 import argparse
+import enum
 import json
 import os
 import sys
@@ -20,6 +22,18 @@ from generator.model import units, variants
 from generator.model.model import MODELS, Model
 from generator.model.options import Experiment
 from generator.run import engines
+
+class Exit(enum.IntEnum):
+    """The exit codes of every command (README, "Exit codes")."""
+
+    DONE = 0
+    CHECK_FAILED = 1  # compare/gallery --check with an unmet direction, failed sweep points or cohort subjects
+    BAD_INPUT = 2  # bad input or a simulator failure: one message naming file, row, column, value, range
+    BUG = 3  # an internal error: one line, and the path of the kept traceback
+    NOT_STEADY = 4  # simulate (or some cohort subjects) did not reach the periodic steady state
+    SIGNAL_BASE = 128  # 128 + N: stopped by signal N (SIGTERM, SIGHUP)
+    INTERRUPTED = 130  # Ctrl-C
+
 
 RESULTS_DIR = Path("results")  # in the current folder
 _BASE = resources.CHECKOUT or Path(".")  # a checkout's own folders; else the current folder
@@ -96,7 +110,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
     out = args.output or default_netlist_path(netlist_name(model))
     atomic_write_text(out, netlist_text(model, experiment, out))
     print(f"wrote {out}")
-    return 0
+    return Exit.DONE
 
 
 def netlist_name(model: Model) -> str:
@@ -118,8 +132,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(f"hemospice: warning: the periodic steady state was not reached (largest beat-to-beat change "
               f"{sol.summary['max_beat_change_mmhg']:.3f} mmHg); the results are of the last beat simulated",
               file=sys.stderr)
-        return 4
-    return 0
+        return Exit.NOT_STEADY
+    return Exit.DONE
 
 
 def _target_bands(summary: dict) -> dict[str, tuple[float, float]]:
@@ -127,9 +141,10 @@ def _target_bands(summary: dict) -> dict[str, tuple[float, float]]:
     variant = variants.VARIANTS.get(summary.get("model"))
     if variant is None or not variant.targets:
         return {}
-    from generator.studies import physiology
+    from generator.studies import physiological_targets
 
-    return {b.name: (b.low, b.high) for b in physiology.load_targets()}
+    path = variant.overlay_dir(resources.DATA_DIR) / variant.targets
+    return {b.name: (b.low, b.high) for b in physiological_targets.load_targets(path)}
 
 
 def _load_summary(results_dir: Path) -> dict:
@@ -160,7 +175,7 @@ def cmd_summarise(args: argparse.Namespace) -> int:
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise HemospiceError(f"{args.results / 'summary.json'} is not a complete hemospice summary "
                              f"({type(exc).__name__}: {exc}); run 'hemospice simulate' again") from None
-    return 0
+    return Exit.DONE
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
@@ -195,11 +210,12 @@ def cmd_plot(args: argparse.Namespace) -> int:
         raise HemospiceError(f"the results in {args.results} do not fit together (summary.json and waveforms.csv "
                              f"from different runs, or edited): {type(exc).__name__}: {exc}") from None
     print(f"wrote figures in {args.results}: " + ", ".join(plots.FIGURES))
-    return 0
+    return Exit.DONE
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    from generator.studies import calibrate, executor
+    from generator.studies import calibrate
+    from generator.run import executor
 
     # the Jacobian's columns on the executor; one worker: all in this process, as before
     ex = executor.executor(args.engine, args.jobs, args.scheduler) if (args.engine or args.scheduler or args.jobs > 1) \
@@ -209,23 +225,24 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 def cmd_validate(args: argparse.Namespace) -> int:
     from generator.model.data import load
-    from generator.studies import validate
+    from generator.reports import validate
 
     validate.main(load(args.data), args.output, with_figures=not args.no_figures)
     print(f"wrote {args.output}" + ("" if args.no_figures else f" and figures in {args.output.parent / validate.FIGURE_FOLDER}"))
-    return 0
+    return Exit.DONE
 
 
 def cmd_netlists(args: argparse.Namespace) -> int:
-    from generator.studies import committed
+    from generator.reports import committed
 
     for path in committed.refresh(netlist_dir=args.output_dir):
         print(f"wrote {path}")
-    return 0
+    return Exit.DONE
 
 
 def cmd_cohort(args: argparse.Namespace) -> int:
-    from generator.studies import cohort, executor
+    from generator.studies import cohort
+    from generator.run import executor
 
     ex = executor.executor(args.engine, args.jobs, args.scheduler)
     c = cohort.load(args.cohort)
@@ -237,12 +254,13 @@ def cmd_cohort(args: argparse.Namespace) -> int:
     print(f"results in {out}: cohort.{args.format}" + ("" if args.no_figures else ", cohort.png") + ", parts/")
     # 1: a subject failed; 4 (as simulate): every subject ran, some without a periodic steady state
     if any(r["error"] != cohort.UNSTEADY for r in result.failures):
-        return 1
-    return 4 if result.failures else 0
+        return Exit.CHECK_FAILED
+    return Exit.NOT_STEADY if result.failures else Exit.DONE
 
 
 def cmd_sensitivity(args: argparse.Namespace) -> int:
-    from generator.studies import executor, sensitivity
+    from generator.studies import sensitivity
+    from generator.run import executor
 
     ex = executor.executor(args.engine, args.jobs, args.scheduler)
     study = sensitivity.load(args.study)
@@ -254,36 +272,36 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
               f"({c['parameter']}; its interval {c['conf']:.3f}): {'converged' if c['converged'] else 'NOT converged'}")
     print(f"{len(result.rows)} runs in {result.elapsed_s:.1f} s on the {ex.name} engine; results in {out}: "
           "indices.csv, runs.parquet" + ("" if args.no_figures else ", sensitivity.png"))
-    return 0 if result.converged or study.method != "sobol" else 1
+    return Exit.DONE if result.converged or study.method != "sobol" else Exit.CHECK_FAILED
 
 
 def cmd_gallery(args: argparse.Namespace) -> int:
-    from generator.studies import gallery
+    from generator.reports import gallery
 
     _, failed = gallery.main(args.output)
     print(f"wrote {args.output}")
     for f in failed:
         print(f"  expected direction NOT MET: {f}")
-    return 1 if failed and args.check else 0
+    return Exit.CHECK_FAILED if failed and args.check else Exit.DONE
 
 
 def cmd_physiology(args: argparse.Namespace) -> int:
-    from generator.studies import physiology
+    from generator.reports import physiology
 
     physiology.main(args.output, with_figures=not args.no_figures)
     print(f"wrote {args.output}" + ("" if args.no_figures else f" and figures in {args.output.parent / physiology.FIGURE_FOLDER}"))
-    return 0
+    return Exit.DONE
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
     from generator.model.data import load
-    from generator.studies import verification
+    from generator.reports import verification
 
     figures = args.output.parent / verification.FIGURE_FOLDER
     text = verification.report(load(args.data), with_model_study=not args.quick, figure_dir=figures)
     atomic_write_text(args.output, text + "\n")
     print(f"wrote {args.output} and figures in {figures}")
-    return 0
+    return Exit.DONE
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -300,7 +318,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     print(compare.expectations_text(sc, checks).split("\n", 2)[2].rstrip())
     print(f"results in {out}: comparison.csv" + ("" if args.no_figures else ", comparison.png")
           + ", summary_base.json, summary_scenario.json, expectations.txt")
-    return 0 if all(ok for *_, ok in checks) or not args.check else 1
+    return Exit.DONE if all(ok for *_, ok in checks) or not args.check else Exit.CHECK_FAILED
 
 
 def _positive_int(text: str) -> int:
@@ -341,10 +359,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     params = [(args.parameter, args.values)]
     if args.parameter2:
         params.append((args.parameter2, args.values2))
-    from generator.studies import executor
+    from generator.run import executor
 
     ex = executor.executor(args.engine, args.jobs, args.scheduler) if (args.engine or args.scheduler) else None
-    model = Model.load(args.data)
+    model = model_from_args(args)
     result, sc = compare.sweep_scenario(model, args.scenario, params, args.jobs, ex=ex)
     out = args.results or RESULTS_DIR / "sweep" / Path(args.scenario).stem
     result.save(out, sc.name)
@@ -352,7 +370,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     for r in result.failed:
         print(f"  failed: {', '.join(f'{p}={r[p]:g}' for p, _ in params)}: {r['error'][:300]}")
     print(f"results in {out}: sweep.csv, sweep.png")
-    return 1 if result.failed else 0
+    return Exit.CHECK_FAILED if result.failed else Exit.DONE
 
 
 def cmd_elements(args: argparse.Namespace) -> int:
@@ -362,12 +380,12 @@ def cmd_elements(args: argparse.Namespace) -> int:
     out = args.output or RESULTS_DIR / "elements.csv"
     atomic_write_text(out, compartments.element_table_csv(model))
     print(f"wrote {out} ({model.convention} convention, {len(compartments.element_rows(model))} compartments)")
-    return 0
+    return Exit.DONE
 
 
 def add_engine_arguments(p: argparse.ArgumentParser, jobs_help: str = "worker processes (local engine, or the "
                          "local Dask cluster; default: the cores)") -> None:
-    from generator.studies.executor import MAX_JOBS
+    from generator.run.executor import MAX_JOBS
 
     p.add_argument("--jobs", type=_positive_int, default=min(os.cpu_count() or 1, MAX_JOBS), help=jobs_help)
     p.add_argument("--engine", default=None, choices=("local", "dask"),
@@ -508,10 +526,7 @@ def _terminate(signum, frame):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Exit codes (README): 0 done; 1 a check failed (expectations with --check, failed sweep
-    points); 2 bad input or a simulator failure, one clear message; 3 a bug (a short line and
-    the path of the kept traceback); 4 a run that did not reach the periodic steady state;
-    130 / 128 + N interrupted by Ctrl-C / signal N, earlier results unchanged."""
+    """Run one command; its exit code is one of ``Exit``."""
     import signal
 
     args = build_parser().parse_args(argv)
@@ -520,13 +535,13 @@ def main(argv: list[str] | None = None) -> int:
         return args.func(args)
     except HemospiceError as exc:
         print(f"hemospice: error: {exc}", file=sys.stderr)
-        return 2
+        return Exit.BAD_INPUT
     except KeyboardInterrupt:
         print("hemospice: interrupted; earlier results are unchanged", file=sys.stderr)
-        return 130
+        return Exit.INTERRUPTED
     except Terminated as exc:
         print(f"hemospice: stopped by signal {exc.signum}; earlier results are unchanged", file=sys.stderr)
-        return 128 + exc.signum
+        return Exit.SIGNAL_BASE + exc.signum
     except Exception as exc:  # anything else is a bug: one line, and the traceback kept
         import tempfile
         import traceback
@@ -536,7 +551,7 @@ def main(argv: list[str] | None = None) -> int:
             fh.write(" ".join(sys.argv) + "\n" + traceback.format_exc())
         print(f"hemospice: internal error (a bug, please report it): {type(exc).__name__}: {exc}; "
               f"traceback kept in {log}", file=sys.stderr)
-        return 3
+        return Exit.BUG
     finally:
         for s, handler in old.items():
             signal.signal(s, handler)

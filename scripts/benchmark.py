@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Benchmark (make benchmark): speed and scale, measured; the library does the work
-(generator/studies/benchmark.py, whose docstring says what is measured).
+(generator/reports/benchmark.py, whose docstring says what is measured).
 
     .venv/bin/python scripts/benchmark.py [--repeat 5] [--output docs/benchmark.md]
 """
@@ -13,7 +13,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from generator.studies import benchmark  # noqa: E402
+from generator.reports import benchmark  # noqa: E402
 
 
 def main() -> int:

@@ -26,7 +26,7 @@ from generator.model import data, variants  # noqa: E402
 from generator.model.model import Model  # noqa: E402
 from generator.model.options import Experiment  # noqa: E402
 from generator.netlist import assemble  # noqa: E402
-from generator.studies import golden  # noqa: E402
+from generator.reports import golden  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

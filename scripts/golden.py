@@ -10,7 +10,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from generator.model import data
-from generator.studies import golden
+from generator.reports import golden
 
 GOLDEN = Path(__file__).resolve().parent.parent / "tests" / "golden"
 

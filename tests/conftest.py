@@ -58,7 +58,7 @@ def validation_runs(dataset):
     """The validation matrix (both conventions x default and paper valves, LV sweeps), run once."""
     from simulators import require_ngspice
 
-    from generator.studies import validate
+    from generator.reports import validate
 
     require_ngspice()
     return validate.run(dataset)

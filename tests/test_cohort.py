@@ -15,7 +15,8 @@ import pytest
 
 from generator import cli
 from generator.errors import InputError
-from generator.studies import cohort, executor
+from generator.studies import cohort
+from generator.run import executor
 from simulators import require_ngspice
 
 COHORT = """name = "test cohort"
@@ -406,7 +407,7 @@ def test_a_cohort_against_bands_hand_derived():
 def test_element_pwv_doubles_when_every_wall_is_four_times_stiffer():
     """C is proportional to 1/E (formula 3), L does not depend on E: every sqrt(L C) halves."""
     from generator.model.model import Model
-    from generator.studies import cohort_report
+    from generator.reports import cohort_report
 
     m = Model.physiological()
     assert cohort_report.element_pwv_m_s(m.with_stiffening(4.0)) == pytest.approx(2 * cohort_report.element_pwv_m_s(m))
@@ -419,7 +420,8 @@ def test_the_shipped_healthy_adults_cohort_small(tmp_path):
     import dataclasses
 
     from generator import resources
-    from generator.studies import cohort_report, reference_bands as rb
+    from generator.studies import reference_bands as rb
+    from generator.reports import cohort_report
 
     require_ngspice()
     c = cohort.load(resources.CHECKOUT / "cohorts" / "healthy_adults.toml")
@@ -570,7 +572,8 @@ def test_bands_of_one_population_and_a_report_of_sparse_data():
     import dataclasses
 
     from generator import resources
-    from generator.studies import cohort_report, reference_bands as rb
+    from generator.studies import reference_bands as rb
+    from generator.reports import cohort_report
 
     bands = rb.load()
     normal = [b for b in bands if b.quantity == "cf_pwv" and rb.in_population(b, "normal BP")]
@@ -631,7 +634,7 @@ def test_segment_delays_follow_a_stiffened_thoracic_aorta():
     foot's delay over it shrinks; the common iliac, unchanged, keeps its sqrt(L C)."""
     from generator.model.model import Model
     from generator.simulation.solution import simulate
-    from generator.studies import cohort_report
+    from generator.reports import cohort_report
 
     require_ngspice()
     m = Model.physiological()

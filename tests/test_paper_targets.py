@@ -6,7 +6,7 @@ and the expectation has to be updated."""
 import pytest
 
 from generator.model import data
-from generator.studies import validate
+from generator.reports import validate
 
 pytestmark = pytest.mark.simulator
 

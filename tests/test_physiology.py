@@ -12,7 +12,7 @@ from conftest import ROOT, edit
 from generator.model import heart, units, variants
 from generator.netlist import assemble, compartments
 from generator.netlist.blocks import vessel as vessel_block
-from generator.studies import physiology, verification
+from generator.reports import physiology, verification
 from simulators import require_ngspice
 
 BANDS = physiology.load_targets()

@@ -23,8 +23,8 @@ def test_gallery_has_at_least_six_scenarios():
 
 @pytest.fixture(scope="module")
 def gallery_runs():
-    """Every scenario on both models, once (generator/studies/gallery.py)."""
-    from generator.studies import gallery
+    """Every scenario on both models, once (generator/reports/gallery.py)."""
+    from generator.reports import gallery
 
     require_ngspice()
     return gallery.run()
@@ -42,7 +42,7 @@ def test_gallery_direction(gallery_runs, path, model):
 
 @pytest.mark.simulator
 def test_gallery_doc_matches_fresh_run(gallery_runs):
-    from generator.studies import gallery
+    from generator.reports import gallery
 
     fresh = gallery.report(gallery_runs, gallery.load_clinical())
     assert (ROOT / "docs" / "gallery.md").read_text() == fresh, "docs/gallery.md is stale: run 'make gallery'"

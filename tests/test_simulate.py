@@ -132,7 +132,7 @@ def test_committed_netlist_starts_at_its_periodic_steady_state(name, tmp_path):
     harness's steady criterion against its second (issue 14), so every beat shown is the steady beat."""
     from generator.io import rawfile
     from generator.netlist import assemble
-    from generator.studies import committed
+    from generator.reports import committed
 
     ngspice = require_ngspice()
     deck = ROOT / "netlists" / f"hemospice_{name}.cir"

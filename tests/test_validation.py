@@ -3,8 +3,8 @@
 import pytest
 
 from conftest import ROOT
-from generator.studies import golden
-from generator.studies import validate
+from generator.reports import golden
+from generator.reports import validate
 
 pytestmark = pytest.mark.simulator
 

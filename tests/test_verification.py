@@ -1,10 +1,10 @@
-"""Independent verification (generator/studies/verification.py): each check against its reference."""
+"""Independent verification (generator/reports/verification.py): each check against its reference."""
 
 import numpy as np
 import pytest
 
 from generator.run import engines as run_engines
-from generator.studies import verification as v
+from generator.reports import verification as v
 from generator.model.model import Model
 from generator.model.options import Experiment, Options
 from conftest import ROOT

@@ -49,6 +49,21 @@ PARAMETER_FORMS = ("heart_rate_hz", "stressed_volume_ml", "vessel.<vessel>.<prop
                    "stenosis.<vessel>.area_reduction_percent", "block.<block>.<property>")
 
 
+def parse_parameter_path(path: str) -> tuple[str, str | None, str | None]:
+    """The one reading of a parameter path (PARAMETER_FORMS): (form, name, property), form one of
+    ``heart_rate_hz``, ``stressed_volume_ml``, ``vessel``, ``stenosis``, ``block``; names are not
+    checked here (``Model.check_parameter_path`` does)."""
+    parts = str(path).split(".")
+    if parts in (["heart_rate_hz"], ["stressed_volume_ml"]):
+        return parts[0], None, None
+    if len(parts) == 3 and parts[0] in ("vessel", "block"):
+        return parts[0], parts[1], parts[2]
+    if len(parts) == 3 and parts[0] == "stenosis" and parts[2] == "area_reduction_percent":
+        return "stenosis", parts[1], parts[2]
+    raise InputError([Problem("model parameter", f"unknown parameter path{suggest(str(path), PARAMETER_FORMS)}",
+                              value=str(path), allowed=", ".join(PARAMETER_FORMS))])
+
+
 def check_range(what: str, key: str, value: object, file: str = "model change") -> float:
     """``value`` as a float within CHANGE_RANGES[key], or an InputError naming it."""
     lo, lo_in, hi, hi_in, unit = CHANGE_RANGES[key]
@@ -425,43 +440,31 @@ class Model:
         """One number changed by its path (for sweeps): ``heart_rate_hz``, ``stressed_volume_ml``,
         ``vessel.<vessel>.<property>``, ``stenosis.<vessel>.area_reduction_percent``,
         ``block.<block>.<property>``."""
-        parts = str(path).split(".")
-        if parts == ["heart_rate_hz"]:
+        form, name, prop = parse_parameter_path(path)
+        if form == "heart_rate_hz":
             return self.with_heart_rate(value)
-        if parts == ["stressed_volume_ml"]:
+        if form == "stressed_volume_ml":
             return self.with_stressed_volume(value)
-        if len(parts) == 3 and parts[0] == "vessel":
-            return self.with_vessel(parts[1], **{parts[2]: value})
-        if len(parts) == 3 and parts[0] == "stenosis" and parts[2] == "area_reduction_percent":
-            return self.with_stenosis(parts[1], value)
-        if len(parts) == 3 and parts[0] == "block":
-            return self.with_block(parts[1], **{parts[2]: value})
-        raise InputError([Problem("model parameter", f"unknown parameter path{suggest(str(path), PARAMETER_FORMS)}",
-                                  value=str(path), allowed=", ".join(PARAMETER_FORMS))])
+        if form == "vessel":
+            return self.with_vessel(name, **{prop: value})
+        if form == "stenosis":
+            return self.with_stenosis(name, value)
+        return self.with_block(name, **{prop: value})
 
     def check_parameter_path(self, path: str) -> None:
         """Refuse a parameter path of ``with_parameter`` whose form or names are wrong (before a
         sweep runs); its values are checked point by point."""
-        parts = str(path).split(".")
-        if parts in (["heart_rate_hz"], ["stressed_volume_ml"]):
-            return
-        if len(parts) == 3 and parts[0] == "vessel":
-            self.vessel(parts[1])
-            if parts[2] in VESSEL_PROPERTIES:
-                return
-            raise InputError([Problem("model parameter", f"unknown vessel property{suggest(parts[2], VESSEL_PROPERTIES)}",
-                                      value=parts[2], allowed=", ".join(VESSEL_PROPERTIES))])
-        if len(parts) == 3 and parts[0] == "stenosis" and parts[2] == "area_reduction_percent":
-            self.vessel(parts[1])
-            return
-        if len(parts) == 3 and parts[0] == "block":
-            self.block(parts[1])
-            if parts[2] in BLOCK_PROPERTIES:
-                return
-            raise InputError([Problem("model parameter", f"unknown block property{suggest(parts[2], BLOCK_PROPERTIES)}",
-                                      value=parts[2], allowed=", ".join(BLOCK_PROPERTIES))])
-        raise InputError([Problem("model parameter", f"unknown parameter path{suggest(str(path), PARAMETER_FORMS)}",
-                                  value=str(path), allowed=", ".join(PARAMETER_FORMS))])
+        form, name, prop = parse_parameter_path(path)
+        if form in ("vessel", "stenosis"):
+            self.vessel(name)
+        if form == "vessel" and prop not in VESSEL_PROPERTIES:
+            raise InputError([Problem("model parameter", f"unknown vessel property{suggest(prop, VESSEL_PROPERTIES)}",
+                                      value=prop, allowed=", ".join(VESSEL_PROPERTIES))])
+        if form == "block":
+            self.block(name)
+            if prop not in BLOCK_PROPERTIES:
+                raise InputError([Problem("model parameter", f"unknown block property{suggest(prop, BLOCK_PROPERTIES)}",
+                                          value=prop, allowed=", ".join(BLOCK_PROPERTIES))])
 
     def valve_series_r_of(self, valve: str) -> float | None:
         return dict(self.valve_series_r).get(valve)

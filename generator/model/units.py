@@ -51,6 +51,11 @@ def mmhg_to_pa(pressure_mmhg: float) -> float:
 
 
 # Physiological per-ml units <-> SI per-m^3 units.
+def volt_to_mmhg(volt):
+    """A node voltage as the pressure it stands for (the analogy's 1 V = VOLT_PER_MMHG x 1 mmHg)."""
+    return volt / VOLT_PER_MMHG
+
+
 def farad_to_microfarad(c_f: float) -> float:
     """A capacitance in SPICE's farad, in the uF that Table 1 prints."""
     return c_f * MICROFARAD_PER_FARAD

@@ -43,7 +43,7 @@ import math
 import numpy as np
 
 from generator._version import __version__
-from generator.model import data
+from generator.model import data, units
 from generator.results.waveforms import Waveforms
 
 PEAK_PROMINENCE_MMHG = 0.5
@@ -345,7 +345,7 @@ def capacitance_totals(circuit, layout) -> dict:
     caps = {e.name: e.value for e in circuit.elements() if e.kind == "C"}
     total: dict[str, float] = {}
     for name, group in layout.capacitor_group.items():
-        total[group] = total.get(group, 0.0) + caps[name] * 1e6
+        total[group] = total.get(group, 0.0) + units.farad_to_microfarad(caps[name])
     arterial, venous = total.get("systemic_arterial", 0.0), total.get("systemic_venous", 0.0)
     pulmonary = total.get("pulmonary", 0.0)
     return {"by_group_uf": dict(sorted(total.items())),

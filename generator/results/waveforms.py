@@ -103,7 +103,7 @@ def waveforms(raw: RawData, circuit: Circuit, layout, t0: float, t1: float,
         grid = t0 + step_s * np.arange(n + 1)
     series: dict[str, np.ndarray] = {}
     for node in circuit.nodes():
-        series[f"pressure:{node}"] = np.interp(grid, t_raw, node_voltage(raw, node)) * units.VOLT_PER_MMHG
+        series[f"pressure:{node}"] = units.volt_to_mmhg(np.interp(grid, t_raw, node_voltage(raw, node)))
     for e in circuit.elements():
         if e.kind in "LV" and not e.name.startswith(("V_left_ventricle", "V_right_ventricle")):
             series[f"flow:{e.name}"] = conv.flow_ml_s(np.interp(grid, t_raw, _vector(raw, f"i({e.name})")))

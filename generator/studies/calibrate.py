@@ -42,7 +42,7 @@ from generator.model.data import DataSet, load, load_targets
 from generator.model.heart import systole_fraction, warp_systole
 from generator.model.model import Model
 from generator.model.options import Options
-from generator.studies import executor as executors
+from generator.run import executor as executors
 
 FITTED_TARGETS = ("aorta_systolic_mmhg", "aorta_diastolic_mmhg", "lv_max_mmhg", "lv_min_mmhg", "rv_max_mmhg",
                   "rv_min_mmhg", "cardiac_output_ml_s")  # of data/paper_targets.csv
@@ -156,7 +156,7 @@ def _progress(log, every: int):
 
 def workers(ex):
     """A map-like callable for least_squares' ``workers``: the finite-difference Jacobian's
-    columns as tasks of ``ex`` (``generator.studies.executor``), in order; None runs them here."""
+    columns as tasks of ``ex`` (``generator.run.executor``), in order; None runs them here."""
     if ex is None:
         return None
     return lambda f, points: executors.map_items(ex, f, list(points))

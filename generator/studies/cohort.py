@@ -1,5 +1,5 @@
 """Virtual cohorts: many subjects, each the base model with its parameters drawn from stated
-distributions (and trends with age), simulated on an executor (``generator.studies.executor``).
+distributions (and trends with age), simulated on an executor (``generator.run.executor``).
 
     hemospice cohort COHORT.toml [--engine local|dask] [--scheduler tcp://HOST:8786] [--jobs N]
     hs.cohort("cohorts/x.toml")  ->  CohortResult (table, failures, the folder it wrote)
@@ -62,7 +62,7 @@ from generator.io.files import atomic_write_bytes, atomic_write_text, publish
 from generator.model import data
 from generator.model.model import CHANGE_RANGES, MODELS, VESSEL_PROPERTIES, Model
 from generator.simulation.solution import simulate
-from generator.studies import executor as executors
+from generator.run import executor as executors
 from generator.studies.compare import sweep_csv
 
 TOP_KEYS = {"name", "note", "model", "subjects", "seed", "chunk_subjects", "age", "parameter"}

@@ -34,7 +34,7 @@ from generator.model import scenario
 from generator.model.model import Model
 from generator.results import metrics
 from generator.simulation.solution import Solution, metric_paths, simulate
-from generator.studies import executor
+from generator.run import executor
 
 MAX_SWEEP_POINTS = 1000
 MAX_JOBS = executor.MAX_JOBS  # worker processes at most (each holds a Python and an ngspice)

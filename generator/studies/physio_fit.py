@@ -37,7 +37,7 @@ from generator.model import units
 from generator.model.data import DataSet, row_wave_speed, load
 from generator.model.model import Model
 from generator.model.options import Options
-from generator.studies import executor as executors
+from generator.run import executor as executors
 from generator.studies.calibrate import DIFF_STEP, _progress, _write_csv, workers
 
 PROVENANCE = ("calibrated to the physiological targets (data/physiological/targets.csv, "
@@ -135,7 +135,7 @@ def evaluate(ds: DataSet) -> dict:
 def residuals(summary: dict, bands) -> list[float]:
     """(simulated - fit value) / half band of every fitted target, then the impedance's flatness
     over 5-12 Hz harmonic by harmonic, and the dicrotic rise where it falls short."""
-    from generator.studies import physiology
+    from generator.studies import physiological_targets as physiology
 
     out = []
     for b in bands:
@@ -282,7 +282,7 @@ def write(fitted: DataSet, folder: Path) -> list[Path]:
 
 def main(data_dir: Path, write_files: bool, log=print, ex=None, max_evaluations: int = MAX_EVALUATIONS,
          rounds: int = SHARE_ROUNDS) -> int:
-    from generator.studies import physiology
+    from generator.studies import physiological_targets as physiology
 
     folder = Path(data_dir) / "physiological"
     ds = load(data_dir, overlay=folder)

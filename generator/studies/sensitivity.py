@@ -44,7 +44,7 @@ from generator.io.files import publish
 from generator.model.model import Model
 from generator.simulation.solution import metric_paths, null_or_yes_no_paths
 from generator.studies import cohort as cohorts
-from generator.studies import executor as executors
+from generator.run import executor as executors
 
 TOP_KEYS = {"name", "note", "model", "method", "samples", "seed", "chunk_subjects", "outputs", "parameter"}
 PARAMETER_KEYS = {"path", "low", "high", "source"}

@@ -57,7 +57,7 @@ def with_lv_capacitor(ds: DataSet, factor: float) -> DataSet:
 
 def lv_sweep(ds: DataSet, convention: str) -> list[tuple[float, float, float]]:
     """(factor, C in uF, cardiac output in ml/s) over LV_SWEEP, default valves."""
-    c0_uf = units.convention(convention).farad(ds.blocks["left_ventricle"].c_m3_per_pa) * 1e6
+    c0_uf = units.farad_to_microfarad(units.convention(convention).farad(ds.blocks["left_ventricle"].c_m3_per_pa))
     out = []
     for f in LV_SWEEP:
         s = simulate(Model(with_lv_capacitor(ds, f), Options(convention=convention))).summary

@@ -179,7 +179,7 @@ def tree_dc_resistance(ds: DataSet) -> Check:
     r_hand = tree_resistance_by_hand(ds, options)
     return Check("DC resistance of the arterial tree (.op vs reduction)", abs(r_spice / r_hand - 1), ANALYTIC_TOL,
                  "relative", f"ngspice {r_spice:.9g} Ohm, by hand {r_hand:.9g} Ohm "
-                             f"({units.resistance_si_to_pa_s_per_ml(r_hand / 1e-3):.6g} Pa s/ml)")
+                             f"({units.resistance_si_to_pa_s_per_ml(r_hand / units.convention(options.convention).ohm_per_si):.6g} Pa s/ml)")
 
 
 # --- input impedance ----------------------------------------------------------------
