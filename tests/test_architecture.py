@@ -72,3 +72,23 @@ def test_every_module_is_named_in_the_architecture_doc():
                if p.name != "__init__.py" and "_resources" not in p.parts
                and not re.search(rf"`{re.escape(p.stem)}`|\b{re.escape(p.stem)}\.py|`{re.escape(p.stem)}[ .(:]", doc)]
     assert not missing, missing
+
+
+MAX_FUNCTION_LINES = 80  # issue 20: a function a reader can hold in view
+MAX_MODULE_LINES = 500
+
+
+def test_no_function_over_80_lines_and_no_module_over_500():
+    import ast
+
+    long_functions, long_modules = [], []
+    for path in sorted((ROOT / "generator").rglob("*.py")):
+        text = path.read_text()
+        if len(text.splitlines()) > MAX_MODULE_LINES:
+            long_modules.append(f"{path.relative_to(ROOT)}: {len(text.splitlines())} lines")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > MAX_FUNCTION_LINES:
+                    long_functions.append(f"{path.relative_to(ROOT)}:{node.lineno} {node.name}: {n} lines")
+    assert not long_functions and not long_modules, long_functions + long_modules

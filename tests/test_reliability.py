@@ -74,7 +74,9 @@ def test_a_bug_is_one_line_and_a_kept_traceback(monkeypatch, capsys):
     def broken(args):
         raise ValueError("something nobody expected")
 
-    monkeypatch.setattr(cli, "cmd_elements", broken)
+    from generator.cli import parser
+
+    monkeypatch.setattr(parser, "cmd_elements", broken)  # the parser's command of "elements"
     assert cli.main(["elements"]) == 3
     err = capsys.readouterr().err
     assert err.startswith("hemospice: internal error (a bug, please report it): ValueError: something nobody expected")

@@ -41,8 +41,11 @@ def test_tree_resistance_by_hand_matches_a_hand_sum(dataset):
     # two terminal branches of the brachiocephalic by hand: R_in(r_brachial) = R(r_brachial) + R(r_radial) || R(r_ulnar)
     from generator.netlist import compartments
 
-    rows = {r["vessel"]: float(r["R_ohm"]) for r in v._rows(compartments.element_table_csv(Model(dataset)))
-            if r["kind"] == "vessel"}
+    import csv
+    import io
+
+    table = csv.DictReader(io.StringIO(compartments.element_table_csv(Model(dataset))))
+    rows = {r["vessel"]: float(r["R_ohm"]) for r in table if r["kind"] == "vessel"}
     by_hand = rows["r_brachial"] + 1 / (1 / rows["r_radial"] + 1 / rows["r_ulnar"])
     # Table 1 (kOhm): 14.25568 + 1 / (1/318.8472 + 1/104.2495) = 14.25568 + 78.5634 = 92.819 kOhm
     assert by_hand == pytest.approx(92819, rel=1e-4)

@@ -71,6 +71,7 @@ from generator.errors import InputError, Problem, suggest
 from generator.model import units
 from generator.model.data import VALVES, DataSet
 from generator.model.model import CHANGE_RANGES, Model
+from generator.model.variants import MODELS
 
 MAX_SCENARIO_BYTES = 1_000_000
 TOP_KEYS = {"name", "note", "sites", "model", "stenosis", "aneurysm", "stiffening", "peripheral_resistance",
@@ -100,7 +101,7 @@ class Expectation:
     change: str
     at_least_percent: float | None = None
     at_most_percent: float | None = None
-    models: tuple[str, ...] = ("paper", "physiological")  # the models this expectation is for
+    models: tuple[str, ...] = MODELS  # the models this expectation is for (variants.MODELS)
     line: int | None = None  # its 'metric' line in the scenario file
 
 
@@ -153,165 +154,201 @@ def load(path: Path | str, ds: DataSet) -> Scenario:
     return from_dict(raw, text, file, ds)
 
 
-def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
-    """Validate a parsed scenario (``text``: its source, for line numbers)."""
-    problems: list[Problem] = []
-    vessels = [v.name for v in ds.vessels]
-    terminals = ds.terminal_vessels()
+class _Reader:
+    """One scenario's checks, each collecting its problems (file, line, key, value) in file order."""
 
-    def where(table, index, key):
-        return _line_of(text, table, index, key)
+    def __init__(self, raw: dict, text: str, file: str, ds: DataSet):
+        self.raw, self.text, self.file, self.ds = raw, text, file, ds
+        self.problems: list[Problem] = []
+        self.vessels = [v.name for v in ds.vessels]
 
-    def problem(msg, table=None, index=0, key=None, value=None, allowed=None, unit=None):
-        problems.append(Problem(file, msg, None, key, None if value is None else str(value), unit, allowed,
-                                line=where(table, index, key)))
+    def where(self, table, index, key):
+        return _line_of(self.text, table, index, key)
 
-    for key in raw:
-        if key not in TOP_KEYS:
-            problem(f"unknown key '{key}'{suggest(key, TOP_KEYS)}", key=key, allowed=", ".join(sorted(TOP_KEYS)))
-    if not isinstance(raw.get("name"), str) or not raw.get("name", "").strip():
-        problem("a scenario needs a name (name = \"...\")", key="name")
+    def problem(self, msg, table=None, index=0, key=None, value=None, allowed=None, unit=None):
+        self.problems.append(Problem(self.file, msg, None, key, None if value is None else str(value), unit, allowed,
+                                     line=self.where(table, index, key)))
 
-    def number(table, i, entry, key, required=True):
+    def number(self, table, i, entry, key, required=True):
         if key not in entry:
             if required:
-                problem(f"[{table}] needs '{key}'", table, i, None)
+                self.problem(f"[{table}] needs '{key}'", table, i, None)
             return None
         v = entry[key]
         lo, lo_in, hi, hi_in, unit = RANGES[key]
         if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
-            problem(f"'{key}' must be a finite number", table, i, key, v, unit=unit)
+            self.problem(f"'{key}' must be a finite number", table, i, key, v, unit=unit)
             return None
         if (v < lo or (v == lo and not lo_in)) or (v > hi or (v == hi and not hi_in)):
             allowed = f"{'≥' if lo_in else '>'} {lo:g} and {'≤' if hi_in else '<'} {hi:g}" + (f" {unit}" if unit else "")
-            problem(f"'{key}' out of range", table, i, key, v, allowed=allowed, unit=unit)
+            self.problem(f"'{key}' out of range", table, i, key, v, allowed=allowed, unit=unit)
             return None
         return float(v)
 
-    def name_in(table, i, entry, key, choices, what):
+    def name_in(self, table, i, entry, key, choices, what):
         v = entry.get(key)
         if v is None:
-            problem(f"[{table}] needs '{key}'", table, i, None)
+            self.problem(f"[{table}] needs '{key}'", table, i, None)
             return None
         if v not in choices:
-            problem(f"unknown {what}{suggest(str(v), choices)}", table, i, key, v)
+            self.problem(f"unknown {what}{suggest(str(v), choices)}", table, i, key, v)
             return None
         return v
 
-    for table, keys in TABLE_KEYS.items():
-        for i, entry in enumerate(_entries(raw, table)):
-            if not isinstance(entry, dict):
-                problem(f"'{table}' must be a table", table, i)
-                continue
-            for k in entry:
-                if k not in keys:
-                    problem(f"unknown key '{k}' in [{table}]{suggest(k, keys)}", table, i, k,
-                            allowed=", ".join(sorted(keys)))
+    def keys(self) -> None:
+        """Known top-level keys, a name, and known keys in every table."""
+        for key in self.raw:
+            if key not in TOP_KEYS:
+                self.problem(f"unknown key '{key}'{suggest(key, TOP_KEYS)}", key=key, allowed=", ".join(sorted(TOP_KEYS)))
+        if not isinstance(self.raw.get("name"), str) or not self.raw.get("name", "").strip():
+            self.problem("a scenario needs a name (name = \"...\")", key="name")
+        for table, keys in TABLE_KEYS.items():
+            for i, entry in enumerate(_entries(self.raw, table)):
+                if not isinstance(entry, dict):
+                    self.problem(f"'{table}' must be a table", table, i)
+                    continue
+                for k in entry:
+                    if k not in keys:
+                        self.problem(f"unknown key '{k}' in [{table}]{suggest(k, keys)}", table, i, k,
+                                     allowed=", ".join(sorted(keys)))
 
-    # model choices
-    single = {"model", "stiffening", "peripheral_resistance", "heart_rate"}  # [table], not [[table]]
-    for table in single:
-        if isinstance(raw.get(table), list):
-            problem(f"[{table}] is one table: write [{table}], not [[{table}]]", table, 0)
-    m = raw.get("model", {}) if isinstance(raw.get("model", {}), dict) else {}
-    for key in ("convention", "valve_set"):
-        if key in m and not isinstance(m[key], str):
-            problem(f"'{key}' must be a name in quotes", "model", 0, key, m[key])
-            m = {k: v for k, v in m.items() if k != key}
-    if "compartments" in m and (isinstance(m["compartments"], bool) or not isinstance(m["compartments"], int)):
-        problem("'compartments' must be a whole number", "model", 0, "compartments", m["compartments"],
-                allowed="1 to 64")
-        m = {k: v for k, v in m.items() if k != "compartments"}
-    convention = m.get("convention", units.DEFAULT_CONVENTION)
-    if "convention" in m and convention in units.CONVENTIONS and convention not in ds.variant.conventions:
-        problem(f"the {ds.variant.name} model is built in the {' or '.join(ds.variant.conventions)} convention",
-                "model", 0, "convention", convention, allowed=", ".join(ds.variant.conventions))
-    if convention not in units.CONVENTIONS:
-        problem(f"unknown unit convention{suggest(str(convention), units.CONVENTIONS)}", "model", 0, "convention",
-                convention, allowed=", ".join(units.CONVENTIONS))
-    valve_set = m.get("valve_set", "default")
-    if valve_set not in ds.valve_sets:
-        problem(f"unknown valve set{suggest(str(valve_set), ds.valve_sets)}", "model", 0, "valve_set", valve_set,
-                allowed=", ".join(sorted(ds.valve_sets)))
-    n = number("model", 0, m, "compartments", required=False) if "compartments" in m else 1
+    def model_choices(self) -> tuple[dict, float | None]:
+        """The [model] table's convention, valve set and compartment count, checked against the data."""
+        raw, ds = self.raw, self.ds
+        for table in ("model", "stiffening", "peripheral_resistance", "heart_rate"):  # [table], not [[table]]
+            if isinstance(raw.get(table), list):
+                self.problem(f"[{table}] is one table: write [{table}], not [[{table}]]", table, 0)
+        m = raw.get("model", {}) if isinstance(raw.get("model", {}), dict) else {}
+        for key in ("convention", "valve_set"):
+            if key in m and not isinstance(m[key], str):
+                self.problem(f"'{key}' must be a name in quotes", "model", 0, key, m[key])
+                m = {k: v for k, v in m.items() if k != key}
+        if "compartments" in m and (isinstance(m["compartments"], bool) or not isinstance(m["compartments"], int)):
+            self.problem("'compartments' must be a whole number", "model", 0, "compartments", m["compartments"],
+                         allowed="1 to 64")
+            m = {k: v for k, v in m.items() if k != "compartments"}
+        convention = m.get("convention", units.DEFAULT_CONVENTION)
+        if "convention" in m and convention in units.CONVENTIONS and convention not in ds.variant.conventions:
+            self.problem(f"the {ds.variant.name} model is built in the {' or '.join(ds.variant.conventions)} convention",
+                         "model", 0, "convention", convention, allowed=", ".join(ds.variant.conventions))
+        if convention not in units.CONVENTIONS:
+            self.problem(f"unknown unit convention{suggest(str(convention), units.CONVENTIONS)}", "model", 0,
+                         "convention", convention, allowed=", ".join(units.CONVENTIONS))
+        valve_set = m.get("valve_set", "default")
+        if valve_set not in ds.valve_sets:
+            self.problem(f"unknown valve set{suggest(str(valve_set), ds.valve_sets)}", "model", 0, "valve_set",
+                         valve_set, allowed=", ".join(sorted(ds.valve_sets)))
+        n = self.number("model", 0, m, "compartments", required=False) if "compartments" in m else 1
+        return m, n
 
-    # one change of area per vessel
-    touched: dict[str, str] = {}
-    for table in ("stenosis", "aneurysm"):
-        for i, entry in enumerate(_entries(raw, table)):
-            if not isinstance(entry, dict):
-                continue
-            v = name_in(table, i, entry, "vessel", vessels, "vessel")
-            number(table, i, entry, "area_reduction_percent" if table == "stenosis" else "area_increase_percent")
-            if "length_fraction" in entry:
-                number(table, i, entry, "length_fraction")
-            if v is not None:
-                if v in touched:
-                    problem(f"conflicting changes to vessel '{v}': {touched[v]} and {table}", table, i, "vessel", v,
-                            allowed="one stenosis or aneurysm per vessel")
-                touched[v] = table
-    for table in ("stiffening", "peripheral_resistance"):
-        for i, entry in enumerate(_entries(raw, table)):
-            if isinstance(entry, dict):
-                number(table, i, entry, "factor")
+    def area_changes(self) -> None:
+        """[[stenosis]] and [[aneurysm]]: one change of area per vessel."""
+        touched: dict[str, str] = {}
+        for table in ("stenosis", "aneurysm"):
+            for i, entry in enumerate(_entries(self.raw, table)):
+                if not isinstance(entry, dict):
+                    continue
+                v = self.name_in(table, i, entry, "vessel", self.vessels, "vessel")
+                self.number(table, i, entry, "area_reduction_percent" if table == "stenosis" else "area_increase_percent")
+                if "length_fraction" in entry:
+                    self.number(table, i, entry, "length_fraction")
+                if v is not None:
+                    if v in touched:
+                        self.problem(f"conflicting changes to vessel '{v}': {touched[v]} and {table}", table, i,
+                                     "vessel", v, allowed="one stenosis or aneurysm per vessel")
+                    touched[v] = table
+
+    def factors(self) -> None:
+        """[stiffening] and [peripheral_resistance]: a factor, and the vessels or beds it acts on."""
+        terminals = self.ds.terminal_vessels()
+        for table in ("stiffening", "peripheral_resistance"):
+            for i, entry in enumerate(_entries(self.raw, table)):
+                if not isinstance(entry, dict):
+                    continue
+                self.number(table, i, entry, "factor")
                 key = "vessels" if table == "stiffening" else "beds"
                 listed = entry.get(key, [])
-                choices = vessels if table == "stiffening" else terminals
+                choices = self.vessels if table == "stiffening" else terminals
                 if not isinstance(listed, list):
-                    problem(f"'{key}' must be a list of names, e.g. {key} = [\"{choices[0]}\"]", table, i, key, listed)
+                    self.problem(f"'{key}' must be a list of names, e.g. {key} = [\"{choices[0]}\"]", table, i, key,
+                                 listed)
                     listed = []
                 elif key in entry and not listed:
-                    problem(f"'{key}' is an empty list (leave the key out to mean every one)", table, i, key, listed)
+                    self.problem(f"'{key}' is an empty list (leave the key out to mean every one)", table, i, key, listed)
                 for name in listed:
                     if name not in choices:
                         what = "vessel" if table == "stiffening" else "terminal vessel (bed)"
-                        problem(f"unknown {what}{suggest(str(name), choices)}", table, i,
-                                "vessels" if table == "stiffening" else "beds", name)
-    for i, entry in enumerate(_entries(raw, "heart_rate")):
-        if isinstance(entry, dict):
-            number("heart_rate", i, entry, "hz")
-    for table, key in (("valve_stenosis", "resistance_pa_s_per_ml"), ("valve_regurgitation", "leak_resistance_pa_s_per_ml")):
-        seen = set()
-        for i, entry in enumerate(_entries(raw, table)):
+                        self.problem(f"unknown {what}{suggest(str(name), choices)}", table, i, key, name)
+
+    def heart_and_valves(self) -> None:
+        """[heart_rate], [[valve_stenosis]] and [[valve_regurgitation]] (one change per valve)."""
+        for i, entry in enumerate(_entries(self.raw, "heart_rate")):
             if isinstance(entry, dict):
-                valve = name_in(table, i, entry, "valve", VALVES, "valve")
-                number(table, i, entry, key)
-                if valve in seen:
-                    problem(f"conflicting changes: valve '{valve}' given twice in [[{table}]]", table, i, "valve", valve)
-                seen.add(valve)
-    expectations = []
-    for i, entry in enumerate(_entries(raw, "expect")):
-        if not isinstance(entry, dict):
-            continue
-        change = entry.get("change")
-        if change not in ("increase", "decrease"):
-            problem("'change' must be \"increase\" or \"decrease\"", "expect", i, "change", change)
-        for k in ("at_least_percent", "at_most_percent"):
-            if k in entry:
-                number("expect", i, entry, k)
-        models = entry.get("models", ["paper", "physiological"])
-        if not isinstance(models, list) or not models or any(m not in ("paper", "physiological") for m in models):
-            problem("'models' must be a list of \"paper\" and/or \"physiological\"", "expect", i, "models", models)
-            models = []
-        if not isinstance(entry.get("metric"), str):
-            problem("[[expect]] needs 'metric', a key path of summary.json", "expect", i, "metric")
-        else:
-            expectations.append(Expectation(entry["metric"], str(change), entry.get("at_least_percent"),
-                                            entry.get("at_most_percent"), tuple(models),
-                                            where("expect", i, "metric")))
-    sites = raw.get("sites", ["asc_aorta"])
-    site_choices = vessels + list(ds.blocks)
-    if not isinstance(sites, list) or not sites:
-        problem('\'sites\' must be a list of names, e.g. sites = ["asc_aorta"]', None, 0, "sites", sites)
-        sites = []
-    for s in sites:
-        if s not in site_choices:
-            problem(f"unknown site{suggest(str(s), site_choices)}", None, 0, "sites", s)
-    if problems:
-        raise InputError(problems)
+                self.number("heart_rate", i, entry, "hz")
+        for table, key in (("valve_stenosis", "resistance_pa_s_per_ml"),
+                           ("valve_regurgitation", "leak_resistance_pa_s_per_ml")):
+            seen = set()
+            for i, entry in enumerate(_entries(self.raw, table)):
+                if isinstance(entry, dict):
+                    valve = self.name_in(table, i, entry, "valve", VALVES, "valve")
+                    self.number(table, i, entry, key)
+                    if valve in seen:
+                        self.problem(f"conflicting changes: valve '{valve}' given twice in [[{table}]]", table, i,
+                                     "valve", valve)
+                    seen.add(valve)
+
+    def expectations(self) -> list[Expectation]:
+        """[[expect]]: a metric path, a direction, optional bounds, the models it is for."""
+        out = []
+        models_text = " and/or ".join(f'\"{m}\"' for m in MODELS)
+        for i, entry in enumerate(_entries(self.raw, "expect")):
+            if not isinstance(entry, dict):
+                continue
+            change = entry.get("change")
+            if change not in ("increase", "decrease"):
+                self.problem("'change' must be \"increase\" or \"decrease\"", "expect", i, "change", change)
+            for k in ("at_least_percent", "at_most_percent"):
+                if k in entry:
+                    self.number("expect", i, entry, k)
+            models = entry.get("models", list(MODELS))
+            if not isinstance(models, list) or not models or any(m not in MODELS for m in models):
+                self.problem(f"'models' must be a list of {models_text}", "expect", i, "models", models)
+                models = []
+            if not isinstance(entry.get("metric"), str):
+                self.problem("[[expect]] needs 'metric', a key path of summary.json", "expect", i, "metric")
+            else:
+                out.append(Expectation(entry["metric"], str(change), entry.get("at_least_percent"),
+                                       entry.get("at_most_percent"), tuple(models), self.where("expect", i, "metric")))
+        return out
+
+    def sites(self) -> list:
+        sites = self.raw.get("sites", ["asc_aorta"])
+        site_choices = self.vessels + list(self.ds.blocks)
+        if not isinstance(sites, list) or not sites:
+            self.problem('\'sites\' must be a list of names, e.g. sites = ["asc_aorta"]', None, 0, "sites", sites)
+            sites = []
+        for s in sites:
+            if s not in site_choices:
+                self.problem(f"unknown site{suggest(str(s), site_choices)}", None, 0, "sites", s)
+        return list(sites)
+
+
+def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:
+    """Validate a parsed scenario (``text``: its source, for line numbers): every check of ``_Reader``
+    in file order, one InputError with all their problems."""
+    r = _Reader(raw, text, file, ds)
+    r.keys()
+    m, n = r.model_choices()
+    r.area_changes()
+    r.factors()
+    r.heart_and_valves()
+    expectations = r.expectations()
+    sites = r.sites()
+    if r.problems:
+        raise InputError(r.problems)
     return Scenario(raw["name"], str(raw.get("note", "")), file, raw,
                     {k: (int(n or 1) if k == "compartments" else m[k]) for k in ("convention", "valve_set", "compartments")
-                     if k in m}, list(sites), expectations)
+                     if k in m}, sites, expectations)
 
 
 def base_model(model: Model, sc: Scenario) -> Model:

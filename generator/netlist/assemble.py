@@ -28,7 +28,6 @@ from generator.io.files import number
 from generator.model import units
 from generator.model.model import Model
 from generator.model.options import Experiment
-from generator.model.variants import ROOT_NODE, TERMINAL_NODE, VENULES  # noqa: F401 (the nodes results name)
 from generator.netlist import blocks, compartments
 from generator.netlist.circuit import Circuit
 from generator.netlist.initial_state import start_state

@@ -332,6 +332,14 @@ def report(m: dict) -> str:
         nv = m["naive"][name]
         lines.append(f"| {name} | {wall:.3f} | {nv['wall_s']:.3f} | {nv['wall_s'] / wall:.1f} | "
                      f"{'yes' if nv['steady'] else 'no'} ({nv['change_mmhg']:.3g} mmHg) |")
+    lines += _steady_and_accuracy_lines(m)
+    lines += _sweep_and_calibration_lines(m)
+    lines += _scale_lines(m)
+    return "\n".join(lines) + "\n"
+
+
+def _steady_and_accuracy_lines(m) -> list[str]:
+    lines: list[str] = []
     lines += ["", "## Beats to the steady criterion", "",
               "Named models from their stored periodic states (`data/periodic_state/`); gallery scenarios from "
               "their base's periodic state (`simulate(changed, start=base.final_state)`).", "",
@@ -348,6 +356,11 @@ def report(m: dict) -> str:
     for name, a in m["accuracy"].items():
         lines.append(f"| {name} | {a['steps']} | {a['fine_steps']} | {a['grid_points']} | {a['max_mmhg']:.4f} | "
                      f"{a['node']} | {a['at_fine_points_mmhg']:.4f} |")
+    return lines
+
+
+def _sweep_and_calibration_lines(m) -> list[str]:
+    lines: list[str] = []
     lines += ["", f"## Throughput of a {SWEEP_POINTS}-point sweep", "",
               f"`hemospice sweep scenarios/{SWEEP_SCENARIO} --parameter {SWEEP_PARAMETER} --values 0,...,90 "
               f"` ({SWEEP_POINTS} values), whole command (its figure included).", "",
@@ -375,6 +388,11 @@ def report(m: dict) -> str:
     lines += [f"| {n} | {w:.2f} |" for n, w in cal.items()]
     if 1 in cal and 2 in cal:
         lines += ["", f"Speed-up on 2 workers: {cal[1] / cal[2]:.2f} (the optimiser's own steps stay serial)."]
+    return lines
+
+
+def _scale_lines(m) -> list[str]:
+    lines: list[str] = []
     rows = m["scale"]
     lines += ["", "## Scale: cost against total compartments", "",
               "The paper model with N compartments per vessel (36 N in all), generated in a fresh process "
@@ -401,7 +419,7 @@ def report(m: dict) -> str:
               "(docs/reconstruction.md), without which Newton iterated on round-off (its "
               "iteration counts, measured with ngspice's acct option, are there). Tried and not kept: `method=trap` (not L-stable for the "
               "paper convention's 20 ns L/R modes), `itl4`, `vntol` (no change)."]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def main(output: Path, repeat: int = 5) -> str:

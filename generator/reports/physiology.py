@@ -107,6 +107,16 @@ def report(sol, bands: list[Band], paper_summary: dict | None = None, variants: 
              "| quantity | band | simulated | met | source |", "|---|---|---|---|---|"]
     for b, v, ok in rows(s, bands):
         lines.append(f"| {b.name} | {b.low:g} to {b.high:g} {b.unit} | {_fmt(v)} | {'yes' if ok else 'NO'} | {b.source} |")
+    lines += _impedance_lines(z)
+    lines += _tree_lines(s)
+    lines += _artery_lines(s)
+    lines += _share_lines(s, groups, paper_summary)
+    lines += _wave_and_ventricle_lines(s, bands, groups, variants)
+    return "\n".join(lines) + "\n"
+
+
+def _impedance_lines(z) -> list[str]:
+    lines: list[str] = []
     lines += ["", "## Aortic input impedance", "",
               "Pressure at the aortic root over the aortic valve flow, harmonic by harmonic of one steady beat "
               "(`summary.json`: `aortic_input_impedance`).",
@@ -120,6 +130,11 @@ def report(sol, bands: list[Band], paper_summary: dict | None = None, variants: 
               "| harmonic | frequency (Hz) | modulus (mmHg s/ml) | phase (deg) |", "|---|---|---|---|"]
     for k, f, m, ph in zip(z["harmonic"], z["frequency_hz"], z["modulus_mmhg_s_per_ml"], z["phase_deg"]):
         lines.append(f"| {k} | {f:.2f} | {m:.4f} | {ph:+.1f} |")
+    return lines
+
+
+def _tree_lines(s) -> list[str]:
+    lines: list[str] = []
     lines += ["", "![input impedance](physiology/impedance.png)", "",
               "## Pressures along the tree", "",
               "Systolic / diastolic (mean) in mmHg at the sites the clinic measures, each at the outlet of the vessel "
@@ -132,6 +147,11 @@ def report(sol, bands: list[Band], paper_summary: dict | None = None, variants: 
         ref, src = TREE_REFERENCES.get(name, ("-", "no adult value read at a source"))
         lines.append(f"| {TREE_LABELS.get(name, name)} | {e['site']} | {e['systolic_mmhg']:.1f} / {e['diastolic_mmhg']:.1f} "
                      f"({e['mean_mmhg']:.1f}) | {ref} | {src} |")
+    return lines
+
+
+def _artery_lines(s) -> list[str]:
+    lines: list[str] = []
     lines += ["", f"Ankle-brachial index {s['ankle_brachial_index']:.2f} (the higher tibial over the higher brachial "
               "systolic).", "", "![pressures along the tree](physiology/tree_pressures.png)", "",
               "## Flows at named arteries", "",
@@ -148,6 +168,11 @@ def report(sol, bands: list[Band], paper_summary: dict | None = None, variants: 
         fwd = ("yes" if forward else "NO") if r.stays_forward else "(not measured)"
         lines.append(f"| {r.artery} | {' '.join(sim['vessels'])} | {sim['mean_ml_s']:.2f} ({sim['min_ml_s']:.2f}, "
                      f"{sim['max_ml_s']:.1f}) | {r.mean_ml_s:g}{spread} | {'yes' if within else 'NO'} | {fwd} | {r.source} |")
+    return lines
+
+
+def _share_lines(s, groups, paper_summary) -> list[str]:
+    lines: list[str] = []
     lines += ["", "## Flow into the beds, as shares of the output", "",
               f"Reference shares: `data/physiological/flow_groups.csv`; a group passes within {SHARE_BAND:.0%} (relative) "
               "of it. The trunk beds (`trunk_1_bed` ... along the thoracic aorta) have no reference: they take what "
@@ -164,6 +189,11 @@ def report(sol, bands: list[Band], paper_summary: dict | None = None, variants: 
         lines += ["", "The paper model, for comparison (one arteriole node for all 21 terminal vessels; its own groups, "
                   "data/flow_groups.csv): " + ", ".join(f"{n} {v:.1f} %" for n, v in
                                                        paper_summary["flow_share_percent"].items()) + "."]
+    return lines
+
+
+def _wave_and_ventricle_lines(s, bands, groups, variants) -> list[str]:
+    lines: list[str] = []
     amp = s["amplification_mmhg"]
     lines += ["", "## Waves", "",
               f"Carotid-femoral pulse wave velocity {_fmt(s['pwv_cf_m_s'])} m/s: foot-to-foot delay "
@@ -195,7 +225,7 @@ def report(sol, bands: list[Band], paper_summary: dict | None = None, variants: 
                if sim is not None and not forward]
     lines += ["## Not reached", "", ("Every target above is within its band." if not missed else
               "Outside their bands: " + ", ".join(missed) + ".")]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 EARLIER_WALL_TAU_S = 0.015  # the earlier model's one Kelvin-Voigt relaxation time on every capacitor

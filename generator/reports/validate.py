@@ -130,6 +130,14 @@ def report(ds: DataSet, results: dict) -> str:
             lines.append(f"| {valve} valve (SD41) regurgitant fraction | competent | < 1 % | {rf * 100:.3f} % | - | "
                          f"{'within tolerance' if rf < COMPETENT_MAX_FRACTION else 'outside'} |")
         lines.append("")
+    lines += _valve_lines(ds, runs)
+    lines += _capacitor_lines(runs, sweeps)
+    lines += _convention_lines(ds, runs)
+    return "\n".join(lines)
+
+
+def _valve_lines(ds, runs) -> list[str]:
+    lines: list[str] = []
     lines += ["## Regurgitation of every valve (measured)", "",
               "| convention | valve set | " + " | ".join(f"{v} model" for v in VALVES) + " | "
               + " | ".join(f"{v} regurgitant fraction" for v in VALVES) + " |",
@@ -145,6 +153,11 @@ def report(ds: DataSet, results: dict) -> str:
               f"(BV of models/diodes.lib), below the {held:.1f} mmHg a closed pulmonary valve holds in the default",
               "run (largest pulmonary-root minus right-ventricle pressure); the default set uses SD41 there",
               "(docs/reconstruction.md 6).", ""]
+    return lines
+
+
+def _capacitor_lines(runs, sweeps) -> list[str]:
+    lines: list[str] = []
     lines += ["## A larger LV capacitor gives a larger cardiac output", "",
               "> \"In the equivalent circuit, cardiac output can be strongly increased by increasing the value of",
               "> capacitor simulating left ventricle.\" (paper, section 3)", "",
@@ -162,6 +175,11 @@ def report(ds: DataSet, results: dict) -> str:
     lines += ["", f"Systemic arterial / systemic venous = {cap['systemic_arterial_over_venous']:.4f} (paper: about "
               f"0.01); pulmonary / systemic = {cap['pulmonary_over_systemic']:.4f} (the paper's \"total systemic and "
               "pulmonary is 0.15\", read as pulmonary / systemic, docs/reconstruction.md 4).", ""]
+    return lines
+
+
+def _convention_lines(ds, runs) -> list[str]:
+    lines: list[str] = []
     p, c = runs[("paper", "default")].summary, runs[("consistent", "default")].summary
     e = root_elements(ds)
     lines += ["## What the consistent (kH) convention changes, and why", "",
@@ -189,7 +207,7 @@ def report(ds: DataSet, results: dict) -> str:
               f"resonance of single vessels reaches {e['f_max_hz']:.0f} Hz ({e['f_max_vessel']})",
               "(docs/benchmark.md measures the step); how many compartments per vessel it needs is measured in",
               "docs/verification.md.", ""]
-    return "\n".join(lines)
+    return lines
 
 
 def figures(results: dict, out_dir: Path) -> list[Path]:

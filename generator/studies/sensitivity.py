@@ -44,6 +44,7 @@ from generator.io.files import publish
 from generator.model.model import Model
 from generator.simulation.solution import metric_paths, null_or_yes_no_paths
 from generator.studies import cohort as cohorts
+from generator.studies import cohort_file
 from generator.run import executor as executors
 
 TOP_KEYS = {"name", "note", "model", "method", "samples", "seed", "chunk_subjects", "outputs", "parameter"}
@@ -76,7 +77,7 @@ class Study:
 def load(path: Path | str) -> Study:
     file = str(path)
     text, raw = tomlfile.read(path, "study")
-    checks = cohorts.FileChecks(file)
+    checks = cohort_file.FileChecks(file)
     problem = checks.problem
     checks.known_keys(raw, TOP_KEYS)
     model_name = checks.model_name(raw)
@@ -117,18 +118,18 @@ def load(path: Path | str) -> Study:
         p = str(e.get("path"))
         if not checks.parameter_path(model, p, where):
             continue
-        p = cohorts.canonical_path(p)
+        p = cohort_file.canonical_path(p)
         lo, hi = e.get("low"), e.get("high")
         if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in (lo, hi)) \
                 or not lo < hi:
             problem(f"{where}: needs numbers low < high", "low", f"{lo}, {hi}")
             continue
-        plo, phi = cohorts.physical_range(model, p)
+        plo, phi = cohort_file.physical_range(model, p)
         if lo < plo or hi > phi:
             problem(f"{where}: [low, high] leaves the physical range", "low", f"{lo}, {hi}", f"{plo:g} to {phi:g}")
         params.append((p, float(lo), float(hi), str(e.get("source", ""))))
     for i, a in enumerate(params):
-        first = next((k for k, b in enumerate(params[:i]) if cohorts.same_parameter(a[0], b[0])), None)
+        first = next((k for k, b in enumerate(params[:i]) if cohort_file.same_parameter(a[0], b[0])), None)
         if first is not None:
             problem(f"parameter {i + 1}: '{a[0]}' given twice (as parameter {first + 1} already)", "path", a[0])
     checks.overridden(model, [p[0] for p in params])

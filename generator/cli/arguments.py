@@ -1,0 +1,115 @@
+"""The command line's shared options and the one way arguments become a model (``model_from_args``)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from generator import resources
+from generator.errors import InputError, Problem
+from generator.model import units, variants
+from generator.model.model import MODELS, Model
+
+
+RESULTS_DIR = Path("results")  # in the current folder
+
+
+_BASE = resources.CHECKOUT or Path(".")  # a checkout's own folders; else the current folder
+
+
+NETLIST_DIR = _BASE / "netlists"
+
+
+DOCS_DIR = _BASE / "docs"
+
+
+def compartments_for_pair(text: str) -> tuple[str, int]:
+    vessel, sep, n = text.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"expected VESSEL=N, got {text!r}")
+    try:
+        return vessel.strip(), int(n)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"N must be an integer in {text!r}") from None
+
+
+def add_model_arguments(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("model")
+    g.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
+    g.add_argument("--vessels", type=Path, help="vessel table (default: DATA/vessels.csv)")
+    g.add_argument("--topology", type=Path, help="vessel tree (default: DATA/topology.csv)")
+    g.add_argument("--model", default="paper", choices=MODELS,
+                   help="paper (the default: the paper's circuit) or physiological (per-bed Windkessels, "
+                        "elastance ventricles; docs/physiology.md)")
+    g.add_argument("--convention", default=None, choices=units.CONVENTIONS,
+                   help="unit convention (default: paper for the paper model, consistent for the physiological "
+                        "one; see docs/units.md)")
+    g.add_argument("--compartments", type=int, default=1, metavar="N",
+                   help="compartments per vessel (default: %(default)s)")
+    g.add_argument("--compartments-for", type=compartments_for_pair, action="append", default=[],
+                   metavar="VESSEL=N", help="compartments for one vessel (repeatable)")
+    g.add_argument("--valve-set", default="default", help="valve set of data/valve_sets.csv (default: %(default)s)")
+
+
+def model_from_args(args: argparse.Namespace, **options) -> Model:
+    """The one way the command line turns its arguments into a model: ``--model`` (the variant), ``--data``
+    and the options of ``add_model_arguments`` where the command has them, ``options`` over them."""
+    named = [v for v, _ in getattr(args, "compartments_for", [])]
+    twice = sorted({v for v in named if named.count(v) > 1})
+    if twice:
+        raise InputError([Problem("option --compartments-for", "a vessel given twice", value=", ".join(twice))])
+    variant = variants.named(getattr(args, "model", variants.DEFAULT.name))
+    given = {"vessels": getattr(args, "vessels", None), "topology": getattr(args, "topology", None),
+             "convention": getattr(args, "convention", None) or variant.default_convention,
+             "valve_set": getattr(args, "valve_set", None), "compartments": getattr(args, "compartments", None),
+             "compartments_for": tuple(getattr(args, "compartments_for", ()))}
+    given.update(options)
+    return Model.of_variant(variant, args.data, **{k: v for k, v in given.items() if v is not None})
+
+
+def add_experiment_arguments(p: argparse.ArgumentParser, beats: int = 10) -> None:
+    g = p.add_argument_group("experiment")
+    g.add_argument("--beats", type=int, default=beats, help="beats in the PWL sources and .tran (default: %(default)s)")
+    g.add_argument("--steps-per-beat", type=int, default=None,
+                   help="output step and largest time step = period / N (default: 500 for the paper "
+                        "convention, 4000 for consistent)")
+
+
+def positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be 1 or more, got {n}")
+    return n
+
+
+def positive_float(text: str) -> float:
+    import math
+
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(x) or x <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+    return x
+
+
+def number_list(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def add_engine_arguments(p: argparse.ArgumentParser, jobs_help: str = "worker processes (local engine, or the "
+                         "local Dask cluster; default: the cores)") -> None:
+    from generator.run.executor import MAX_JOBS
+
+    p.add_argument("--jobs", type=positive_int, default=min(os.cpu_count() or 1, MAX_JOBS), help=jobs_help)
+    p.add_argument("--engine", default=None, choices=("local", "dask"),
+                   help="local process pool (default) or Dask distributed (a local cluster unless --scheduler)")
+    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (tcp://HOST:8786)")
