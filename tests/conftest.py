@@ -62,3 +62,12 @@ def validation_runs(dataset):
 
     require_ngspice()
     return validate.run(dataset)
+
+
+def load_problems(data_dir: Path) -> str:
+    """The InputError text of loading ``data_dir`` (a test that expects problems)."""
+    from generator.errors import InputError
+
+    with pytest.raises(InputError) as info:
+        data.load(data_dir)
+    return str(info.value)

@@ -5,7 +5,7 @@ spicelib pulls in a large dependency for one function. The format is short: a
 text header (Title, Date, Plotname, Flags, No. Variables, No. Points, Variables)
 then ``Binary:`` with float64 rows (point-major) or ``Values:`` in ASCII.
 Real (transient, operating point) and complex (AC) plots are read; complex
-data come back as complex128 (ngspice stores each value as a real/imaginary pair). Tested in tests/test_rawfile.py against decks with
+data come back as complex128 (ngspice stores each value as a real/imaginary pair). Tested in tests/io/test_rawfile.py against decks with
 hand-derivable results.
 """
 

@@ -40,7 +40,7 @@ A scenario file (gallery in ``scenarios/``; every key below is optional except `
     valve = "mitral"
     leak_resistance_pa_s_per_ml = 150            # > 0
 
-    [[expect]]                                   # direction tests (tests/test_scenarios.py)
+    [[expect]]                                   # direction tests (tests/model/test_scenario.py)
     metric = "terminal_bed_flow_ml_s.r_int_carotid"   # a key path of summary.json
     change = "decrease"                          # "increase" or "decrease"
     at_least_percent = 50                        # optional: the relative change, at least

@@ -399,7 +399,7 @@ def report(m: dict) -> str:
              "holds every subject's inputs, its metrics, `steady_state`, `error` and `wall_s`; chunks of "
              "`chunk_subjects` subjects are written to `parts/` as they finish, and a rerun skips them. Same seed, same "
              "table (apart from `wall_s`). A chunk whose worker is lost is run again (Dask reschedules it; "
-             "`tests/test_cohort.py` kills a worker of a real two-worker cluster in the middle of a study and finds every "
+             "`tests/studies/test_cohort.py` kills a worker of a real two-worker cluster in the middle of a study and finds every "
              "subject once, and the table equal to the local engine's).", "",
              f"## Measured: {m['subjects']} subjects of the paper model, chunks of {m['chunk']}", "",
              f"Workload: `{Path(m['file']).name}` ({m['failed']} failed); the three tables equal apart from `wall_s`: "

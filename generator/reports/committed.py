@@ -7,7 +7,7 @@ criterion ``STATE_TOLERANCE`` times the harness's (0.05 mmHg beat to beat; the n
 ``data/periodic_state/<name>.csv`` (the physiological model's under ``data/physiological/``),
 and writes ``netlists/hemospice_<name>.cir``, which starts from it: a user who opens a
 committed netlist in any SPICE tool sees the steady beat from the first beat
-(``tests/test_simulate.py`` checks that the first beat meets the steady criterion against
+(``tests/simulation/test_simulate.py`` checks that the first beat meets the steady criterion against
 the second).
 """
 

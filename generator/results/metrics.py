@@ -96,7 +96,7 @@ def peaks(y: np.ndarray, prominence: float = PEAK_PROMINENCE_MMHG) -> list[int]:
 def prominent_maxima(y: np.ndarray, prominence: float) -> list[tuple[int, float]]:
     """(index, prominence) of every local maximum with at least ``prominence``: the answer of
     ``scipy.signal.find_peaks(y, prominence=...)`` (a plateau's middle sample, its left one of
-    two), which tests/test_metrics.py checks on the golden beats and on random signals.
+    two), which tests/results/test_metrics.py checks on the golden beats and on random signals.
     Written here because importing scipy.signal costs 0.75 s, twice the whole run of the
     paper model (docs/benchmark.md)."""
     x = np.asarray(y, dtype=float)

@@ -17,6 +17,7 @@ from generator import cli
 from generator.errors import InputError
 from generator.studies import cohort
 from generator.run import executor
+from conftest import ROOT
 from simulators import require_ngspice
 
 COHORT = """name = "test cohort"
@@ -125,7 +126,7 @@ def test_a_dask_cluster_that_loses_a_worker_loses_no_subject(tmp_path):
     dask = str(Path(sys.executable).parent / "dask")
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parent.parent))
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
     procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, start_new_session=True)]
     try:
@@ -271,7 +272,7 @@ BASE = 'name = "t"\nmodel = "paper"\nsubjects = 4\nseed = 1\n'
      '[[parameter]]\npath = "vessel.asc_aorta.area_cm2"\ndistribution = "uniform"\nlow = 5\nhigh = 6\n',
      "set the same geometry"),
 ])
-def test_cohort_files_found_by_a_hostile_review(tmp_path, body, message):
+def test_cohort_files_with_wrong_shapes_ranges_or_keys_are_refused_by_name(tmp_path, body, message):
     f = tmp_path / "c.toml"
     f.write_text(BASE + body)
     with pytest.raises(InputError) as e:

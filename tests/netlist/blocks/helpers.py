@@ -5,12 +5,13 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
+from conftest import ROOT
 from generator.model import units
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist.blocks import Context
 
-DATA = Path(__file__).resolve().parents[2] / "data"
+DATA = ROOT / "data"
 
 
 def context(model: Model, ic: dict | None = None, beats: int = 2) -> Context:

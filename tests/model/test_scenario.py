@@ -1,18 +1,18 @@
 """Scenarios: the gallery's physiological directions, the formulas behind a stenosis,
 sweeps with a failing point, and every bad input with its wording."""
 
-from pathlib import Path
 
 import pytest
 
 from conftest import ROOT
+from generator.errors import InputError
 from generator.model import data
+from generator.model import scenario
 from generator.model.model import Model
 from generator.netlist import compartments
 from generator.studies import compare
-from generator.model import scenario
-from generator.errors import InputError
 from simulators import require_ngspice
+
 
 GALLERY = sorted((ROOT / "scenarios").glob("*.toml"))
 
@@ -162,3 +162,29 @@ def test_sweep_reports_a_failed_point_and_completes(tmp_path):
 def test_sweep_unknown_parameter():
     with pytest.raises(InputError, match="no such entry in the scenario"):
         compare.set_path({"stenosis": [{"vessel": "x", "area_reduction_percent": 1}]}, "stenosis.0.area", 5)
+
+
+@pytest.mark.parametrize("text,message", [
+    ('name = "x"\nsites = "asc_aorta"\n', "'sites' must be a list of names"),
+    ('name = "x"\n[stiffening]\nfactor = 2\nvessels = "asc_aorta"\n', "'vessels' must be a list of names"),
+    ('name = "x"\n[model]\nvalve_set = ["x"]\n', "'valve_set' must be a name in quotes"),
+    ('name = "x"\n[model]\ncompartments = 2.5\n', "'compartments' must be a whole number"),
+    ('name = "x"\n[[model]]\nconvention = "paper"\n', "[model] is one table"),
+])
+def test_scenario_fields_of_the_wrong_shape_refused_before_running(tmp_path, text, message):
+    from generator.model import scenario
+
+    f = tmp_path / "s.toml"
+    f.write_text(text)
+    with pytest.raises(InputError) as e:
+        scenario.load(f, data.load())
+    assert message in str(e.value)
+
+
+def test_scenario_empty_vessel_list_refused(tmp_path):
+    from generator.model import scenario
+
+    f = tmp_path / "s.toml"
+    f.write_text('name = "x"\n[stiffening]\nfactor = 2\nvessels = []\n')
+    with pytest.raises(InputError, match="'vessels' is an empty list"):
+        scenario.load(f, data.load())

@@ -5,6 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import ROOT
 from generator.netlist import assemble
 from generator.netlist import compartments
 from generator.results import metrics
@@ -66,7 +67,7 @@ def test_peaks_are_scipys_on_the_golden_beats():
     from pathlib import Path
 
     for conv in ("paper", "consistent"):
-        rows = list(_csv.DictReader((Path(__file__).parent / "golden" / f"{conv}_beat.csv").open()))
+        rows = list(_csv.DictReader((ROOT / "tests" / "golden" / f"{conv}_beat.csv").open()))
         for site in ("aorta", "l_common_carotid", "r_femoral", "left_ventricle"):
             y = np.array([float(r[f"{site}_mmhg"]) for r in rows])
             for sign in (1, -1):  # maxima, and the minima the incisura looks for

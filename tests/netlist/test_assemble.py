@@ -7,17 +7,18 @@ from collections import Counter
 import pytest
 
 from conftest import ROOT
-from generator.netlist import assemble
-from generator.netlist import circuit
 from generator import cli
-from generator.netlist import compartments
-from generator.model import data
-from generator.netlist import text as netlist
-from generator.netlist.circuit import Circuit, Element, Section
 from generator.errors import CircuitError, InputError
+from generator.model import data
 from generator.model.model import Model
 from generator.model.options import Experiment, Options
+from generator.netlist import assemble
+from generator.netlist import circuit
+from generator.netlist import compartments
+from generator.netlist import text as netlist
+from generator.netlist.circuit import Circuit, Element, Section
 from simulators import gnucap_or_skip, require_ngspice
+
 
 TWO = ROOT / "tests" / "data" / "two_vessels"
 
@@ -213,3 +214,11 @@ def test_free_text_reaches_only_single_comment_lines(data_copy):
     assert cards[:2] == [".include ../models/diodes.lib", ".options method=gear abstol=7.500615758e-11"]
     assert cards[-1] == ".end"
     assert [c.split()[0] for c in cards[2:-1]] == [".ic", ".tran"]
+
+
+def test_the_largest_compartment_count_generates(tmp_path):
+    """--compartments 1000 (36 000 compartments) asked for 86.9 GiB with a dense initial-state
+    solve; sparse, it generates (measured: 1.7 s, 178 MB resident; README)."""
+    out = tmp_path / "big.cir"
+    assert cli.main(["generate", "--compartments", "1000", "-o", str(out)]) == 0
+    assert out.read_text().count("\nL_thoracic_aorta_") == 1000

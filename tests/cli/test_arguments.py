@@ -1,0 +1,36 @@
+"""Arguments refused by the command line before anything runs, each with its option named."""
+
+import pytest
+
+from conftest import ROOT
+from generator import cli
+
+
+def test_jobs_and_values_checked_by_the_command_line(capsys):
+    for argv in (["sweep", "x.toml", "--parameter", "a", "--values", "1", "--jobs", "0"],
+                 ["sweep", "x.toml", "--parameter", "a", "--values", "1", "--jobs", "-3"],
+                 ["simulate", "--timeout", "nan"]):
+        with pytest.raises(SystemExit) as e:
+            cli.main(argv)
+        assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert "must be 1 or more, got 0" in err and "must be a positive finite number, got 'nan'" in err
+
+
+def test_parameter2_needs_values2(capsys):
+    path = ROOT / "scenarios" / "carotid_stenosis_70.toml"
+    assert cli.main(["sweep", str(path), "--parameter", "stenosis.0.area_reduction_percent", "--values", "50",
+                     "--parameter2", "stenosis.0.length_fraction"]) == 2
+    assert "--parameter2 and --values2 go together" in capsys.readouterr().err
+
+
+def test_sweep_arguments_that_make_no_sense(capsys):
+    path = str(ROOT / "scenarios" / "carotid_stenosis_70.toml")
+    p = "stenosis.0.area_reduction_percent"
+    assert cli.main(["sweep", path, "--parameter", p, "--values", "10", "--jobs", "100000"]) == 2
+    assert "worker count out of range (value '100000'); allowed: 1 to 64" in capsys.readouterr().err
+    assert cli.main(["sweep", path, "--parameter", p, "--values", "10,20", "--parameter2", p, "--values2", "30"]) == 2
+    assert "the two sweep parameters are the same" in capsys.readouterr().err
+    assert cli.main(["generate", "-o", "/tmp/x.cir", "--compartments-for", "r_femoral=3",
+                     "--compartments-for", "r_femoral=9"]) == 2
+    assert "a vessel given twice (value 'r_femoral')" in capsys.readouterr().err
