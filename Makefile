@@ -14,7 +14,7 @@ help:
 	@echo "make simulate   generate the default model, simulate it to steady state, write results/"
 	@echo "                (MODEL=physiological: the physiological model; docs/physiology.md)"
 	@echo "make test       run every test (examples included)"
-	@echo "make test-fast  the tests that run no simulator (pure Python)"
+	@echo "make test-fast  the tests that run no simulator and take no seconds (pure Python)"
 	@echo "make check-install  pip install . into a new venv outside the repo; hemospice simulate there"
 	@echo "make elements   write results/elements.csv (element table of the default model)"
 	@echo "make netlists   find each named model's periodic state (data/periodic_state/), regenerate netlists/ from it"
@@ -80,7 +80,7 @@ test: setup
 	$(PY) -m pytest -q
 
 test-fast: $(STAMP)
-	$(PY) -m pytest -q -m "not simulator"
+	$(PY) -m pytest -q -m "not simulator and not slow"
 
 check-install: setup
 	bash scripts/check-install.sh

@@ -1,6 +1,7 @@
 """The command line under random input: never a traceback, never an internal error; only our exit codes (0
 done, 1 a check failed, 2 our clear error). Budgets fixed (FUZZ_EXAMPLES) so make test stays fast."""
 
+import pytest
 import io
 import os
 import sys
@@ -41,6 +42,7 @@ def run(argv, tmp):
 @settings(max_examples=FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(command=st.sampled_from(COMMANDS),
        rest=st.lists(st.one_of(st.sampled_from(OPTIONS), st.sampled_from(WORDS), st.text(max_size=8)), max_size=6))
+@pytest.mark.slow
 def test_command_line_never_crashes(tmp_path_factory, command, rest):
     tmp = tmp_path_factory.mktemp("fuzz")
     argv = [command] + [a for a in rest if "\x00" not in a]
@@ -100,6 +102,7 @@ def mutate(text: str, how: str, pick: int, word: str) -> str:
                       st.text(max_size=6)),
        command=st.sampled_from([["generate"], ["generate", "--model", "physiological"], ["elements"],
                                 ["generate", "--convention", "consistent"]]))
+@pytest.mark.slow
 def test_mutated_data_folders_give_our_error_or_a_netlist(tmp_path_factory, file, how, pick, word, command):
     """Every data file (the physiological overlay too) mutated once, through the command line:
     exit 0 with a complete output, or exit 2 with our message; never a traceback, nothing half-written."""

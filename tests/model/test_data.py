@@ -193,6 +193,7 @@ def may_be_accepted(file: str, how: str, column: str, row: dict) -> bool:
 @settings(max_examples=EXAMPLES * 3, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(file=st.sampled_from(FILES), how=st.sampled_from(CORRUPTIONS), row=st.integers(0, 100),
        col=st.integers(0, 20))
+@pytest.mark.slow
 def test_corrupted_files_give_our_error_and_no_output(tmp_path_factory, file, how, row, col):
     folder = tmp_path_factory.mktemp("bad")
     for f in data.DATA_DIR.glob("*.csv"):

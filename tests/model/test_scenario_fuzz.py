@@ -1,6 +1,7 @@
 """Scenario files of random shape and type: our InputError, or a scenario that applies; fails when no generated
 file loads."""
 
+import pytest
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -18,6 +19,7 @@ tables = st.dictionaries(st.sampled_from(KEYS + sorted(k for keys in scenario.TA
                          st.one_of(scalars, st.lists(scalars, max_size=3)), max_size=4)
 
 
+@pytest.mark.slow
 def test_scenario_files_of_any_shape_give_our_error_or_a_scenario(tmp_path_factory):
     """Scenario files of random shape: our InputError, or a scenario that applies without any other
     error. Fails when every generated file was refused (the generator would test the reader only)."""

@@ -216,6 +216,7 @@ def test_free_text_reaches_only_single_comment_lines(data_copy):
     assert [c.split()[0] for c in cards[2:-1]] == [".ic", ".tran"]
 
 
+@pytest.mark.slow
 def test_the_largest_compartment_count_generates(tmp_path):
     """--compartments 1000 (36 000 compartments) asked for 86.9 GiB with a dense initial-state
     solve; sparse, it generates (measured: 1.7 s, 178 MB resident; README)."""

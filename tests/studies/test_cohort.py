@@ -467,6 +467,7 @@ def test_a_cohort_file_with_a_byte_order_mark_reads_as_without(tmp_path):
     assert cohort.sample(cohort.load(f)) == cohort.sample(plain)
 
 
+@pytest.mark.slow
 def test_a_scheduler_that_cannot_be_reached_leaves_no_folder(tmp_path):
     c = cohort.load(write(tmp_path))
     ex = executor.DaskExecutor(f"tcp://127.0.0.1:{_free_port()}", connect_timeout_s=1.0)
@@ -517,6 +518,7 @@ def test_calibration_jacobian_on_two_workers_gives_the_serial_fit(tmp_path):
     assert any(abs(serial[k] - start[k]) > 1e-6 * max(1.0, abs(start[k])) for k in start)
 
 
+@pytest.mark.slow
 def test_kept_starts_a_local_dask_cluster_once_for_a_block():
     """calibrate's Jacobians: many short runs on one cluster; its address is gone after the block."""
     pytest.importorskip("distributed")
@@ -601,6 +603,7 @@ def test_bands_of_one_population_and_a_report_of_sparse_data():
     assert cohort_report.healthy_section(r, {})[-1] == "The cohort has no ages: nothing to compare with bands by age."
 
 
+@pytest.mark.slow
 def test_an_unreachable_scheduler_leaves_no_nested_folders(tmp_path):
     c = cohort.load(write(tmp_path))
     ex = executor.DaskExecutor(f"tcp://127.0.0.1:{_free_port()}", connect_timeout_s=1.0)

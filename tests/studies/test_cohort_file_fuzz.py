@@ -1,6 +1,7 @@
 """Cohort and sensitivity files of random shape and type: our InputError, or a file that loads (and samples);
 fails when no generated file loads as a cohort or as a study."""
 
+import pytest
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -36,6 +37,7 @@ BASE_STUDY_PARAMETERS = [{"path": "heart_rate_hz", "low": 1.0, "high": 1.4, "sou
                          {"path": "stressed_volume_ml", "low": 500, "high": 900, "source": "fuzz"}]
 
 
+@pytest.mark.slow
 def test_cohort_and_study_files_of_any_shape_give_our_error_or_a_study(tmp_path_factory):
     """Cohort and sensitivity files of random shape and type: our InputError, or a file that loads
     and samples (cohort) without any other exception. Fails when no generated file loaded as a
