@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import shutil
 from pathlib import Path
 
@@ -71,3 +73,15 @@ def load_problems(data_dir: Path) -> str:
     with pytest.raises(InputError) as info:
         data.load(data_dir)
     return str(info.value)
+
+
+def rewrite_column(path: Path, column: str, values) -> None:
+    """Every row's ``column`` of a CSV file set to ``values`` in turn (a test that plants values)."""
+    rows = list(csv.DictReader(io.StringIO(path.read_text(encoding="utf-8"))))
+    for i, row in enumerate(rows):
+        row[column] = values[i % len(values)]
+    out = io.StringIO()
+    w = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    path.write_text(out.getvalue(), encoding="utf-8")

@@ -2,12 +2,10 @@
 the wording tested."""
 
 import csv
-import io
-from pathlib import Path
 
 import pytest
 
-from conftest import edit, load_problems
+from conftest import edit, load_problems, rewrite_column
 from generator.errors import InputError
 from generator.model import data
 
@@ -56,18 +54,9 @@ def test_invalid_name_alphabet(data_copy):
             "allowed: lower-case letter, then up to 39 of a-z 0-9 _") in msg
 
 
-def rewrite(path: Path, column: str, values) -> None:
-    rows = list(csv.DictReader(io.StringIO(path.read_text(encoding="utf-8"))))
-    for i, row in enumerate(rows):
-        row[column] = values[i % len(values)]
-    out = io.StringIO()
-    w = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")
-    w.writeheader()
-    w.writerows(rows)
-    path.write_text(out.getvalue(), encoding="utf-8")
 
 
 def test_nul_bytes_are_refused(data_copy):
-    rewrite(data_copy / "blocks.csv", "source", ["a\x00b"])
+    rewrite_column(data_copy / "blocks.csv", "source", ["a\x00b"])
     with pytest.raises(InputError, match=r"blocks.csv: contains NUL bytes: not a text CSV file"):
         data.load(data_copy)

@@ -2,7 +2,6 @@
 give checked netlists."""
 
 import csv
-import io
 import math
 import re
 import shutil
@@ -13,7 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from conftest import ROOT
+from conftest import ROOT, rewrite_column
 from generator import cli
 from generator.model import data
 from generator.model.model import Model
@@ -31,15 +30,6 @@ HOSTILE = ['x\n.control\nshell touch {marker}\n.endc', '.include /etc/passwd', '
            '\r\n* fake\n.tran 1 1', 'x\x7fy\x1b[31m']
 
 
-def rewrite(path: Path, column: str, values) -> None:
-    rows = list(csv.DictReader(io.StringIO(path.read_text(encoding="utf-8"))))
-    for i, row in enumerate(rows):
-        row[column] = values[i % len(values)]
-    out = io.StringIO()
-    w = csv.DictWriter(out, fieldnames=list(rows[0]), lineterminator="\n")
-    w.writeheader()
-    w.writerows(rows)
-    path.write_text(out.getvalue(), encoding="utf-8")
 
 
 @pytest.mark.simulator
@@ -49,7 +39,7 @@ def test_free_text_reaches_the_deck_only_as_comments_and_runs_nothing(data_copy,
     texts = [h.format(marker=marker) for h in HOSTILE]
     for name in ("vessels.csv", "topology.csv", "blocks.csv", "valve_sets.csv", "ventricle_sources.csv",
                  "model.csv", "blood.csv"):
-        rewrite(data_copy / name, "source", texts)
+        rewrite_column(data_copy / name, "source", texts)
     ds = data.load(data_copy)
     clean = netlist.write(assemble.build(Model(data.load()))[0])
     c, _ = assemble.build(Model(ds))
