@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Sequence
 
 from generator.errors import Problem, suggest
+from generator.io.ranges import Range
 
 MAX_FILE_BYTES = 5_000_000
 # Names become SPICE identifiers: a documented, SPICE-safe alphabet (docs/input-checks.md).
@@ -39,19 +40,21 @@ class Column:
     minimum_inclusive: bool = False
     maximum: float | None = None
 
+    @property
+    def range(self) -> Range:
+        """The column's allowed values (its maximum always inclusive)."""
+        return Range(self.minimum, self.maximum, self.minimum_inclusive, True, self.unit or "")
+
     def contains(self, value: float) -> bool:
         """Whether a number lies within this column's range."""
-        low_ok = self.minimum is None or value > self.minimum or (value == self.minimum and self.minimum_inclusive)
-        return low_ok and (self.maximum is None or value <= self.maximum)
+        return self.range.contains(value)
 
     def allowed(self) -> str:
         if self.kind == "str":
             return "text"
-        lo = "" if self.minimum is None else ("≥ " if self.minimum_inclusive else "> ") + f"{self.minimum:g}"
-        hi = "" if self.maximum is None else f"≤ {self.maximum:g}"
-        rng = " and ".join(x for x in (lo, hi) if x)
         kind = "an integer" if self.kind == "int" else "a finite number"
-        return kind + (f" {rng}" if rng else "") + (f" {self.unit}" if self.unit and rng else "")
+        bounds = self.range.text()
+        return kind + (f" {bounds}" if bounds else "")
 
 
 @dataclass

@@ -23,19 +23,20 @@ from typing import Iterable, Mapping
 
 from generator import resources
 from generator.errors import InputError, Problem, suggest
+from generator.io.ranges import Range
 from generator.model import data, heart, units, variants
 from generator.model.data import VALVES, Block, DataSet, Vessel
 from generator.model.options import DEFAULT_VALVE_SET, Options
 
-# change: (low, low inclusive, high, high inclusive, unit)
-CHANGE_RANGES: dict[str, tuple[float, bool, float, bool, str]] = {
-    "area_reduction_percent": (0.0, True, 100.0, False, "%"),
-    "area_increase_percent": (0.0, False, 1000.0, True, "%"),
-    "length_fraction": (1e-3, True, 1.0, True, ""),
-    "factor": (0.1, True, 10.0, True, ""),
-    "hz": (0.5, True, 3.5, True, "Hz"),
-    "resistance_pa_s_per_ml": (0.01, True, 1e4, True, "Pa s/ml"),  # below that the valve is no stenosis at all
-    "leak_resistance_pa_s_per_ml": (1.0, True, 1e6, True, "Pa s/ml"),  # a leak of 1 Pa s/ml is a missing valve
+# the value of each change (``io.ranges.Range``: the one representation of a range)
+CHANGE_RANGES: dict[str, Range] = {
+    "area_reduction_percent": Range(0.0, 100.0, True, False, "%"),
+    "area_increase_percent": Range(0.0, 1000.0, False, True, "%"),
+    "length_fraction": Range(1e-3, 1.0, True, True),
+    "factor": Range(0.1, 10.0, True, True),
+    "hz": Range(0.5, 3.5, True, True, "Hz"),
+    "resistance_pa_s_per_ml": Range(0.01, 1e4, True, True, "Pa s/ml"),  # below that the valve is no stenosis at all
+    "leak_resistance_pa_s_per_ml": Range(1.0, 1e6, True, True, "Pa s/ml"),  # a leak of 1 Pa s/ml is a missing valve
 }
 # Vessel properties a user may set (with_vessel): the vessel table's columns and their SI factor.
 VESSEL_PROPERTIES = {"area_cm2": units.M2_PER_CM2, "length_cm": units.M_PER_CM, "thickness_cm": units.M_PER_CM,
@@ -66,13 +67,12 @@ def parse_parameter_path(path: str) -> tuple[str, str | None, str | None]:
 
 def check_range(what: str, key: str, value: object, file: str = "model change") -> float:
     """``value`` as a float within CHANGE_RANGES[key], or an InputError naming it."""
-    lo, lo_in, hi, hi_in, unit = CHANGE_RANGES[key]
+    r = CHANGE_RANGES[key]
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise InputError([Problem(file, f"{what}: '{key}' must be a finite number", value=str(value), unit=unit or None)])
-    if (value < lo or (value == lo and not lo_in)) or (value > hi or (value == hi and not hi_in)):
-        allowed = f"{'≥' if lo_in else '>'} {lo:g} and {'≤' if hi_in else '<'} {hi:g}" + (f" {unit}" if unit else "")
-        raise InputError([Problem(file, f"{what}: '{key}' out of range", value=f"{value:g}", unit=unit or None,
-                                  allowed=allowed)])
+        raise InputError([Problem(file, f"{what}: '{key}' must be a finite number", value=str(value), unit=r.unit or None)])
+    if not r.contains(value):
+        raise InputError([Problem(file, f"{what}: '{key}' out of range", value=f"{value:g}", unit=r.unit or None,
+                                  allowed=r.text())])
     return float(value)
 
 
@@ -381,11 +381,11 @@ class Model:
 
     def with_stressed_volume(self, ml: float) -> "Model":
         """Another stressed (stored) blood volume of the closed loop, ml."""
-        lo, hi = data.MODEL_PARAMETERS["stressed_volume"][1:]
+        r = data.MODEL_PARAMETERS["stressed_volume"]
         v = _positive("stressed volume", "ml", ml, "ml")
-        if not lo <= v <= hi:
+        if not r.contains(v):
             raise InputError([Problem("model change", "stressed volume out of range", value=f"{v:g}", unit="ml",
-                                      allowed=f"{lo:g} to {hi:g} ml")])
+                                      allowed=r.text())])
         params = dict(self.data.parameters)
         params["stressed_volume"] = dataclasses.replace(params["stressed_volume"], value=v, source="changed in the model")
         return self._changed(f"stressed volume {v:g} ml", parameters=params)

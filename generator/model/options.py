@@ -7,10 +7,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from generator.errors import InputError, Problem
+from generator.io.ranges import closed_range
 from generator.model import units
 
 MAX_COMPARTMENTS = 1000  # per vessel; larger splits are refused (docs/input-checks.md)
-LIMITS = {"beats": (1, 10_000), "steps_per_beat": (20, 1_000_000)}
+LIMITS = {"beats": closed_range(1, 10_000), "steps_per_beat": closed_range(20, 1_000_000)}
 # Output step and largest time step = period / steps_per_beat; the default is the variant's
 # (``Variant.steps_per_beat``, generator/model/variants.py).
 DEFAULT_VALVE_SET = "default"
@@ -50,14 +51,14 @@ class Experiment:
 
     def __post_init__(self) -> None:
         problems = []
-        for name, (lo, hi) in LIMITS.items():
+        for name, limit in LIMITS.items():
             value = getattr(self, name)
             if value is None:
                 continue
-            if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+            if isinstance(value, bool) or not isinstance(value, int) or not limit.contains(value):
                 problems.append(Problem(f"option --{name.replace('_', '-')}", f"{name} out of range",
                                         value=str(value),
-                                        allowed=f"{lo} to {hi} (LIMITS in generator/model/options.py)"))
+                                        allowed=f"{limit.text()} (LIMITS in generator/model/options.py)"))
         if problems:
             raise InputError(problems)
 

@@ -68,6 +68,7 @@ from pathlib import Path
 
 from generator.io import tomlfile
 from generator.errors import InputError, Problem, suggest
+from generator.io.ranges import Range
 from generator.model import units
 from generator.model.data import VALVES, DataSet
 from generator.model.model import CHANGE_RANGES, Model
@@ -87,11 +88,11 @@ TABLE_KEYS = {
     "valve_regurgitation": {"valve", "leak_resistance_pa_s_per_ml"},
     "expect": {"metric", "change", "at_least_percent", "at_most_percent", "models"},
 }
-RANGES = {  # key: (low, low inclusive, high, high inclusive, unit)
+RANGES = {  # key: its Range (io/ranges.py): the model changes' own, and the scenario's
     **CHANGE_RANGES,
-    "compartments": (1, True, 64, True, ""),
-    "at_least_percent": (0.0, True, 1e6, True, "%"),
-    "at_most_percent": (0.0, True, 1e6, True, "%"),
+    "compartments": Range(1, 64, True, True),
+    "at_least_percent": Range(0.0, 1e6, True, True, "%"),
+    "at_most_percent": Range(0.0, 1e6, True, True, "%"),
 }
 
 
@@ -175,13 +176,12 @@ class _Reader:
                 self.problem(f"[{table}] needs '{key}'", table, i, None)
             return None
         v = entry[key]
-        lo, lo_in, hi, hi_in, unit = RANGES[key]
+        r = RANGES[key]
         if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
-            self.problem(f"'{key}' must be a finite number", table, i, key, v, unit=unit)
+            self.problem(f"'{key}' must be a finite number", table, i, key, v, unit=r.unit)
             return None
-        if (v < lo or (v == lo and not lo_in)) or (v > hi or (v == hi and not hi_in)):
-            allowed = f"{'≥' if lo_in else '>'} {lo:g} and {'≤' if hi_in else '<'} {hi:g}" + (f" {unit}" if unit else "")
-            self.problem(f"'{key}' out of range", table, i, key, v, allowed=allowed, unit=unit)
+        if not r.contains(v):
+            self.problem(f"'{key}' out of range", table, i, key, v, allowed=r.text(), unit=r.unit)
             return None
         return float(v)
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from generator.errors import InputError, Problem, suggest
+from generator.io.ranges import Range, closed_range
 
 #: nodes the loops below share with the results layer (metrics name them)
 ROOT_NODE = "aortic_root"
@@ -82,7 +83,7 @@ class Variant:
     steps_per_beat: dict[str, int] = {}
     loop: tuple[Step, ...] = ()
     block_rows: tuple[str, ...] = ()  # the rows of blocks.csv it needs, each exactly once
-    parameters: dict[str, tuple[str, float, float]] = {}  # model.csv: parameter -> (unit, low, high)
+    parameters: dict[str, Range] = {}  # model.csv: parameter -> its allowed values (io/ranges.py)
     optional_files: tuple[str, ...] = ()  # files of its overlay it reads when they are there
     targets: str | None = None  # the file of its overlay that holds its physiological targets
     compartments_by_wavelength = False  # the compartment count follows the shortest wavelength
@@ -156,10 +157,10 @@ class Paper(Variant):
     block_rows = ("arterioles", "capillaries", "veins_1", "veins_2", "right_atrium", "right_ventricle",
                   "pulm_arteries", "pulm_capillaries", "pulm_veins", "left_atrium", "left_ventricle")
     parameters = {
-        "heart_rate": ("Hz", 0.2, 5.0),
-        "stressed_volume": ("ml", 1.0, 10000.0),
-        "initial_flow": ("ml/s", 1.0, 1000.0),
-        "initial_la_minus_ra": ("mmHg", -50.0, 50.0),
+        "heart_rate": closed_range(0.2, 5.0, "Hz"),
+        "stressed_volume": closed_range(1.0, 10000.0, "ml"),
+        "initial_flow": closed_range(1.0, 1000.0, "ml/s"),
+        "initial_la_minus_ra": closed_range(-50.0, 50.0, "mmHg"),
     }
     paper_figures = True
 
@@ -188,11 +189,11 @@ class Physiological(Variant):
                   "left_atrium")
     parameters = {
         **Paper.parameters,
-        "bed_resistance_scale": ("1", 0.1, 10.0),
-        "bed_compliance_scale": ("1", 0.1, 10.0),
-        "max_harmonic": ("1", 1.0, 50.0),
-        "compartments_per_wavelength": ("1", 1.0, 100.0),
-        "stenosis_kt": ("1", 0.0, 10.0),
+        "bed_resistance_scale": closed_range(0.1, 10.0, "1"),
+        "bed_compliance_scale": closed_range(0.1, 10.0, "1"),
+        "max_harmonic": closed_range(1.0, 50.0, "1"),
+        "compartments_per_wavelength": closed_range(1.0, 100.0, "1"),
+        "stenosis_kt": closed_range(0.0, 10.0, "1"),
     }
     optional_files = ("choices.csv", "geometry.csv", "wave_speeds.csv", "walls.csv")
     targets = "targets.csv"

@@ -48,13 +48,6 @@ class Cohort:
     text: str = field(repr=False, default="")
 
 
-def _inside(lo: float, lo_in: bool, hi: float, hi_in: bool) -> tuple[float, float]:
-    """A closed interval inside a range whose ends may be open (a value on an open end is refused)."""
-    eps = 1e-9
-    return (lo if lo_in or math.isinf(lo) else lo + eps * max(1.0, abs(lo)),
-            hi if hi_in or math.isinf(hi) else hi - eps * max(1.0, abs(hi)))
-
-
 NAMED_FACTORS = ("stiffening_factor", "peripheral_resistance_factor")  # factors that take [names]
 
 
@@ -84,23 +77,21 @@ def physical_range(model: Model, path: str) -> tuple[float, float]:
     """The closed range a parameter's values must lie in (within the Model's own checks)."""
     path = split_path(path)[0]
     if path in FACTOR_PATHS:
-        return _inside(*CHANGE_RANGES["factor"][:4])
+        return CHANGE_RANGES["factor"].closed()
     if path == "heart_rate_hz":
-        return _inside(*CHANGE_RANGES["hz"][:4])
+        return CHANGE_RANGES["hz"].closed()
     parts = path.split(".")
     if len(parts) == 3 and parts[0] == "stenosis":
-        return _inside(*CHANGE_RANGES["area_reduction_percent"][:4])
+        return CHANGE_RANGES["area_reduction_percent"].closed()
     if path == "stressed_volume_ml":
-        lo, hi = data.MODEL_PARAMETERS["stressed_volume"][1:]
-        return lo, hi
+        return data.MODEL_PARAMETERS["stressed_volume"].closed()
     col = None
     if len(parts) == 3 and parts[0] == "vessel" and parts[2] in VESSEL_PROPERTIES:
         col = next(c for c in data.VESSEL_COLUMNS if c.name == parts[2])
     if len(parts) == 3 and parts[0] == "block":
         col = next((c for c in data.BLOCK_COLUMNS if c.name == parts[2]), None)
     if col is not None:
-        return _inside(col.minimum if col.minimum is not None else -math.inf, col.minimum_inclusive,
-                       col.maximum if col.maximum is not None else math.inf, True)
+        return col.range.closed()
     return -math.inf, math.inf
 
 

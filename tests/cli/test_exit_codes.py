@@ -102,7 +102,9 @@ def test_a_signal_stops_simulate_cleanly(tmp_path, sig):
 def test_ctrl_c_stops_a_sweep_and_its_workers(tmp_path):
     require_ngspice()
     env = dict(os.environ, TMPDIR=str(tmp_path))
-    values = ",".join(str(v) for v in range(0, 90, 3))  # 30 points
+    # 300 points (about 20 s uninterrupted): the sweep must still be running when the signal comes, also
+    # on a loaded machine, where seeing the first ngspice run can take a while (30 points once finished first)
+    values = ",".join(f"{v / 10:g}" for v in range(0, 900, 3))
     proc = subprocess.Popen([sys.executable, "-m", "generator", "sweep", str(ROOT / "scenarios" / "carotid_stenosis_70.toml"),
                              "--parameter", "stenosis.0.area_reduction_percent", "--values", values, "--jobs", "2",
                              "--results", str(tmp_path / "sweep")], cwd=ROOT, env=env,

@@ -93,7 +93,7 @@ def test_parameter_out_of_range_and_unknown(data_copy):
     edit(data_copy / "model.csv", "heart_rate,1.219,Hz", "heart_rate,0,Hz")
     edit(data_copy / "blood.csv", "viscosity,", "viscosty,")
     msg = load_problems(data_copy)
-    assert "model.csv, row 1, column 'value': 'heart_rate' out of range (value '0' Hz); allowed: 0.2 to 5 Hz" in msg
+    assert "model.csv, row 1, column 'value': 'heart_rate' out of range (value '0' Hz); allowed: ≥ 0.2 and ≤ 5 Hz" in msg
     assert "blood.csv, row 2, column 'parameter': unknown parameter (did you mean 'viscosity'?)" in msg
 
 
@@ -185,7 +185,7 @@ def may_be_accepted(file: str, how: str, column: str, row: dict) -> bool:
     value = VALUES[how]
     if file in ("model.csv", "blood.csv") and column == "value":
         known = {**data.MODEL_PARAMETERS, **data.BLOOD_PARAMETERS}.get(row.get("parameter", ""))
-        return known is not None and known[1] <= value <= known[2]
+        return known is not None and known.low <= value <= known.high  # both ends inclusive
     low_ok = col.minimum is None or value > col.minimum or (value == col.minimum and col.minimum_inclusive)
     return low_ok and (col.maximum is None or value <= col.maximum)
 
@@ -221,7 +221,7 @@ def test_corrupted_files_give_our_error_and_no_output(tmp_path_factory, file, ho
 def test_heart_rate_limits(data_copy, hz):
     text = (data_copy / "model.csv").read_text()
     (data_copy / "model.csv").write_text(text.replace("heart_rate,1.219,Hz", f"heart_rate,{hz},Hz"))
-    with pytest.raises(InputError, match=rf"'heart_rate' out of range \(value '{hz}' Hz\); allowed: 0.2 to 5 Hz"):
+    with pytest.raises(InputError, match=rf"'heart_rate' out of range \(value '{hz}' Hz\); allowed: ≥ 0.2 and ≤ 5 Hz"):
         data.load(data_copy)
 
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from generator.errors import Problem, suggest
+from generator.io.ranges import Range, closed_range
 from generator.io.csvschema import Column, Table, check_name, read_table, unique
 from generator.model import units, variants
 
@@ -74,7 +75,7 @@ VALVE_COLUMNS = (Column("valve_set", "str"), Column("valve", "str"), Column("mod
                  Column("source", "str"))
 
 # Known parameters: unit and allowed range (documented in docs/input-checks.md).
-BLOOD_PARAMETERS = {"density": ("kg/m3", 500.0, 2000.0), "viscosity": ("Pa s", 1e-4, 0.1)}
+BLOOD_PARAMETERS = {"density": closed_range(500.0, 2000.0, "kg/m3"), "viscosity": closed_range(1e-4, 0.1, "Pa s")}
 # the parameters (model.csv) and the blocks (blocks.csv) each variant reads: its own (variants.py)
 MODEL_PARAMETERS = variants.PAPER.parameters
 VENTRICLE_BLOCKS = ("left_ventricle", "right_ventricle")  # their R column is not used
@@ -93,22 +94,22 @@ def unknown_choice(table: Table, n: int, column: str, value, choices, what: str,
     return True
 
 
-def parameter_value(table: Table, row: dict, spec: tuple[str, float, float], problems: list[Problem]) -> float | None:
-    """The value of a parameter row checked against its (unit, low, high), or None with the problem noted."""
+def parameter_value(table: Table, row: dict, spec: Range, problems: list[Problem]) -> float | None:
+    """The value of a parameter row checked against its Range (and the range's unit), or None with the
+    problem noted."""
     name, n = row["parameter"], int(row["_row"])
-    unit, lo, hi = spec
-    if row["unit"] != unit:
-        problems.append(Problem(table.path, f"wrong unit for '{name}'", n, "unit", str(row["unit"]), allowed=unit))
+    if row["unit"] != spec.unit:
+        problems.append(Problem(table.path, f"wrong unit for '{name}'", n, "unit", str(row["unit"]), allowed=spec.unit))
         return None
     value = float(row["value"])
-    if not lo <= value <= hi:
-        problems.append(Problem(table.path, f"'{name}' out of range", n, "value", f"{value:g}", unit,
-                                f"{lo:g} to {hi:g} {unit}"))
+    if not spec.contains(value):
+        problems.append(Problem(table.path, f"'{name}' out of range", n, "value", f"{value:g}", spec.unit,
+                                spec.text()))
         return None
     return value
 
 
-def load_parameters(path: Path, known: dict[str, tuple[str, float, float]],
+def load_parameters(path: Path, known: dict[str, Range],
                     problems: list[Problem]) -> dict[str, Parameter]:
     table = read_table(path, PARAMETER_COLUMNS, problems)
     unique(table, "parameter", problems)
@@ -124,7 +125,7 @@ def load_parameters(path: Path, known: dict[str, tuple[str, float, float]],
         value = parameter_value(table, row, known[str(name)], problems)
         if value is None:
             continue
-        out[str(name)] = Parameter(str(name), value, known[str(name)][0], str(row["source"]))
+        out[str(name)] = Parameter(str(name), value, known[str(name)].unit, str(row["source"]))
     for name in known:
         if name not in out and not any(p.file == table.path for p in problems):
             problems.append(Problem(table.path, f"parameter '{name}' is missing", column="parameter",

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from generator.errors import Problem, suggest
+from generator.io.ranges import closed_range
 from generator.io.csvschema import Column, check_name, read_table, unique
 from generator.model import physics, units, variants
 from generator.model.tables.circulation import CHAMBERS, PARAMETER_COLUMNS, VALVES, parameter_value, unknown_choice
@@ -55,10 +56,11 @@ class Wall:
     gamma_b0_kg_s: float
     gamma_b1_kg_m_s: float
     source: str
-ELASTANCE_PARAMETERS = {  # parameter: (unit, low, high)
-    "Ees": ("mmHg/ml", 0.05, 20.0), "Emin": ("mmHg/ml", 0.001, 2.0), "V0": ("ml", 0.0, 200.0),
-    "tau1": ("of the period", 0.01, 1.0), "tau2": ("of the period", 0.01, 1.5), "m1": ("1", 0.1, 50.0),
-    "m2": ("1", 0.1, 100.0),
+ELASTANCE_PARAMETERS = {  # parameter: its allowed values (io/ranges.py)
+    "Ees": closed_range(0.05, 20.0, "mmHg/ml"), "Emin": closed_range(0.001, 2.0, "mmHg/ml"),
+    "V0": closed_range(0.0, 200.0, "ml"), "tau1": closed_range(0.01, 1.0, "of the period"),
+    "tau2": closed_range(0.01, 1.5, "of the period"), "m1": closed_range(0.1, 50.0, "1"),
+    "m2": closed_range(0.1, 100.0, "1"),
 }
 
 
