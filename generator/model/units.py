@@ -36,6 +36,7 @@ PA_PER_MPA = 1e6
 KG_PER_G = 1e-3
 MICROFARAD_PER_FARAD = 1e6
 MS_PER_S = 1e3
+CM_PER_M = 100.0
 
 # --- the paper's base mapping ----------------------------------------------
 VOLT_PER_MMHG = 1.0

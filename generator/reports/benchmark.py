@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from generator import resources
-from generator.model import variants
+from generator.model import units, variants
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist import assemble
@@ -372,8 +372,8 @@ def _sweep_and_calibration_lines(m) -> list[str]:
     b = m["bulk"]
     lines += ["", "Sweep workers are long-lived processes (imports paid once per worker). Whether to keep ngspice "
               "loaded too: seconds per steady state in one process, stenoses of the internal carotid from the "
-              f"base's state: a new ngspice process per run {b['ngspice'] * 1000:.0f} ms, ngspice loaded once "
-              f"through PySpice's shared library {b['pyspice'] * 1000:.0f} ms (ratio {b['pyspice'] / b['ngspice']:.2f}; "
+              f"base's state: a new ngspice process per run {b['ngspice'] * units.MS_PER_S:.0f} ms, ngspice loaded once "
+              f"through PySpice's shared library {b['pyspice'] * units.MS_PER_S:.0f} ms (ratio {b['pyspice'] / b['ngspice']:.2f}; "
               "PySpice's own handling of the vectors costs about what a process start saves). The sweep keeps "
               "the command-line engine unless the ratio falls well below 1: a separate ngspice process can be "
               "killed on a timeout or a signal without taking the worker down, an in-process one cannot."]

@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 
 from generator import resources
-from generator.model import variants
+from generator.model import units, variants
 from generator.studies import cohort as cohorts
 from generator.run import executor
 
@@ -253,8 +253,8 @@ def _pwv_lines(pwv: list, check: list[dict]) -> list[str]:
         lines.append(line)
         both = [v for v in lo.get("segments", {}) if v in hi.get("segments", {})]
         if both:
-            cells = [f"{v} {lo['segments'][v][0] * 1e3:.1f} -> {hi['segments'][v][0] * 1e3:.1f} "
-                     f"({lo['segments'][v][1] * 1e3:.1f} -> {hi['segments'][v][1] * 1e3:.1f})" for v in both]
+            cells = [f"{v} {lo['segments'][v][0] * units.MS_PER_S:.1f} -> {hi['segments'][v][0] * units.MS_PER_S:.1f} "
+                     f"({lo['segments'][v][1] * units.MS_PER_S:.1f} -> {hi['segments'][v][1] * units.MS_PER_S:.1f})" for v in both]
             lines.append("  Segment by segment toward the femoral site, the foot's delay over each vessel at the two "
                          "ages in ms (its sqrt(L C) in brackets): " + "; ".join(cells) + ". Where the delay does not "
                          "follow sqrt(L C) the wave's foot is not travelling at the elements' speed there; why is not "
@@ -407,11 +407,11 @@ def report(m: dict) -> str:
              "| engine | wall (s) | subjects per second |", "|---|---|---|"]
     for k in ("local, 1 worker", "local, 2 workers", "Dask, 2 workers over TCP"):
         lines.append(f"| {k} | {m[k]:.1f} | {m['subjects'] / m[k]:.1f} |")
-    lines += ["", f"Cost per subject (median of `wall_s`, one worker): {per * 1000:.0f} ms. Scheduler overhead per task "
-              f"({EMPTY_TASKS} empty tasks on the same cluster): {over * 1000:.2f} ms, "
+    lines += ["", f"Cost per subject (median of `wall_s`, one worker): {per * units.MS_PER_S:.0f} ms. Scheduler overhead per task "
+              f"({EMPTY_TASKS} empty tasks on the same cluster): {over * units.MS_PER_S:.2f} ms, "
               f"{over / (per * m['chunk']) * 100:.2f} % of a {m['chunk']}-subject chunk.", "",
               "## On paper: 100 000 subjects", "",
-              f"Time = subjects x {per * 1000:.0f} ms / (machines x cores) + tasks x {over * 1000:.2f} ms of scheduler "
+              f"Time = subjects x {per * units.MS_PER_S:.0f} ms / (machines x cores) + tasks x {over * units.MS_PER_S:.2f} ms of scheduler "
               f"time ({tasks_100k:.0f} tasks of {m['chunk']}), the scheduler's share serial, assuming this machine's "
               "per-subject cost and 2 cores per machine:", "",
               "| machines | cores | compute (min) | scheduler (min) | total (min) |", "|---|---|---|---|---|"]

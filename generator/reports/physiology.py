@@ -61,7 +61,7 @@ def womersley_rows(model) -> list[tuple[str, float, float, float]]:
         seen.add(p.vessel)
         r_mean = p.radius_m * (1 + p.taper_area_ratio ** 0.5) / 2
         alpha = physics.womersley_number(r_mean, omega, ds.density_kg_m3, ds.viscosity_pa_s)
-        out.append((p.vessel, r_mean * 100, alpha, physics.womersley_impedance_factor(alpha).real))
+        out.append((p.vessel, r_mean * units.CM_PER_M, alpha, physics.womersley_impedance_factor(alpha).real))
     return out
 
 
@@ -197,25 +197,25 @@ def _wave_and_ventricle_lines(s, bands, groups, variants) -> list[str]:
     amp = s["amplification_mmhg"]
     lines += ["", "## Waves", "",
               f"Carotid-femoral pulse wave velocity {_fmt(s['pwv_cf_m_s'])} m/s: foot-to-foot delay "
-              f"{s['pwv_cf_delay_s'] * 1000:.1f} ms between the outlets of {s['pwv_cf_sites'][0]} and "
-              f"{s['pwv_cf_sites'][1]}, path {s['pwv_cf_path_m'] * 100:.1f} cm (the difference of their distances from "
+              f"{s['pwv_cf_delay_s'] * units.MS_PER_S:.1f} ms between the outlets of {s['pwv_cf_sites'][0]} and "
+              f"{s['pwv_cf_sites'][1]}, path {s['pwv_cf_path_m'] * units.CM_PER_M:.1f} cm (the difference of their distances from "
               "the aortic valve along the tree). Regional, foot to foot (intersecting tangents):", "",
               "| region | from | to | path (cm) | delay (ms) | PWV (m/s) |", "|---|---|---|---|---|---|"]
     for region, r in s["regional_pwv"].items():
-        delay = "-" if r["delay_s"] is None else f"{r['delay_s'] * 1000:.1f}"
-        lines.append(f"| {region} | {r['from']} | {r['to']} | {r['path_m'] * 100:.1f} | {delay} | {_fmt(r['pwv_m_s'])} |")
+        delay = "-" if r["delay_s"] is None else f"{r['delay_s'] * units.MS_PER_S:.1f}"
+        lines.append(f"| {region} | {r['from']} | {r['to']} | {r['path_m'] * units.CM_PER_M:.1f} | {delay} | {_fmt(r['pwv_m_s'])} |")
     lines += ["", "Systolic amplification from the ascending aorta's outlet: " + "; ".join(
                   f"{k} ({a['site']}) {a['systolic_mmhg']:+.1f} mmHg systolic, {a['mean_mmhg']:+.1f} mmHg mean"
                   for k, a in amp.items()) + ".",
               f"Local maxima of the aortic root pressure in one beat: {s['aortic_root_peaks']}; incisura "
-              + (f"{s['incisura']['depth_mmhg']:.2f} mmHg deep at {s['incisura']['time_s'] * 1000:.0f} ms."
+              + (f"{s['incisura']['depth_mmhg']:.2f} mmHg deep at {s['incisura']['time_s'] * units.MS_PER_S:.0f} ms."
                  if s["incisura"]["depth_mmhg"] is not None else "none."), "",
               "![aortic root](physiology/aortic_root.png)", "", "![pressure along the paths](physiology/paths.png)", "",
               "![flow shares](physiology/flow_shares.png)", "", "![PV loop](physiology/pv_loop.png)", "",
               "## The ventricles", "",
               f"LV: EDV {_fmt(s['lv_edv_ml'])} ml, ESV {_fmt(s['lv_esv_ml'])} ml, EF {_fmt(s['lv_ejection_fraction'])}, "
               f"stroke volume {s['stroke_volume_ml']:.1f} ml, peak aortic flow {s['peak_aortic_flow_ml_s']:.0f} ml/s, "
-              f"ejection time {s['ejection_time_s'] * 1000:.0f} ms. RV: EDV {_fmt(s['rv_edv_ml'])} ml, ESV "
+              f"ejection time {s['ejection_time_s'] * units.MS_PER_S:.0f} ms. RV: EDV {_fmt(s['rv_edv_ml'])} ml, ESV "
               f"{_fmt(s['rv_esv_ml'])} ml, EF {_fmt(value(s, 'rv_ejection_fraction'))}; RV {s['rv_max_mmhg']:.1f} / "
               f"{s['rv_min_mmhg']:.1f} mmHg.", ""]
     if variants:

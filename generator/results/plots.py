@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from generator.io.files import atomic_write_bytes  # noqa: E402
+from generator.model import units  # noqa: E402
 from generator.results.metrics import SHARE_BAND  # noqa: E402
 from generator.results.waveforms import Waveforms  # noqa: E402
 
@@ -105,7 +106,7 @@ def write_figures(w: Waveforms, layout, summary: dict, ds, out_dir: Path) -> lis
     pressure figures over all of them, the path figure over the last beat, the beds."""
     paths = heart_figures(w, layout, out_dir)
     beat = w.window(w.time_s[-1] - layout.period_s, w.time_s[-1])
-    lengths_cm = {v.name: v.properties.length_m * 100 for v in ds.vessels}
+    lengths_cm = {v.name: v.properties.length_m * units.CM_PER_M for v in ds.vessels}
     paths.append(path_figure(beat, layout, summary, lengths_cm, out_dir / "pressure_path.png"))
     paths.append(beds_figure(summary, out_dir / "terminal_flows.png"))
     if layout.variant.tree_metrics:

@@ -108,7 +108,10 @@ def test_ctrl_c_stops_a_sweep_and_its_workers(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "generator", "sweep", str(ROOT / "scenarios" / "carotid_stenosis_70.toml"),
                              "--parameter", "stenosis.0.area_reduction_percent", "--values", values, "--jobs", "2",
                              "--results", str(tmp_path / "sweep")], cwd=ROOT, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            # Ctrl-C as a terminal gives it: a runner that started this test in the background
+                            # (a shell's '&') passes SIGINT on ignored, and Python then never raises KeyboardInterrupt
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while not _ngspice_runs(str(tmp_path)) and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
