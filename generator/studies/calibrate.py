@@ -69,6 +69,15 @@ REGULARISATION = 0.05
 DIFF_STEP = 3e-2
 VENOUS_SPLIT = (5 / 8, 3 / 8)  # veins_1, veins_2 shares of the non-capillary venous compliance
 PROVENANCE = "calibrated to the paper's targets (aorta 120/68, LV 120/11, RV 29/7, 100 ml/s) by `hemospice calibrate`"
+# what every calibration's sentence in a source cell says (the paper's and the physiological model's)
+CALIBRATED = ("calibrated to the paper's targets", "calibrated to the physiological targets")
+
+
+def with_provenance(source: str, note: str) -> str:
+    """``source`` with every earlier calibration's sentence (a ``; ``-separated clause that says
+    CALIBRATED) replaced by ``note``: a second ``calibrate --write`` leaves one sentence, not two."""
+    kept = [c for c in source.split("; ") if c and not any(m in c for m in CALIBRATED)]
+    return "; ".join(kept + [note])
 
 
 def current(ds: DataSet) -> dict[str, float]:
@@ -197,8 +206,7 @@ def write(ds: DataSet, theta: dict[str, float], data_dir: Path) -> list[Path]:
             blk = new.blocks[name]
             row["r_pa_s_per_ml"] = number(float(number(units.resistance_si_to_pa_s_per_ml(blk.r_pa_s_per_m3))))
             row["c_ml_per_pa"] = number(float(number(units.compliance_si_to_ml_per_pa(blk.c_m3_per_pa))))
-            base = row["source"].split("; calibrated")[0]
-            row["source"] = f"{base}; {fitted[name]} {PROVENANCE}"
+            row["source"] = with_provenance(row["source"], f"{fitted[name]} {PROVENANCE}")
     written.append(_write_csv(path, rows))
     # model.csv: stressed volume
     path = data_dir / "model.csv"
@@ -217,8 +225,7 @@ def write(ds: DataSet, theta: dict[str, float], data_dir: Path) -> list[Path]:
         row["pressure_mmhg"] = number(new.beats[chamber].pressure_mmhg[index[chamber]])
         row["t_fraction"] = number(new.beats[chamber].t_fraction[index[chamber]])
         index[chamber] += 1
-        base = row["source"].split("; scale calibrated")[0]
-        row["source"] = f"{base}; scale {PROVENANCE}"
+        row["source"] = with_provenance(row["source"], f"scale {PROVENANCE}")
     written.append(_write_csv(path, rows))
     return written
 

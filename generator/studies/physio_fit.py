@@ -38,7 +38,7 @@ from generator.model.data import DataSet, row_wave_speed, load
 from generator.model.model import Model
 from generator.model.options import Options
 from generator.run import executor as executors
-from generator.studies.calibrate import DIFF_STEP, _progress, _write_csv, workers
+from generator.studies.calibrate import DIFF_STEP, _progress, _write_csv, with_provenance, workers
 
 PROVENANCE = ("calibrated to the physiological targets (data/physiological/targets.csv, "
               "data/physiological/flow_groups.csv) by `hemospice calibrate --model physiological`")
@@ -225,8 +225,9 @@ def _rows(path: Path) -> list[dict]:
     return list(csv.DictReader(io.StringIO(path.read_text())))
 
 
-def _fitted(source: str) -> str:
-    return f"{source.split('; calibrated to the physiological targets')[0]}; {PROVENANCE}"
+def _fitted(source: str, what: str = "") -> str:
+    """``source`` with this calibration's sentence in place of any earlier one (``calibrate.with_provenance``)."""
+    return with_provenance(source, f"{what} {PROVENANCE}".strip())
 
 
 def write(fitted: DataSet, folder: Path) -> list[Path]:
@@ -274,8 +275,7 @@ def write(fitted: DataSet, folder: Path) -> list[Path]:
         if (r1, r2) != (number(float(row["r1_pa_s_per_ml"])), number(float(row["r2_pa_s_per_ml"]))):
             row["r1_pa_s_per_ml"], row["r2_pa_s_per_ml"] = r1, r2  # matched to its share: C stays 0.227 s / R2
             row["c_ml_per_pa"] = number(float(number(units.compliance_si_to_ml_per_pa(b.c_m3_per_pa))))
-            row["source"] = _fitted(row["source"]).replace(PROVENANCE, "R1 and R2 " + PROVENANCE + " (matched to the "
-                                                           "reference share)")
+            row["source"] = _fitted(row["source"], "R1 and R2") + " (matched to the reference share)"
     written.append(_write_csv(folder / "beds.csv", rows))
     return written
 
