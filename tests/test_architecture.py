@@ -41,7 +41,8 @@ def test_import_generator_loads_no_heavy_module():
 # a model's name or kind tested outside the variants (generator/model/variants.py): what the variant
 # classes are for. Conventions ("paper", "consistent") are units, tested in units.py only.
 NAME_TEST = re.compile(r"""(?<!\w)kind\s*[!=]=|(?:==|!=)\s*["'](?:paper|physiological|consistent)["']|"""
-                       r"""["'](?:paper|physiological|consistent)["']\s*(?:==|!=)""")
+                       r"""["'](?:paper|physiological|consistent)["']\s*(?:==|!=|(?:not\s+)?in\b)|"""
+                       r"""\bin\s*[(\[{]\s*["'](?:paper|physiological)["']|\.get\(\s*["']model["']\s*,\s*["']""")
 
 
 def test_no_model_name_is_tested_outside_the_variants():
@@ -60,7 +61,8 @@ def test_no_model_name_is_tested_outside_the_variants():
 
 
 def test_the_name_test_finds_what_it_names():
-    for bad in ('if model.kind == "physiological":', "if kind != 'paper':", 'x = "consistent" == c'):
+    for bad in ('if model.kind == "physiological":', "if kind != 'paper':", 'x = "consistent" == c',
+                'if "physiological" in names:', 'if m in ("paper", "physiological"):', 'base.get("model", "paper")'):
         assert NAME_TEST.search(bad), bad
     for fine in ('convention = "paper"', 'if e.kind in "RLC":', 'Model.named("physiological")'):
         assert not NAME_TEST.search(fine), fine

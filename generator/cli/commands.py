@@ -144,6 +144,9 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     # the Jacobian's columns on the executor; one worker: all in this process, as before
     ex = executor.executor(args.engine, args.jobs, args.scheduler) if (args.engine or args.scheduler or args.jobs > 1) \
         else None
+    if args.model not in calibrate.CALIBRATIONS:
+        raise InputError([Problem("option --model", "no calibration for this model", value=args.model,
+                                  allowed=", ".join(calibrate.CALIBRATIONS))])
     return calibrate.CALIBRATIONS[args.model](args.data, args.write, ex=ex)
 
 

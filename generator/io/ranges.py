@@ -21,6 +21,10 @@ class Range:
     low_inclusive: bool = False
     high_inclusive: bool = True
     unit: str = ""
+    integer: bool = False  # a count: its bounds written out in full (1000000, not 1e+06)
+
+    def _number(self, x: float) -> str:
+        return str(int(x)) if self.integer and float(x).is_integer() else f"{x:g}"
 
     def contains(self, value: float) -> bool:
         low_ok = self.low is None or value > self.low or (value == self.low and self.low_inclusive)
@@ -29,8 +33,8 @@ class Range:
 
     def text(self) -> str:
         """What is allowed, as every message says it: ``> 0.01 and ≤ 200 cm``; empty when unbounded."""
-        lo = "" if self.low is None else ("≥ " if self.low_inclusive else "> ") + f"{self.low:g}"
-        hi = "" if self.high is None else ("≤ " if self.high_inclusive else "< ") + f"{self.high:g}"
+        lo = "" if self.low is None else ("≥ " if self.low_inclusive else "> ") + self._number(self.low)
+        hi = "" if self.high is None else ("≤ " if self.high_inclusive else "< ") + self._number(self.high)
         bounds = " and ".join(x for x in (lo, hi) if x)
         return bounds + (f" {self.unit}" if self.unit and bounds else "")
 
@@ -46,3 +50,8 @@ class Range:
 def closed_range(low: float, high: float, unit: str = "") -> Range:
     """low ≤ x ≤ high."""
     return Range(low, high, True, True, unit)
+
+
+def count_range(low: int, high: int, unit: str = "") -> Range:
+    """A whole number low ≤ n ≤ high (a count: compartments, beats, workers, points)."""
+    return Range(low, high, True, True, unit, integer=True)

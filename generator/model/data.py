@@ -93,7 +93,7 @@ class DataSet:
 
 
 def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, vessels: Path | str | None = None,
-         topology: Path | str | None = None) -> DataSet:
+         topology: Path | str | None = None, variant: variants.Variant | None = None) -> DataSet:
     """Load and validate every data file; raise one InputError listing all problems.
 
     ``overlay``: a folder whose files replace those of ``data_dir`` of the same name and add
@@ -105,7 +105,7 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
     def find(name: str) -> Path:
         return over / name if over is not None and (over / name).exists() else data_dir / name
 
-    variant = variants.of_overlay(over)
+    variant = variant or variants.of_overlay(over)
     files = {
         "vessels": Path(vessels) if vessels else find("vessels.csv"),
         "topology": Path(topology) if topology else find("topology.csv"),

@@ -140,11 +140,13 @@ class Model:
              vessels: Path | str | None = None,
              topology: Path | str | None = None, convention: str = units.DEFAULT_CONVENTION,
              valve_set: str = DEFAULT_VALVE_SET, compartments: int = 1,
-             compartments_for: Mapping[str, int] | Iterable[tuple[str, int]] = ()) -> "Model":
-        """The model of a data folder (every file checked; one InputError lists all problems)."""
+             compartments_for: Mapping[str, int] | Iterable[tuple[str, int]] = (),
+             variant: variants.Variant | None = None) -> "Model":
+        """The model of a data folder (every file checked; one InputError lists all problems); ``variant``
+        None: the one its overlay makes (``variants.of_overlay``)."""
         pairs = tuple(compartments_for.items()) if isinstance(compartments_for, Mapping) else tuple(compartments_for)
         options = Options(convention, compartments, pairs, valve_set)
-        return cls(data.load(data_dir, overlay=overlay, vessels=vessels, topology=topology), options)
+        return cls(data.load(data_dir, overlay=overlay, vessels=vessels, topology=topology, variant=variant), options)
 
     @classmethod
     def default(cls, **options) -> "Model":
@@ -162,7 +164,7 @@ class Model:
         """The model of ``variant`` from ``data_dir`` and its overlay, in the variant's own convention
         unless ``convention`` is given."""
         options.setdefault("convention", variant.default_convention)
-        return cls.load(data_dir, overlay=variant.overlay_dir(data_dir), **options)
+        return cls.load(data_dir, overlay=variant.overlay_dir(data_dir), variant=variant, **options)
 
     @classmethod
     def named(cls, name: str, **options) -> "Model":

@@ -7,11 +7,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from generator.errors import InputError, Problem
-from generator.io.ranges import closed_range
+from generator.io.ranges import count_range
 from generator.model import units
 
 MAX_COMPARTMENTS = 1000  # per vessel; larger splits are refused (docs/input-checks.md)
-LIMITS = {"beats": closed_range(1, 10_000), "steps_per_beat": closed_range(20, 1_000_000)}
+LIMITS = {"beats": count_range(1, 10_000), "steps_per_beat": count_range(20, 1_000_000)}
 # Output step and largest time step = period / steps_per_beat; the default is the variant's
 # (``Variant.steps_per_beat``, generator/model/variants.py).
 DEFAULT_VALVE_SET = "default"
@@ -34,7 +34,7 @@ class Options:
         for label, n in pairs:
             if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_COMPARTMENTS:
                 problems.append(Problem(f"option {label}", "compartment count out of range", value=str(n),
-                                        allowed=f"1 to {MAX_COMPARTMENTS} (MAX_COMPARTMENTS in generator/model/options.py)"))
+                                        allowed=f"{count_range(1, MAX_COMPARTMENTS).text()} (MAX_COMPARTMENTS in generator/model/options.py)"))
         if problems:
             raise InputError(problems)
 

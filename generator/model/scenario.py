@@ -68,11 +68,11 @@ from pathlib import Path
 
 from generator.io import tomlfile
 from generator.errors import InputError, Problem, suggest
-from generator.io.ranges import Range
+from generator.io.ranges import Range, count_range
 from generator.model import units
 from generator.model.data import VALVES, DataSet
 from generator.model.model import CHANGE_RANGES, Model
-from generator.model.variants import MODELS
+from generator.model.variants import DEFAULT, MODELS
 
 MAX_SCENARIO_BYTES = 1_000_000
 TOP_KEYS = {"name", "note", "sites", "model", "stenosis", "aneurysm", "stiffening", "peripheral_resistance",
@@ -90,7 +90,7 @@ TABLE_KEYS = {
 }
 RANGES = {  # key: its Range (io/ranges.py): the model changes' own, and the scenario's
     **CHANGE_RANGES,
-    "compartments": Range(1, 64, True, True),
+    "compartments": count_range(1, 64),
     "at_least_percent": Range(0.0, 1e6, True, True, "%"),
     "at_most_percent": Range(0.0, 1e6, True, True, "%"),
 }
@@ -225,10 +225,11 @@ class _Reader:
                 m = {k: v for k, v in m.items() if k != key}
         if "compartments" in m and (isinstance(m["compartments"], bool) or not isinstance(m["compartments"], int)):
             self.problem("'compartments' must be a whole number", "model", 0, "compartments", m["compartments"],
-                         allowed="1 to 64")
+                         allowed=RANGES["compartments"].text())
             m = {k: v for k, v in m.items() if k != "compartments"}
         convention = m.get("convention", units.DEFAULT_CONVENTION)
-        if "convention" in m and convention in units.CONVENTIONS and convention not in ds.variant.conventions:
+        restricted = set(ds.variant.conventions) != set(units.CONVENTIONS)
+        if "convention" in m and restricted and convention not in ds.variant.conventions:
             self.problem(f"the {ds.variant.name} model is built in the {' or '.join(ds.variant.conventions)} convention",
                          "model", 0, "convention", convention, allowed=", ".join(ds.variant.conventions))
         if convention not in units.CONVENTIONS:
@@ -389,7 +390,7 @@ def check_expectations(sc: Scenario, base: dict, changed: dict) -> list[tuple[Ex
     """(expectation, base value, scenario value, met) for each [[expect]] of the base's model."""
     out = []
     for e in sc.expectations:
-        if base.get("model", "paper") not in e.models:
+        if base.get("model", DEFAULT.name) not in e.models:
             continue
         try:
             b, s = metric(base, e.metric), metric(changed, e.metric)

@@ -86,6 +86,7 @@ class Variant:
     parameters: dict[str, Range] = {}  # model.csv: parameter -> its allowed values (io/ranges.py)
     optional_files: tuple[str, ...] = ()  # files of its overlay it reads when they are there
     targets: str | None = None  # the file of its overlay that holds its physiological targets
+    marker: str | None = None  # the overlay file whose presence makes a data folder this variant
     compartments_by_wavelength = False  # the compartment count follows the shortest wavelength
     integrate_compartments = False  # each compartment integrated over its own piece (tapers)
     wave_vessels = False  # its vessels carry the inertance and viscous-loss choices and walls (element table)
@@ -197,6 +198,7 @@ class Physiological(Variant):
     }
     optional_files = ("choices.csv", "geometry.csv", "wave_speeds.csv", "walls.csv")
     targets = "targets.csv"
+    marker = "beds.csv"
     compartments_by_wavelength = True
     integrate_compartments = True
     wave_vessels = True
@@ -231,8 +233,11 @@ def named(name: str, where: str = "option --model") -> Variant:
 
 
 def of_overlay(overlay: Path | None) -> Variant:
-    """The variant a data overlay makes: a folder with ``beds.csv`` the physiological model, none the paper's."""
-    return PHYSIOLOGICAL if overlay is not None and (Path(overlay) / "beds.csv").exists() else PAPER
+    """The variant a data overlay makes: the one whose ``marker`` file it holds (``beds.csv``: the
+    physiological model); no overlay, or none of the markers, the default."""
+    if overlay is None:
+        return DEFAULT
+    return next((v for v in VARIANTS.values() if v.marker and (Path(overlay) / v.marker).exists()), DEFAULT)
 
 
 #: every row name of blocks.csv some variant reads (names a vessel or bed may not take)

@@ -262,7 +262,7 @@ def _pwv_lines(pwv: list, check: list[dict]) -> list[str]:
     return lines
 
 
-def _pp_lines(pp: list, check: list[dict] = (), model: str = "paper") -> list[str]:
+def _pp_lines(pp: list, check: list[dict] = (), model: str = variants.DEFAULT.name) -> list[str]:
     bands = [x for x in pp if x.subjects]
     if not bands:
         return []

@@ -67,7 +67,7 @@ def lv_sweep(ds: DataSet, convention: str) -> list[tuple[float, float, float]]:
 
 def run(ds: DataSet) -> dict:
     runs = {cfg: simulate(Model(ds, Options(convention=cfg[0], valve_set=cfg[1]))) for cfg in CONFIGS}
-    sweeps = {conv: lv_sweep(ds, conv) for conv in ("paper", "consistent")}
+    sweeps = {conv: lv_sweep(ds, conv) for conv in units.CONVENTIONS}
     return {"runs": runs, "sweeps": sweeps}
 
 

@@ -159,7 +159,7 @@ def report(ds: DataSet, with_model_study: bool = True, figure_dir: Path | None =
     analytic = [rc_step(ds), rlc_step(ds), windkessel_decay(ds), tree_dc_resistance(ds)]
     cons = conservation(ds)
     imp, curves = [], {}
-    for conv in ("paper", "consistent"):
+    for conv in units.CONVENTIONS:
         check_, curves[conv] = input_impedance(ds, conv)
         imp.append(check_)
     conv_results = {v: vessel_convergence(ds, v) for v in ("thoracic_aorta", "r_femoral")}

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from generator.errors import InputError, Problem, suggest
 from generator.io import tomlfile
-from generator.model import data
+from generator.model import data, variants
 from generator.model.model import CHANGE_RANGES, MODELS, VESSEL_PROPERTIES, Model
 
 
@@ -136,7 +136,7 @@ class FileChecks:
                 self.problem(f"{where}'{key}' must be text", key, table[key])
 
     def model_name(self, raw: dict) -> str:
-        name = raw.get("model", "paper")
+        name = raw.get("model", variants.DEFAULT.name)
         if name not in MODELS:
             self.problem(f"unknown model{suggest(str(name), MODELS)}", "model", name, ", ".join(MODELS))
             return "paper"

@@ -30,6 +30,7 @@ from typing import Iterable, Mapping, Sequence
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io.files import atomic_write_text, publish
+from generator.io.ranges import count_range
 from generator.model import scenario
 from generator.model.model import Model
 from generator.results import metrics
@@ -281,9 +282,10 @@ def run_points(points: list[tuple[tuple[float, ...], "Model | str"]], parameters
                ex: "executor.Executor | None" = None) -> Sweep:
     """Simulate the points, each (values, model) or (values, error text) for a point whose
     model could not be made, on ``ex`` (default: ``jobs`` local worker processes)."""
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= MAX_JOBS:
+    workers = count_range(1, MAX_JOBS)
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or not workers.contains(jobs):
         raise InputError([Problem("option --jobs", "worker count out of range", value=str(jobs),
-                                  allowed=f"1 to {MAX_JOBS} (MAX_JOBS in generator/studies/compare.py)")])
+                                  allowed=f"{workers.text()} (MAX_JOBS in generator/studies/compare.py)")])
     start = time.perf_counter()
     outcome: dict[int, dict] = {i: {"summary": None, "error": m} for i, (_, m) in enumerate(points)
                                 if isinstance(m, str)}
@@ -322,9 +324,10 @@ def run_points(points: list[tuple[tuple[float, ...], "Model | str"]], parameters
 
 def _grid(parameters: Mapping[str, Sequence[float]]) -> list[tuple[float, ...]]:
     points = list(itertools.product(*[list(v) for v in parameters.values()]))
-    if not 1 <= len(points) <= MAX_SWEEP_POINTS:
+    size = count_range(1, MAX_SWEEP_POINTS, "points")
+    if not size.contains(len(points)):
         raise InputError([Problem("option --values", "sweep size out of range", value=str(len(points)),
-                                  allowed=f"1 to {MAX_SWEEP_POINTS} points (MAX_SWEEP_POINTS in generator/studies/compare.py)")])
+                                  allowed=f"{size.text()} (MAX_SWEEP_POINTS in generator/studies/compare.py)")])
     return points
 
 

@@ -28,7 +28,7 @@ def test_sweep_arguments_that_make_no_sense(capsys):
     path = str(ROOT / "scenarios" / "carotid_stenosis_70.toml")
     p = "stenosis.0.area_reduction_percent"
     assert cli.main(["sweep", path, "--parameter", p, "--values", "10", "--jobs", "100000"]) == 2
-    assert "worker count out of range (value '100000'); allowed: 1 to 64" in capsys.readouterr().err
+    assert "worker count out of range (value '100000'); allowed: ≥ 1 and ≤ 64" in capsys.readouterr().err
     assert cli.main(["sweep", path, "--parameter", p, "--values", "10,20", "--parameter2", p, "--values2", "30"]) == 2
     assert "the two sweep parameters are the same" in capsys.readouterr().err
     assert cli.main(["generate", "-o", "/tmp/x.cir", "--compartments-for", "r_femoral=3",

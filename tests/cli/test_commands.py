@@ -23,8 +23,9 @@ def test_cli_writes_elements(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv,message", [
-    (["generate", "--compartments", "1000000"], "compartment count out of range (value '1000000'); allowed: 1 to 1000"),
+    (["generate", "--compartments", "1000000"], "compartment count out of range (value '1000000'); allowed: ≥ 1 and ≤ 1000"),
     (["generate", "--beats", "100000"], "beats out of range (value '100000'); allowed: ≥ 1 and ≤ 10000"),
+    (["generate", "--steps-per-beat", "2000000"], "allowed: ≥ 20 and ≤ 1000000 (LIMITS"),
     (["generate", "--steps-per-beat", "1000000"], "time step below the limit"),
     (["simulate", "--compartments-for", "r_femoral=0"], "compartment count out of range (value '0')"),
 ])

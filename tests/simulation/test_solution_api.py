@@ -60,6 +60,10 @@ def test_solution_reads_by_name(solved):
     children = [v.name for v in model.data.vessels if v.parent == "thoracic_aorta"]
     assert children and mean("thoracic_aorta") == pytest.approx(sum(mean(c) for c in children), rel=2e-3)
     assert mean("aortic") == pytest.approx(sum(mean(v) for v in model.terminal_vessels), rel=2e-3)
+    # and the summary's own means obey it too (its numbers, not this test's integration)
+    flows = {v: e["mean_flow_ml_s"] for v, e in sol.summary["vessels"].items() if "mean_flow_ml_s" in e}
+    assert flows["thoracic_aorta"] == pytest.approx(sum(flows[c] for c in children), rel=2e-3)
+    assert sol.summary["cardiac_output_ml_s"] == pytest.approx(sum(flows[v] for v in model.terminal_vessels), rel=2e-3)
     # a valve by name; stroke volume = the aortic valve's net volume
     sv = np.trapezoid(sol.flow_ml_s("aortic"), sol.time_s)
     assert sv == pytest.approx(sol.metrics.stroke_volume_ml, rel=1e-6)

@@ -42,3 +42,16 @@ def test_named_models_are_the_variants_identities():
                               "physiological": (variants.PHYSIOLOGICAL, "consistent")}
     assert Model.of_identity("consistent").convention == "consistent"
     assert Model.of_identity("physiological").variant is variants.PHYSIOLOGICAL
+
+
+@pytest.mark.parametrize("variant", variants.VARIANTS.values(), ids=lambda v: v.name)
+def test_each_loop_closes_every_node_has_two_ends(variant):
+    """Counted here from the elements (not by circuit.check): a node with one terminal is a dangling wire."""
+    from collections import Counter
+
+    from generator.netlist import assemble
+
+    circuit, _ = assemble.build(Model.of_variant(variant), state={})
+    ends = Counter(n for e in circuit.elements() for n in e.nodes)
+    assert min(ends.values()) >= 2, [n for n, k in ends.items() if k < 2]
+    assert ends["0"] > 10 and "aortic_root" in ends and "left_ventricle" in ends
