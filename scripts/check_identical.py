@@ -15,7 +15,6 @@ goldens may lag the code within the regression test's tolerances, the netlists m
 """
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -43,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
         beat, metrics = golden.capture(ds, convention)
         beat_path, metrics_path = golden.paths(ROOT / "tests" / "golden", convention)
         fresh[beat_path] = beat
-        fresh[metrics_path] = json.dumps(metrics, indent=2, sort_keys=True) + "\n"
+        fresh[metrics_path] = golden.metrics_text(metrics)
     differ = 0
     for path, text in fresh.items():
         rel = path.relative_to(ROOT)

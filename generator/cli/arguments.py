@@ -71,9 +71,14 @@ def model_from_args(args: argparse.Namespace, **options) -> Model:
 def add_experiment_arguments(p: argparse.ArgumentParser, beats: int = 10) -> None:
     g = p.add_argument_group("experiment")
     g.add_argument("--beats", type=int, default=beats, help="beats in the PWL sources and .tran (default: %(default)s)")
-    g.add_argument("--steps-per-beat", type=int, default=None,
-                   help="output step and largest time step = period / N (default: 500 for the paper "
-                        "convention, 4000 for consistent)")
+    add_steps_argument(g)
+
+
+def add_steps_argument(p) -> None:
+    """``--steps-per-beat``; its help says each named model's default (``Variant.steps_per_beat``)."""
+    defaults = ", ".join(f"{n} {v.default_steps_per_beat(c)}" for n, (v, c) in variants.NAMED.items())
+    p.add_argument("--steps-per-beat", type=int, default=None,
+                   help=f"output step and largest time step = period / N (default: {defaults})")
 
 
 def positive_int(text: str) -> int:

@@ -8,8 +8,8 @@ from pathlib import Path
 from generator import resources
 from generator._version import __version__
 from generator.cli.arguments import (
-    add_engine_arguments, add_experiment_arguments, add_model_arguments, DOCS_DIR, number_list, positive_float,
-    RESULTS_DIR,
+    add_engine_arguments, add_experiment_arguments, add_model_arguments, add_steps_argument, DOCS_DIR, number_list,
+    positive_float, RESULTS_DIR,
 )
 from generator.cli.commands import (
     cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_gallery, cmd_generate, cmd_netlists, cmd_physiology,
@@ -69,9 +69,7 @@ def _model_commands(sub) -> None:
 
     p = sub.add_parser("simulate", help="simulate the model to periodic steady state; write results/")
     add_model_arguments(p)
-    p.add_argument("--steps-per-beat", type=int, default=None,
-                   help="output step and largest time step = period / N (default: 500 for the paper "
-                        "convention, 4000 for consistent)")
+    add_steps_argument(p)
     p.add_argument("--backend", default="ngspice", choices=engines.BACKENDS,
                    help="ngspice command line (default) or PySpice in-process")
     p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")

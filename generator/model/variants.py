@@ -47,12 +47,6 @@ def step(block: str, name: str = "", **settings: object) -> Step:
     return Step(block, name, tuple(settings.items()))
 
 
-_SHARED_RETURN = (
-    step("lumped", "veins_1", inlet=None, outlet="veins_1_out", title="systemic veins, segment 1"),
-    step("lumped", "veins_2", inlet="veins_1_out", outlet="veins_2_out", title="systemic veins, segment 2"),
-    step("lumped", "right_atrium", inlet="veins_2_out", outlet="right_atrium", title="right atrium: R-C segment"),
-    step("valve", "tricuspid", upstream="right_atrium", downstream="right_ventricle"),
-)
 _LUNGS = (
     step("valve", "pulmonary", upstream="right_ventricle", downstream="pulm_root"),
     step("lumped", "pulm_arteries", inlet="pulm_root", outlet="pulm_arteries_out",
@@ -66,9 +60,13 @@ _LUNGS = (
 
 
 def _return(venous_in: str) -> tuple[Step, ...]:
-    first = _SHARED_RETURN[0]
-    return (Step(first.block, first.name, tuple((k, venous_in if k == "inlet" else v) for k, v in first.settings)),
-            ) + _SHARED_RETURN[1:]
+    """The part of the loop both variants share from the node the systemic veins drain: veins, right
+    atrium, tricuspid valve."""
+    return (step("lumped", "veins_1", inlet=venous_in, outlet="veins_1_out", title="systemic veins, segment 1"),
+            step("lumped", "veins_2", inlet="veins_1_out", outlet="veins_2_out", title="systemic veins, segment 2"),
+            step("lumped", "right_atrium", inlet="veins_2_out", outlet="right_atrium",
+                 title="right atrium: R-C segment"),
+            step("valve", "tricuspid", upstream="right_atrium", downstream="right_ventricle"))
 
 
 class Variant:

@@ -118,4 +118,9 @@ def load(folder: Path, convention: str) -> tuple[str, dict]:
 def write(folder: Path, convention: str, beat_text: str, metrics: dict) -> None:
     beat, mpath = paths(folder, convention)
     atomic_write_text(beat, beat_text)
-    atomic_write_text(mpath, json.dumps(metrics, indent=2, sort_keys=True) + "\n")
+    atomic_write_text(mpath, metrics_text(metrics))
+
+
+def metrics_text(metrics: dict) -> str:
+    """The text of a golden metrics file (what ``write`` writes)."""
+    return json.dumps(metrics, indent=2, sort_keys=True) + "\n"

@@ -54,8 +54,6 @@ def test_invalid_name_alphabet(data_copy):
             "allowed: lower-case letter, then up to 39 of a-z 0-9 _") in msg
 
 
-
-
 def test_nul_bytes_are_refused(data_copy):
     rewrite_column(data_copy / "blocks.csv", "source", ["a\x00b"])
     with pytest.raises(InputError, match=r"blocks.csv: contains NUL bytes: not a text CSV file"):
