@@ -103,6 +103,20 @@ def positive_float(text: str) -> float:
     return x
 
 
+def timeout_seconds(text: str) -> float:
+    """``--timeout``: seconds in the engines' TIMEOUT_RANGE (any positive time up to a day)."""
+    from generator.run.engines import TIMEOUT_RANGE
+
+    allowed = f"allowed: {TIMEOUT_RANGE.text()} (TIMEOUT_RANGE in generator/run/engines.py)"
+    try:
+        x = positive_float(text)
+    except argparse.ArgumentTypeError as exc:
+        raise argparse.ArgumentTypeError(f"{exc}; {allowed}") from None
+    if not TIMEOUT_RANGE.contains(x):
+        raise argparse.ArgumentTypeError(f"out of range, got {text!r}; {allowed}")
+    return x
+
+
 def number_list(text: str) -> list[float]:
     try:
         return [float(x) for x in text.split(",") if x.strip()]

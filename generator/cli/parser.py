@@ -9,7 +9,7 @@ from generator import resources
 from generator._version import __version__
 from generator.cli.arguments import (
     add_engine_arguments, add_experiment_arguments, add_model_arguments, add_steps_argument, DOCS_DIR, number_list,
-    positive_float, RESULTS_DIR,
+    RESULTS_DIR, timeout_seconds,
 )
 from generator.cli.commands import (
     cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_gallery, cmd_generate, cmd_netlists, cmd_physiology,
@@ -73,7 +73,7 @@ def _model_commands(sub) -> None:
     p.add_argument("--backend", default="ngspice", choices=engines.BACKENDS,
                    help="ngspice command line (default) or PySpice in-process")
     p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")
-    p.add_argument("--timeout", type=positive_float, default=engines.DEFAULT_TIMEOUT_S,
+    p.add_argument("--timeout", type=timeout_seconds, default=engines.DEFAULT_TIMEOUT_S,
                    help="seconds allowed per simulator run (default: %(default)s)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(func=cmd_simulate)

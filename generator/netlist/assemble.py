@@ -46,8 +46,13 @@ MIN_STEP_S = 1e-6  # a smaller .tran step is refused before anything runs
 
 def include_path(folder: Path | str) -> str:
     """The .include path of the diode library as seen from ``folder`` (relative: a deck and
-    the library move together in a checkout)."""
-    return os.path.relpath(resources.DIODE_LIBRARY, Path(folder).resolve())
+    the library move together in a checkout). Checked here, before any work, that a deck can
+    name it (``text.include_target``: quoted when it has spaces or non-ASCII letters)."""
+    from generator.netlist.text import include_target
+
+    path = os.path.relpath(resources.DIODE_LIBRARY, Path(folder).resolve())
+    include_target(path)
+    return path
 
 
 def deck(model: Model, experiment: Experiment, folder: Path | str) -> str:

@@ -14,17 +14,46 @@ Free text (sources, notes) only ever reaches comment lines, cleaned by
 from __future__ import annotations
 
 import re
+import unicodedata
 
-from generator.netlist.circuit import Circuit, Element
+from generator.errors import InputError, Problem
 from generator.io.files import number
+from generator.netlist.circuit import Circuit, Element
 
 _UNSAFE = re.compile(r"[^\x20-\x7e]")
 PWL_PAIRS_PER_LINE = 6
+# An .include path is written bare when it is plain (the committed decks' ../models/diodes.lib) and
+# double-quoted otherwise (spaces, non-ASCII letters, anything else): ngspice 39 and gnucap 2017.10
+# read a double-quoted name (measured, tests/netlist/test_netlist_text.py); LTspice documents
+# `.include <filename>` and reads quoted names. A bare name is cut at the first space.
+_BARE_PATH = re.compile(r"[A-Za-z0-9._/+-]+")
+# what no quoting gets past all of them (measured with ngspice 39 and gnucap 2017.10):
+_UNWRITABLE = (
+    (re.compile(r'"'), "a double quote ends the quoted name"),
+    (re.compile(r";"), "ngspice (and LTspice) read ';' as the start of a comment, even inside quotes"),
+    (re.compile(r"\\"), "gnucap reads '\\' inside a quoted name as an escape"),
+    (re.compile(r"\s\$"), "ngspice reads '$' after a space as the start of a comment, even inside quotes"),
+)
 
 
 def comment(text: str) -> str:
     """One safe comment line: control characters and non-ASCII replaced, never a line break."""
     return "* " + _UNSAFE.sub("?", text).strip() if text.strip() else "*"
+
+
+def include_target(path: str) -> str:
+    """``path`` as an .include card writes it: bare when plain, else in double quotes (above);
+    a path that no SPICE tool here could read back raises InputError naming the character."""
+    reasons = [why for pattern, why in _UNWRITABLE if pattern.search(path)]
+    control = sorted({f"U+{ord(ch):04X}" for ch in path if unicodedata.category(ch) in ("Cc", "Cs") and ch != "\t"})
+    if control:
+        reasons.append(f"control characters or undecodable bytes ({', '.join(control)}) cannot be written into a deck")
+    if reasons:
+        raise InputError([Problem("path of an .include in the deck", "a SPICE deck cannot name this path: "
+                                  + "; ".join(reasons), value=path,
+                                  allowed="any path without '\"', ';', '\\', '$' after a space, or control "
+                                          "characters (move the folder, or rename it)")])
+    return path if _BARE_PATH.fullmatch(path) else f'"{path}"'
 
 
 def element_card(e: Element) -> list[str]:
@@ -59,7 +88,7 @@ def write(circuit: Circuit, analyses: list[str] | None = None) -> str:
     out += [comment(line) for line in circuit.header]
     out.append("")
     for inc in circuit.includes:
-        out.append(f".include {inc}")
+        out.append(f".include {include_target(inc)}")
     if circuit.options:
         out.append(".options " + " ".join(f"{key}={value}" for key, value in circuit.options))
     for section in circuit.sections:

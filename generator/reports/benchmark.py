@@ -123,7 +123,7 @@ def naive(repeat: int) -> dict[str, dict]:
                                              diode_library=assemble.include_path(tmp))
             check(circuit)
             deck = Path(tmp) / "naive.cir"
-            deck.write_text(write(circuit))
+            deck.write_text(write(circuit), encoding="utf-8")
             wall = median_wall([ngspice, "-b", "-r", str(Path(tmp) / "naive.raw"), str(deck)], repeat, Path(tmp))
             from generator.io import rawfile
 

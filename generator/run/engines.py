@@ -14,6 +14,7 @@ knows SPICE, not physiology. ``engine(name)`` gives the engine of a backend name
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import shutil
@@ -26,10 +27,15 @@ from pathlib import Path
 
 import numpy as np
 
-from generator.errors import SimulationError
+from generator.errors import InputError, Problem, SimulationError
 from generator.io import rawfile
+from generator.io.ranges import Range
+from generator.netlist.text import include_target
 
 DEFAULT_TIMEOUT_S = 300.0
+# seconds allowed per simulator run: any positive time is honoured (a tiny one stops the run at
+# once); beyond a day is refused as a mistake (threading's waits overflow near 1e9 s)
+TIMEOUT_RANGE = Range(0.0, 86_400.0, unit="s")
 PROGRESS_AFTER_S = 2.0
 LIBNGSPICE_CANDIDATES = (
     "/usr/lib/x86_64-linux-gnu/libngspice.so.0",
@@ -41,6 +47,19 @@ LIBNGSPICE_CANDIDATES = (
 _ERROR_LINE = re.compile(r"error|singular|timestep too small|aborted|fatal|no such file|not found|"
                          r"could not find|can't find|unknown", re.I)
 _BENIGN = re.compile(r"^\s*(Note:|Warning: .*(?:ngspice\.tmp|spinit))", re.I)
+
+
+def check_timeout(timeout_s: float) -> float:
+    """``timeout_s`` if it is a number of seconds in TIMEOUT_RANGE; InputError otherwise."""
+    try:
+        ok = isinstance(timeout_s, (int, float)) and not isinstance(timeout_s, bool) \
+            and math.isfinite(timeout_s) and TIMEOUT_RANGE.contains(timeout_s)
+    except OverflowError:  # an int too large for a float
+        ok = False
+    if not ok:
+        raise InputError([Problem("option --timeout", "timeout out of range", value=str(timeout_s),
+                                  allowed=f"{TIMEOUT_RANGE.text()} (TIMEOUT_RANGE in generator/run/engines.py)")])
+    return float(timeout_s)
 
 
 def ngspice_path() -> str:
@@ -67,7 +86,9 @@ def error_lines(log: str, limit: int = 12) -> list[str]:
 
 def run_cli(deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DEFAULT_TIMEOUT_S,
             progress: bool = True) -> rawfile.RawData:
-    """Run ngspice in batch mode on ``deck`` (unchanged); raw and log go to ``workdir/name.*``."""
+    """Run ngspice in batch mode on ``deck`` (unchanged); raw and log go to ``workdir/name.*``.
+    ngspice is stopped once ``timeout_s`` (TIMEOUT_RANGE) has passed, however small it is."""
+    timeout_s = check_timeout(timeout_s)
     exe = ngspice_path()
     workdir.mkdir(parents=True, exist_ok=True)
     raw, log = workdir / f"{name}.raw", workdir / f"{name}.log"
@@ -82,34 +103,16 @@ def run_cli(deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DE
         env.setdefault("HOME", str(workdir.resolve()))
         proc = subprocess.Popen([exe, "-b", "-r", str(raw), str(deck)], stdout=fh, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, cwd=workdir, env=env)
-        shown = 0
-        # a thread blocks in wait(): the loop wakes the moment ngspice ends (Popen.wait with a
-        # timeout polls with sleeps of up to 50 ms, a tenth of a whole run of the paper model)
-        waiter = threading.Thread(target=proc.wait, daemon=True)
-        waiter.start()
         try:
-            while True:
-                waiter.join(0.25)
-                if not waiter.is_alive():
-                    break
-                else:
-                    elapsed = time.monotonic() - start
-                    if elapsed > timeout_s:
-                        proc.kill()
-                        proc.wait()
-                        raise SimulationError(f"ngspice did not finish within {timeout_s:g} s "
-                                              f"(deck and log kept in {keep_log(log, deck)})") from None
-                    if progress and elapsed > PROGRESS_AFTER_S and int(elapsed) > shown:
-                        shown = int(elapsed)
-                        print(f"\rngspice running ... {shown} s", end="", file=sys.stderr, flush=True)
+            finished = _wait(proc, start, timeout_s, progress)
         except BaseException:
             if proc.poll() is None:
                 proc.kill()
                 proc.wait()
             raise
-        finally:
-            if shown:
-                print(file=sys.stderr)
+        if not finished:
+            raise SimulationError(f"ngspice did not finish within {timeout_s:g} s "
+                                  f"(deck and log kept in {keep_log(log, deck)})") from None
     text = log.read_text(errors="replace")
     errors = error_lines(text)
     if proc.returncode != 0 or errors or not raw.exists():
@@ -118,6 +121,34 @@ def run_cli(deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DE
         raise SimulationError(f"ngspice failed (exit {proc.returncode}) on {deck.name}; its deck and log are kept "
                               f"in {kept}:\n{detail}")
     return rawfile.read(raw)
+
+
+def _wait(proc: subprocess.Popen, start: float, timeout_s: float, progress: bool) -> bool:
+    """Wait for ``proc`` until ``start + timeout_s``: True when it ended, False when the time
+    passed first (then it is killed). Each wait lasts the time remaining, or until the next
+    progress second: never longer, however small the timeout."""
+    # a thread blocks in wait(): the loop wakes the moment ngspice ends (Popen.wait with a
+    # timeout polls with sleeps of up to 50 ms, a tenth of a whole run of the paper model)
+    waiter = threading.Thread(target=proc.wait, daemon=True)
+    waiter.start()
+    deadline, shown = start + timeout_s, 0
+    try:
+        while True:
+            next_tick = start + max(PROGRESS_AFTER_S, shown + 1.0) if progress else deadline
+            waiter.join(max(0.0, min(deadline, next_tick) - time.monotonic()))
+            if not waiter.is_alive():
+                return True
+            elapsed = time.monotonic() - start
+            if elapsed >= timeout_s:
+                proc.kill()
+                proc.wait()
+                return False
+            if progress and elapsed > PROGRESS_AFTER_S and int(elapsed) > shown:
+                shown = int(elapsed)
+                print(f"\rngspice running ... {shown} s", end="", file=sys.stderr, flush=True)
+    finally:
+        if shown:
+            print(file=sys.stderr)
 
 
 def keep_log(log: Path, deck: Path) -> Path:
@@ -141,18 +172,46 @@ def libngspice_path() -> str:
                           "'sudo apt-get install libngspice0', or set NGSPICE_LIBRARY_PATH to the library file")
 
 
-_INCLUDE = re.compile(r"^(\.include\s+)(\S+)\s*$", re.I | re.M)
+# an .include card's path, bare or double-quoted (netlist.text.include_target writes both)
+_INCLUDE = re.compile(r'^(\.include\s+)(?:"([^"\n]*)"|(\S+))[ \t]*$', re.I | re.M)
 
 
 def resolve_includes(deck_text: str, folder: Path) -> str:
     """Relative .include paths made absolute against the deck's folder, as a SPICE tool
-    resolves them (libngspice, loaded from text, has no deck folder of its own)."""
-    return _INCLUDE.sub(lambda m: m.group(1) + str((folder / m.group(2)).resolve()), deck_text)
+    resolves them (libngspice, loaded from text, has no deck folder of its own); written
+    back as ``netlist.text`` writes them (quoted when the path has spaces or non-ASCII)."""
+    def absolute(m: re.Match) -> str:
+        path = m.group(2) if m.group(2) is not None else m.group(3)
+        return m.group(1) + include_target(str((folder / path).resolve()))
+
+    return _INCLUDE.sub(absolute, deck_text)
 
 
-def run_pyspice(deck: Path) -> rawfile.RawData:
-    """Run the deck in libngspice through PySpice 1.5, in this process."""
-    deck_text = resolve_includes(deck.read_text(), deck.parent)
+# libngspice is one C library per process with global state, and PySpice 1.5 shares one instance
+# of it (NgSpiceShared.new_instance, unlocked; its cffi cdef not re-entrant): two threads at once
+# raised cffi.CDefError ("duplicate declaration of struct ngcomplex"), hung, or killed the
+# interpreter (exit 139, once 134 "realloc: can't allocate"). Every use of it, loading and
+# initialisation included, holds this lock: threads of one process run PySpice one at a time.
+_PYSPICE_LOCK = threading.Lock()
+
+
+def run_pyspice(deck: Path, timeout_s: float = DEFAULT_TIMEOUT_S) -> rawfile.RawData:
+    """Run the deck in libngspice through PySpice 1.5, in this process. Thread-safe by
+    serialising: a run waits for another thread's (``_PYSPICE_LOCK``) up to ``timeout_s``; the run
+    itself cannot be stopped (libngspice runs inside this process)."""
+    timeout_s = check_timeout(timeout_s)
+    deck_text = resolve_includes(deck.read_text(encoding="utf-8"), deck.parent)
+    if not _PYSPICE_LOCK.acquire(timeout=timeout_s):
+        raise SimulationError(f"the PySpice backend waited {timeout_s:g} s for another thread's run to end: "
+                              "libngspice runs one simulation at a time in a process (use the ngspice "
+                              "backend, or processes, for parallel runs)")
+    try:
+        return _run_pyspice_locked(deck_text)
+    finally:
+        _PYSPICE_LOCK.release()
+
+
+def _run_pyspice_locked(deck_text: str) -> rawfile.RawData:
     # PySpice 1.5 looks for 'libngspice.so'; Debian ships 'libngspice.so.0': name it explicitly.
     os.environ["NGSPICE_LIBRARY_PATH"] = libngspice_path()
     import logging
@@ -214,21 +273,29 @@ def gnucap_path() -> str | None:
     return shutil.which("gnucap")
 
 
-def run_gnucap(deck_text: str, nodes: list[str], timeout_s: float = 300.0) -> tuple[np.ndarray, dict[str, np.ndarray], str]:
+def run_gnucap(deck_text: str, nodes: list[str], timeout_s: float = DEFAULT_TIMEOUT_S,
+               folder: Path | None = None) -> tuple[np.ndarray, dict[str, np.ndarray], str]:
     """Run a deck in gnucap with `.print tran v(node) ...` added; parse its table.
 
     gnucap does not read ngspice's `-r` raw output request, so this adapter adds the
-    output request to a copy of the deck (the only change), and resolves .include paths
-    absolutely (gnucap reads them against its working directory)."""
+    output request to a copy of the deck (the only change), and resolves its relative .include
+    paths against ``folder`` (the deck's own; default the current folder, where gnucap itself
+    reads them)."""
     exe = gnucap_path()
     if exe is None:
         raise SimulationError("gnucap is not installed (Debian: apt-get install gnucap)")
     with tempfile.TemporaryDirectory(prefix="hemospice-gnucap-") as tmp:
-        text = resolve_includes(deck_text, Path(tmp)).replace(
+        text = resolve_includes(deck_text, folder or Path.cwd()).replace(
             "\n.tran", "\n.print tran " + " ".join(f"v({n})" for n in nodes) + "\n.tran", 1)
         deck = Path(tmp) / "deck.cir"
-        deck.write_text(text)
-        proc = subprocess.run([exe, "-b", str(deck)], cwd=tmp, capture_output=True, text=True, timeout=timeout_s)
+        deck.write_text(text, encoding="utf-8")
+        # the deck by its bare name from its folder: gnucap cuts a -b argument at its first space
+        # (a temporary folder under a TMPDIR with a space)
+        try:
+            proc = subprocess.run([exe, "-b", deck.name], cwd=tmp, capture_output=True, text=True,
+                                  timeout=check_timeout(timeout_s))
+        except subprocess.TimeoutExpired:
+            raise SimulationError(f"gnucap did not finish within {timeout_s:g} s") from None
     log = proc.stdout + proc.stderr
     rows, header = [], None
     for line in log.splitlines():
@@ -273,7 +340,7 @@ class PySpiceShared(Engine):
     name = "pyspice"
 
     def run(self, deck, workdir, name="deck", timeout_s=DEFAULT_TIMEOUT_S, progress=True):
-        return run_pyspice(deck)
+        return run_pyspice(deck, timeout_s)
 
 
 ENGINES = {"ngspice": NgspiceCLI, "pyspice": PySpiceShared}

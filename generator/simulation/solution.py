@@ -42,7 +42,7 @@ from generator.netlist.layout import Layout
 from generator.netlist.text import write as netlist_text
 from generator.results import metrics
 from generator.results import waveforms as results
-from generator.run.engines import DEFAULT_TIMEOUT_S
+from generator.run.engines import check_timeout, DEFAULT_TIMEOUT_S
 from generator.simulation import steady
 
 KEEP_BEATS = 2
@@ -403,6 +403,7 @@ def simulate(model: Model, *, backend: str = "ngspice", steps_per_beat: int | No
     if not isinstance(model, Model):
         raise InputError([Problem("simulate", "expects a generator.Model (for example Model.default())",
                                   value=type(model).__name__)])
+    check_timeout(timeout_s)
     steps = Experiment(steady.FIRST_RUN_BEATS, steps_per_beat).steps(model.default_steps_per_beat)
     with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
         ss = steady.solve(model, Path(tmp) / "work", steps, backend, timeout_s=timeout_s, progress=progress,

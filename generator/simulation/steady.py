@@ -173,7 +173,7 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
             layout = replace(layout, start=started)
         check(circuit)
         deck_path = workdir / f"steady_{k}.cir"
-        deck_path.write_text(write(circuit))
+        deck_path.write_text(write(circuit), encoding="utf-8")
         try:
             raw = simulator.run(deck_path, workdir, name=f"steady_{k}", timeout_s=timeout_s, progress=progress)
         except SimulationError as exc:
@@ -186,7 +186,7 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
             circuit, layout = assemble.build(model, Experiment(beats, steps_per_beat), state=state,
                                              diode_library=library)
             layout = replace(layout, start=started)
-            deck_path.write_text(write(circuit))
+            deck_path.write_text(write(circuit), encoding="utf-8")
             raw = simulator.run(deck_path, workdir, name=f"steady_{k}", timeout_s=timeout_s, progress=progress)
         total += beats
         step = layout.period_s / steps_per_beat

@@ -6,21 +6,24 @@ import math
 import re
 import shutil
 import subprocess
+import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT, rewrite_column
 from generator import cli
+from generator.errors import InputError
 from generator.model import data
 from generator.model.model import Model
 from generator.model.options import Options
 from generator.netlist import assemble
 from generator.netlist import circuit
 from generator.netlist import text as netlist
-from simulators import require_ngspice
+from simulators import gnucap_or_skip, require_ngspice
 
 
 EXAMPLES = 40  # per property: fixed budget so the suite stays fast (docs/input-checks.md)
@@ -112,3 +115,96 @@ def test_netlist_includes_only_the_project_models(tmp_path):
     includes = re.findall(r"^\.include (\S+)$", deep.read_text(), flags=re.M)
     assert len(includes) == 1
     assert (deep.parent / includes[0]).resolve() == (ROOT / "models" / "diodes.lib").resolve()
+
+
+# --- .include paths as people have them (spaces, non-ASCII letters) ---------------------------
+
+def test_an_include_path_is_quoted_only_when_it_needs_it():
+    # the committed decks' path stays bare (they stay byte-identical: test_committed_netlists_are_fresh)
+    assert netlist.include_target("../models/diodes.lib") == "../models/diodes.lib"
+    assert netlist.include_target("/opt/hemo-spice_1.0/models/diodes.lib") == "/opt/hemo-spice_1.0/models/diodes.lib"
+    assert netlist.include_target("../my models ü/diodes.lib") == '"../my models ü/diodes.lib"'
+    assert netlist.include_target("/home/zoë/日本/diodes.lib") == '"/home/zoë/日本/diodes.lib"'
+    assert netlist.include_target("/a\tb/(x)=y,z/diodes.lib") == '"/a\tb/(x)=y,z/diodes.lib"'
+
+
+@pytest.mark.parametrize("path, reason", [
+    ('/my "models"/diodes.lib', "a double quote ends the quoted name"),
+    ("/a;b/diodes.lib", "read ';' as the start of a comment"),
+    ("/a\\b/diodes.lib", "gnucap reads '\\' inside a quoted name as an escape"),
+    ("/my $HOME/diodes.lib", "reads '$' after a space as the start of a comment"),
+    ("/a\nb/diodes.lib", "control characters or undecodable bytes (U+000A)"),
+    ("/a\udcffb/diodes.lib", "control characters or undecodable bytes (U+DCFF)"),
+])
+def test_a_path_no_deck_can_name_is_refused_with_the_reason(path, reason, tmp_path, monkeypatch):
+    with pytest.raises(InputError) as info:
+        netlist.include_target(path)
+    msg = str(info.value)
+    assert msg.startswith("1 problem in the input:\n  - path of an .include in the deck: a SPICE deck cannot name this path")
+    assert reason in msg and repr(path) in msg and "(move the folder, or rename it)" in msg
+    # refused before any work: a deck for a folder whose path to the library has the character
+    from generator import resources
+    lib = tmp_path / "x;y" / "diodes.lib"
+    lib.parent.mkdir()
+    shutil.copyfile(resources.DIODE_LIBRARY, lib)
+    monkeypatch.setattr(resources, "DIODE_LIBRARY", lib)
+    with pytest.raises(InputError, match="read ';' as the start of a comment"):
+        assemble.include_path(tmp_path / "deck")
+
+
+FOLDERS = ["my models ü", "日本 語", "a (b)=c,d", "tab\there"]
+KNOWN_GNUCAP = re.compile(r"bad parameter (IKF|ISR|NR) ignored|ic: no match")  # as in test_assemble.py
+
+
+def _deck_beside_a_library_in(folder: str, tmp_path: Path, monkeypatch) -> Path:
+    """The default model's one-beat deck in ``tmp_path/deck <folder>/``, its diode library copied
+    to ``tmp_path/<folder>/`` (the .include from one to the other has the folder's characters)."""
+    from generator import resources
+    from generator.model.options import Experiment
+
+    lib = tmp_path / folder / "diodes.lib"
+    lib.parent.mkdir()
+    shutil.copyfile(resources.DIODE_LIBRARY, lib)
+    monkeypatch.setattr(resources, "DIODE_LIBRARY", lib)
+    deck = tmp_path / f"deck {folder}" / "deck.cir"
+    deck.parent.mkdir()
+    deck.write_text(assemble.deck(Model.default(), Experiment(beats=1), deck.parent), encoding="utf-8")
+    assert f'.include "../{folder}/diodes.lib"\n' in deck.read_text(encoding="utf-8")
+    return deck
+
+
+@pytest.mark.simulator
+@pytest.mark.parametrize("folder", FOLDERS)
+def test_ngspice_and_pyspice_read_the_library_from_a_folder_with_spaces_and_non_ascii(folder, tmp_path, monkeypatch):
+    from generator.run import engines
+
+    ngspice = require_ngspice()
+    deck = _deck_beside_a_library_in(folder, tmp_path, monkeypatch)
+    # from another folder: ngspice reads the relative .include against the deck's folder
+    proc = subprocess.run([ngspice, "-b", "-r", str(tmp_path / "out.raw"), str(deck)], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    output = proc.stdout + proc.stderr
+    assert proc.returncode == 0 and not re.search(r"error|can't find|could not find", output, re.I), output
+    raw = engines.run_cli(deck, tmp_path / "work ü", progress=False)
+    assert raw["v(asc_aorta_out)"].max() > 100  # a beat was simulated: the diodes were found
+    assert np.allclose(engines.run_pyspice(deck)["v(asc_aorta_out)"], raw["v(asc_aorta_out)"], atol=1e-6)
+
+
+@pytest.mark.simulator
+@pytest.mark.parametrize("folder", FOLDERS)
+def test_gnucap_reads_the_library_from_a_folder_with_spaces_and_non_ascii(folder, tmp_path, monkeypatch):
+    from generator.run import engines
+
+    gnucap = gnucap_or_skip()
+    deck = _deck_beside_a_library_in(folder, tmp_path, monkeypatch)
+    # gnucap reads the .include against its working folder: run it from the deck's
+    proc = subprocess.run([gnucap, "-b", deck.name], cwd=deck.parent, capture_output=True, text=True, timeout=300)
+    complaints = [l for l in (proc.stdout + proc.stderr).splitlines() if "?" in l or "rror" in l or "No such" in l]
+    assert [l for l in complaints if not KNOWN_GNUCAP.search(l)] == []
+    # the adapter: its relative .include resolved against the deck's folder, its copy in a temporary
+    # folder under a TMPDIR with a space and non-ASCII letters (gnucap cuts a -b argument at a space)
+    tmpdir = tmp_path / "tmp dir ü"
+    tmpdir.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmpdir))
+    t, v, log = engines.run_gnucap(deck.read_text(encoding="utf-8"), ["asc_aorta_out"], folder=deck.parent)
+    assert "No such file" not in log and v["asc_aorta_out"].max() > 100
