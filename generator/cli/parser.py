@@ -74,7 +74,7 @@ def _model_commands(sub) -> None:
                    help="ngspice command line (default) or PySpice in-process")
     p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")
     p.add_argument("--timeout", type=timeout_seconds, default=engines.DEFAULT_TIMEOUT_S,
-                   help="seconds allowed per simulator run (default: %(default)s)")
+                   help=f"seconds allowed per simulator run, {engines.TIMEOUT_RANGE.text()} (default: %(default)s)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(func=cmd_simulate)
 
