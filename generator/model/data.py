@@ -38,7 +38,7 @@ from generator.model.tables.circulation import (  # noqa: F401 (the records and 
     Block, Parameter, Beat, Valve, FlowGroup, PARAMETER_COLUMNS, BLOCK_COLUMNS, BEAT_COLUMNS, VALVE_COLUMNS,
     BLOOD_PARAMETERS, MODEL_PARAMETERS, VENTRICLE_BLOCKS, BLOCK_GROUPS, CHAMBERS, VALVES, VALVE_MODELS,
     unknown_choice, parameter_value, load_parameters, load_blocks, load_beats, load_valve_sets, GROUP_COLUMNS,
-    load_flow_groups,
+    load_flow_groups, GROUP_COMPLIANCE, group_compliance_problem,
 )
 from generator.model.tables.overlay import (  # noqa: F401 (the records and loaders, by what they read)
     Bed, Elastance, Wall, ELASTANCE_PARAMETERS, BED_COLUMNS, CHOICE_COLUMNS, CHOICES, load_choices,

@@ -403,6 +403,11 @@ class Model:
         columns = {c.name: c for c in data.BLOCK_COLUMNS}
         for k, x in properties.items():  # the block table's own plausible ranges
             _in_column(f"block {name}", k, x, columns[k])
+        self._check_block_columns_used(name, properties)
+        problem = data.group_compliance_problem(name, b.group, float(properties.get(
+            "c_ml_per_pa", units.compliance_si_to_ml_per_pa(b.c_m3_per_pa))))
+        if problem:
+            raise InputError([problem])
         si = {}
         if "r_pa_s_per_ml" in properties:
             si["r_pa_s_per_m3"] = units.resistance_pa_s_per_ml_to_si(
@@ -418,6 +423,15 @@ class Model:
         blocks = dict(self.data.blocks)
         blocks[name] = dataclasses.replace(b, **si)
         return self._changed(f"block {name}: " + ", ".join(f"{k} = {x:g}" for k, x in properties.items()), blocks=blocks)
+
+    def _check_block_columns_used(self, name: str, properties: Iterable[str]) -> None:
+        """Refuse a block property the deck does not use (it would be a recorded change that changes nothing)."""
+        used = self.variant.block_columns_used(name)
+        unused = [k for k in properties if k not in used]
+        if unused:
+            raise InputError([Problem("model change", f"block {name} has no {variants.BLOCK_ELEMENT[k]} element in "
+                                      f"the {self.variant.name} model's circuit: '{k}' would change nothing", value=k,
+                                      allowed=", ".join(used) or "nothing of this block") for k in unused])
 
     def _with_valve(self, field: str, valve: str, key: str, value: float, note: str) -> "Model":
         if valve not in VALVES:
@@ -467,6 +481,7 @@ class Model:
             if prop not in BLOCK_PROPERTIES:
                 raise InputError([Problem("model parameter", f"unknown block property{suggest(prop, BLOCK_PROPERTIES)}",
                                           value=prop, allowed=", ".join(BLOCK_PROPERTIES))])
+            self._check_block_columns_used(name, [prop])
 
     def valve_series_r_of(self, valve: str) -> float | None:
         return dict(self.valve_series_r).get(valve)

@@ -69,6 +69,15 @@ def _return(venous_in: str) -> tuple[Step, ...]:
             step("valve", "tricuspid", upstream="right_atrium", downstream="right_ventricle"))
 
 
+# The columns of blocks.csv that a block of the loop puts into the deck, by registry name
+# (generator/netlist/blocks/): a lumped block R, L and C (with ``c_at_inlet`` R and C only: lumped.chain
+# has no inductor there), a PWL ventricle its series C only (the source sets the pressure). A change of
+# another column changes no deck and is refused (Model.with_block); tests/netlist/test_assemble.py builds
+# every variant's deck with each column changed and checks this list against it.
+BLOCK_COLUMNS_USED = {"lumped": ("r_pa_s_per_ml", "l_pa_s2_per_ml", "c_ml_per_pa"), "pwl_ventricle": ("c_ml_per_pa",)}
+BLOCK_ELEMENT = {"r_pa_s_per_ml": "resistance", "l_pa_s2_per_ml": "inertance", "c_ml_per_pa": "compliance"}
+
+
 class Variant:
     """What a model variant is made of and how its files are named. A variant is a class; its one
     instance (``PAPER``, ``PHYSIOLOGICAL``) is what a ``DataSet`` and a ``Model`` carry."""
@@ -115,6 +124,15 @@ class Variant:
 
     def overlay_dir(self, data_dir: Path | str) -> Path | None:
         return None if self.overlay is None else Path(data_dir) / self.overlay
+
+    def block_columns_used(self, name: str) -> tuple[str, ...]:
+        """The columns of blocks.csv row ``name`` that this variant's deck uses (``BLOCK_COLUMNS_USED``;
+        none for a row its loop does not build)."""
+        for s in self.loop:
+            if s.name == name and s.block in BLOCK_COLUMNS_USED:
+                used = BLOCK_COLUMNS_USED[s.block]
+                return tuple(c for c in used if c != "l_pa_s2_per_ml") if s.get("c_at_inlet") else used
+        return ()
 
     def convention_problems(self, convention: str, where: str = "option --convention") -> list[Problem]:
         if convention in self.conventions:

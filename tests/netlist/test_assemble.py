@@ -223,3 +223,40 @@ def test_the_largest_compartment_count_generates(tmp_path):
     out = tmp_path / "big.cir"
     assert cli.main(["generate", "--compartments", "1000", "-o", str(out)]) == 0
     assert out.read_text().count("\nL_thoracic_aorta_") == 1000
+
+
+def _deck_elements(model: Model) -> list[str]:
+    """The deck's element lines (comments left out: they echo the data whether an element uses it or not)."""
+    return [line for line in assemble.deck(model, Experiment(), ROOT / "netlists").splitlines()
+            if line and not line.startswith("*")]
+
+
+@pytest.mark.parametrize("name", ["paper", "physiological"])
+def test_with_block_takes_exactly_the_block_columns_the_deck_uses(name):
+    """Each column of each block row changed in the data itself (past with_block): the deck's elements
+    change exactly for the columns ``Variant.block_columns_used`` names, and with_block refuses the others
+    (the paper model's ventricle R and L and arteriole L changed nothing; issue 21)."""
+    import dataclasses
+
+    model = Model.default() if name == "paper" else Model.physiological()
+    before = _deck_elements(model)
+    fields = {"r_pa_s_per_ml": ("r_pa_s_per_m3", 1e6), "l_pa_s2_per_ml": ("l_pa_s2_per_m3", 1e3),
+              "c_ml_per_pa": ("c_m3_per_pa", 1e-8)}  # (the SI field, a small value for a zero one)
+    seen = set()
+    for block, b in model.data.blocks.items():
+        used = model.variant.block_columns_used(block)
+        for column, (field, small) in fields.items():
+            value = getattr(b, field) * 2 or small
+            blocks = {**model.data.blocks, block: dataclasses.replace(b, **{field: value})}
+            changed = dataclasses.replace(model, data=dataclasses.replace(model.data, blocks=blocks))
+            assert (_deck_elements(changed) != before) == (column in used), (block, column)
+            if column not in used:
+                seen.add((block, column))
+                with pytest.raises(InputError, match="would change nothing"):
+                    model.with_block(block, **{column: 1e-3})
+    if name == "paper":
+        assert seen == {("left_ventricle", "r_pa_s_per_ml"), ("left_ventricle", "l_pa_s2_per_ml"),
+                        ("right_ventricle", "r_pa_s_per_ml"), ("right_ventricle", "l_pa_s2_per_ml"),
+                        ("arterioles", "l_pa_s2_per_ml")}
+    else:
+        assert seen == set()  # its ventricles are elastances, not blocks; every lumped block is R-L-C

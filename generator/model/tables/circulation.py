@@ -67,6 +67,13 @@ BLOCK_COLUMNS = (
     Column("c_ml_per_pa", unit="ml/Pa", minimum=1e-7, maximum=100),
     Column("source", "str"),
 )
+# A block's compliance within its group's range where the column's (up to 100 ml/Pa, for the veins) is no
+# longer physical: the whole human systemic arterial tree holds 1-2 ml/mmHg (0.0075-0.015 ml/Pa; Westerhof,
+# Lankhaar & Westerhof 2009, the arterial Windkessel); a systemic-arterial block of more than 0.1 ml/Pa
+# (13 ml/mmHg, about ten times the whole tree's) is no artery. Measured on the paper model: its arterioles at
+# 0.1 ml/Pa stay a circulation (aorta 105 / 97 mmHg), at 0.3 ml/Pa the pulmonary inlet falls to -11.5 mmHg and
+# the veins hold -591 ml (generator/simulation/plausibility.py), at 100 ml/Pa the left atrium -98 mmHg.
+GROUP_COMPLIANCE = {"systemic_arterial": Range(1e-7, 0.1, False, True, "ml/Pa")}
 BEAT_COLUMNS = (Column("chamber", "str"),
                 Column("t_fraction", unit="of the period", minimum=0, minimum_inclusive=True, maximum=1),
                 Column("pressure_mmhg", unit="mmHg", minimum=-100, minimum_inclusive=True, maximum=400),
@@ -133,6 +140,17 @@ def load_parameters(path: Path, known: dict[str, Range],
     return out
 
 
+def group_compliance_problem(name: str, group: str, c_ml_per_pa: float, file: str = "model change",
+                             row: int | None = None) -> Problem | None:
+    """A block's compliance outside its group's range (``GROUP_COMPLIANCE``), or None."""
+    r = GROUP_COMPLIANCE.get(group)
+    if r is None or r.contains(c_ml_per_pa):
+        return None
+    return Problem(file, f"block '{name}': 'c_ml_per_pa' out of range for a {group.replace('_', ' ')} block "
+                   "(GROUP_COMPLIANCE in generator/model/tables/circulation.py)", row, "c_ml_per_pa",
+                   f"{c_ml_per_pa:g}", r.unit, r.text())
+
+
 def load_blocks(path: Path, problems: list[Problem], names: tuple[str, ...]) -> dict[str, Block]:
     """The blocks of ``names`` (a variant's ``block_rows``), each exactly once."""
     table = read_table(path, BLOCK_COLUMNS, problems)
@@ -150,6 +168,10 @@ def load_blocks(path: Path, problems: list[Problem], names: tuple[str, ...]) -> 
             problems.append(Problem(table.path, f"block '{name}' needs a resistance: it is a series element of "
                                     "the loop (only the ventricles have none)", n, "r_pa_s_per_ml",
                                     str(row["r_pa_s_per_ml"]), "Pa s/ml", "> 0"))
+            continue
+        problem = group_compliance_problem(str(name), str(group), float(row["c_ml_per_pa"]), table.path, n)
+        if problem:
+            problems.append(problem)
             continue
         out[str(name)] = Block(
             str(name), str(group),
