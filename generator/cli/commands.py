@@ -52,12 +52,23 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     print(key_table(sol.summary, _target_bands(sol.summary)))
     print(f"results in {args.results}: summary.json, waveforms.csv, deck.cir"
           + (", figures (*.png)" if not args.no_figures else ""))
-    if not sol.summary["steady_state"]:
+    return _warn_of(sol.summary)
+
+
+def _warn_of(summary: dict) -> int:
+    """Warn (stderr) of a result that is no circulation or not steady; its exit code (README,
+    "Exit codes": IMPLAUSIBLE before NOT_STEADY)."""
+    from generator.simulation import plausibility
+
+    failed = plausibility.failures(summary)
+    if failed:
+        print("hemospice: warning: the result is no circulation (results written, do not use them): "
+              + "; ".join(failed), file=sys.stderr)
+    if not summary["steady_state"]:
         print(f"hemospice: warning: the periodic steady state was not reached (largest beat-to-beat change "
-              f"{sol.summary['max_beat_change_mmhg']:.3f} mmHg); the results are of the last beat simulated",
+              f"{summary['max_beat_change_mmhg']:.3f} mmHg); the results are of the last beat simulated",
               file=sys.stderr)
-        return Exit.NOT_STEADY
-    return Exit.DONE
+    return _warn_code(summary)
 
 
 def _target_bands(summary: dict) -> dict[str, tuple[float, float]]:
@@ -245,7 +256,23 @@ def cmd_compare(args: argparse.Namespace) -> int:
     print(compare.expectations_text(sc, checks).split("\n", 2)[2].rstrip())
     print(f"results in {out}: comparison.csv" + ("" if args.no_figures else ", comparison.png")
           + ", summary_base.json, summary_scenario.json, expectations.txt")
+    for line in result.warnings:  # on stdout, beside the numbers it qualifies (and in comparison.csv)
+        print(f"WARNING: {line}")
+    runs = (result.base.summary, result.changed.summary)
+    if any(_warn_code(s) == Exit.IMPLAUSIBLE for s in runs):
+        return Exit.IMPLAUSIBLE
+    if any(_warn_code(s) == Exit.NOT_STEADY for s in runs):
+        return Exit.NOT_STEADY
     return Exit.DONE if all(ok for *_, ok in checks) or not args.check else Exit.CHECK_FAILED
+
+
+def _warn_code(summary: dict) -> int:
+    """A run's own code: IMPLAUSIBLE, NOT_STEADY or DONE (README, "Exit codes")."""
+    from generator.simulation import plausibility
+
+    if not plausibility.plausible(summary):
+        return Exit.IMPLAUSIBLE
+    return Exit.DONE if summary["steady_state"] else Exit.NOT_STEADY
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -264,11 +291,19 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     result, sc = compare.sweep_scenario(model, args.scenario, params, args.jobs, ex=ex)
     out = args.results or RESULTS_DIR / "sweep" / Path(args.scenario).stem
     result.save(out, sc.name)
-    print(f"{len(result.rows)} points in {result.elapsed_s:.1f} s on {args.jobs} worker(s); {len(result.failed)} failed")
+    ran = [r for r in result.rows if not r["error"]]
+    unsteady, implausible = [r for r in ran if not r["steady_state"]], [r for r in ran if not r["plausible"]]
+    print(f"{len(result.rows)} points in {result.elapsed_s:.1f} s on {args.jobs} worker(s); {len(result.failed)} failed, "
+          f"{len(unsteady)} without a periodic steady state, {len(implausible)} no circulation")
     for r in result.failed:
         print(f"  failed: {', '.join(f'{p}={r[p]:g}' for p, _ in params)}: {r['error'][:300]}")
+    for r in implausible:
+        print(f"  no circulation (sweep.csv: plausible false): {', '.join(f'{p}={r[p]:g}' for p, _ in params)}")
     print(f"results in {out}: sweep.csv, sweep.png")
-    return Exit.CHECK_FAILED if result.failed else Exit.DONE
+    # 1: a point failed; else 5 (a point is no circulation), 4 (a point is not steady), as simulate
+    if result.failed:
+        return Exit.CHECK_FAILED
+    return Exit.IMPLAUSIBLE if implausible else Exit.NOT_STEADY if unsteady else Exit.DONE
 
 
 def cmd_elements(args: argparse.Namespace) -> int:

@@ -13,5 +13,6 @@ class Exit(enum.IntEnum):
     BAD_INPUT = 2  # bad input or a simulator failure: one message naming file, row, column, value, range
     BUG = 3  # an internal error: one line, and the path of the kept traceback
     NOT_STEADY = 4  # simulate (or some cohort subjects) did not reach the periodic steady state
+    IMPLAUSIBLE = 5  # simulate or compare: the result is no circulation (generator/simulation/plausibility.py)
     SIGNAL_BASE = 128  # 128 + N: stopped by signal N (SIGTERM, SIGHUP)
     INTERRUPTED = 130  # Ctrl-C

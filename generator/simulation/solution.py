@@ -43,7 +43,7 @@ from generator.netlist.text import write as netlist_text
 from generator.results import metrics
 from generator.results import waveforms as results
 from generator.run.engines import DEFAULT_TIMEOUT_S
-from generator.simulation import steady
+from generator.simulation import plausibility, steady
 
 KEEP_BEATS = 2
 MANIFEST = "MANIFEST.txt"
@@ -100,6 +100,8 @@ def summarise(ss: steady.SteadyState, model: Model, backend: str,
         "capacitance": metrics.capacitance_totals(circuit, layout),
         "steady_state_history": ss.history,
     }
+    summary["plausibility"] = plausibility.entry(plausibility.judge(
+        beat, circuit, layout, summary, model.data.parameters["stressed_volume"].value, per))
     return summary, keep
 
 

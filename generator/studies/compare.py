@@ -7,10 +7,12 @@
         --values 0,10,20,30,40,50,60,70,80,90 --jobs 2
 
 compare writes ``results/compare/<scenario>/``: comparison.csv (quantity, unit, base,
-scenario, change, relative change %), comparison.png (overlaid waveforms at the
-scenario's sites), summary_base.json, summary_scenario.json, expectations.txt.
+scenario, change, relative change %; its last two rows ``steady_state`` and ``plausible``, "true"
+or "false" for each run: a run that is not steady or no circulation is said there and on stdout),
+comparison.png (overlaid waveforms at the scenario's sites), summary_base.json,
+summary_scenario.json, expectations.txt.
 sweep writes ``results/sweep/<scenario>/``: sweep.csv (one row per point, a failed point
-with its error) and sweep.png. Sweep points are models made in the calling process and
+with its error; ``steady_state`` and ``plausible`` of each) and sweep.png. Sweep points are models made in the calling process and
 simulated in a process pool (a Model is plain picklable data).
 """
 
@@ -34,6 +36,7 @@ from generator.io.ranges import count_range
 from generator.model import scenario
 from generator.model.model import Model
 from generator.results import metrics
+from generator.simulation import plausibility
 from generator.simulation.solution import Solution, metric_paths, simulate
 from generator.run import executor
 
@@ -61,13 +64,39 @@ def comparison_rows(sites: Sequence[str], base: dict, changed: dict) -> list[tup
     return rows
 
 
-def rows_csv(rows) -> str:
+def status_rows(base: dict, changed: dict) -> list[tuple[str, str, str]]:
+    """Whether each run reached its periodic steady state and is a circulation
+    (``simulation.plausibility``): (quantity, base, scenario), each "true" or "false"."""
+    def flags(s: dict) -> tuple[bool, bool]:
+        return bool(s["steady_state"]), plausibility.plausible(s)
+
+    (bs, bp), (ss, sp) = flags(base), flags(changed)
+    return [("steady_state", str(bs).lower(), str(ss).lower()), ("plausible", str(bp).lower(), str(sp).lower())]
+
+
+def status_lines(base: dict, changed: dict) -> list[str]:
+    """What a comparison's reader must know before its numbers: a run that is not steady, or no
+    circulation (the failed checks named)."""
+    out = []
+    for label, s in (("base", base), ("scenario", changed)):
+        failed = plausibility.failures(s)
+        if failed:
+            out.append(f"the {label} is no circulation: " + "; ".join(failed))
+        if not s["steady_state"]:
+            out.append(f"the {label} did not reach its periodic steady state (largest beat-to-beat change "
+                       f"{s['max_beat_change_mmhg']:.3f} mmHg): its numbers are of the last beat simulated")
+    return out
+
+
+def rows_csv(rows, status: list[tuple[str, str, str]] = ()) -> str:
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
     w.writerow(["quantity", "unit", "base", "scenario", "change", "relative_change_percent"])
     for q, unit, b, s in rows:
         rel = (s - b) / abs(b) * 100 if b else math.nan
         w.writerow([q, unit, f"{b:.6g}", f"{s:.6g}", f"{s - b:.6g}", f"{rel:.4g}"])
+    for q, b, s in status:
+        w.writerow([q, "", b, s, "", ""])
     return out.getvalue()
 
 
@@ -117,12 +146,17 @@ class Comparison:
     def table(self) -> str:
         return table({"rows": self.rows})
 
+    @property
+    def warnings(self) -> list[str]:
+        """A run of the two that is not steady or no circulation, in words (``status_lines``)."""
+        return status_lines(self.base.summary, self.changed.summary)
+
     def save(self, folder: Path | str, figures: bool = True, extra: dict[str, str] | None = None) -> Path:
         """comparison.csv, summary_base.json, summary_scenario.json (and comparison.png), as one unit."""
         import tempfile
 
         folder = Path(folder)
-        out = {"comparison.csv": rows_csv(self.rows).encode(),
+        out = {"comparison.csv": rows_csv(self.rows, status_rows(self.base.summary, self.changed.summary)).encode(),
                "summary_base.json": metrics.summary_json(self.base.summary).encode(),
                "summary_scenario.json": metrics.summary_json(self.changed.summary).encode()}
         out.update({k: v.encode() for k, v in (extra or {}).items()})
@@ -312,6 +346,7 @@ def run_points(points: list[tuple[tuple[float, ...], "Model | str"]], parameters
         s = r["summary"]
         row: dict = dict(zip(parameters, values))
         row["steady_state"] = s["steady_state"] if s else ""
+        row["plausible"] = plausibility.plausible(s) if s else ""
         for m in SWEEP_METRICS:
             row[m] = s[m] if s else ""
         for site in sites:
