@@ -126,7 +126,7 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
     problems: list[Problem] = []
     rows, row_names = load_vessels(files["vessels"], problems)
     blood = load_parameters(files["blood"], BLOOD_PARAMETERS, problems)
-    blocks = load_blocks(files["blocks"], problems, variant.block_rows)
+    blocks = load_blocks(files["blocks"], problems, variant.block_rows, variant)
     params = load_parameters(files["model"], variant.parameters, problems)
     choices = load_choices(files["choices"], problems) if "choices" in files else {}
     inertance = choices.get("inertance", "formula2")

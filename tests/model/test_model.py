@@ -54,3 +54,20 @@ def test_an_arterial_block_cannot_hold_ten_times_the_arterial_trees_compliance(d
     with pytest.raises(InputError, match=r"blocks.csv, row 1, column 'c_ml_per_pa': block 'arterioles': 'c_ml_per_pa' "
                                          r"out of range for a systemic arterial block"):
         data.load(data_copy)
+
+
+def test_a_block_column_the_circuit_does_not_use_is_refused_in_blocks_csv(data_copy):
+    """The same no-op written into the data file: the paper model's ventricles take no R or L, its
+    arterioles no L; blocks.csv must hold 0 there (it does), else every one is named with its row."""
+    from conftest import edit
+    from generator.model import data
+
+    edit(data_copy / "blocks.csv", "left_ventricle,heart,0,0,0.025,", "left_ventricle,heart,1,0,0.025,")
+    edit(data_copy / "blocks.csv", "arterioles,systemic_arterial,72,0,", "arterioles,systemic_arterial,72,0.5,")
+    with pytest.raises(InputError) as e:
+        data.load(data_copy)
+    text = str(e.value)
+    assert "2 problems in the input" in text
+    assert ("blocks.csv, row 11, column 'r_pa_s_per_ml': block 'left_ventricle' has no resistance element in the "
+            "paper model's circuit: 'r_pa_s_per_ml' would change nothing (value '1'); allowed: 0") in text
+    assert "row 1, column 'l_pa_s2_per_ml': block 'arterioles' has no inertance element" in text

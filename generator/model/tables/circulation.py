@@ -151,8 +151,11 @@ def group_compliance_problem(name: str, group: str, c_ml_per_pa: float, file: st
                    f"{c_ml_per_pa:g}", r.unit, r.text())
 
 
-def load_blocks(path: Path, problems: list[Problem], names: tuple[str, ...]) -> dict[str, Block]:
-    """The blocks of ``names`` (a variant's ``block_rows``), each exactly once."""
+def load_blocks(path: Path, problems: list[Problem], names: tuple[str, ...],
+                variant: "variants.Variant | None" = None) -> dict[str, Block]:
+    """The blocks of ``names`` (a variant's ``block_rows``), each exactly once; with ``variant``, a
+    non-zero value in a column its circuit does not use (``Variant.block_columns_used``) is refused:
+    it would be read and change nothing."""
     table = read_table(path, BLOCK_COLUMNS, problems)
     unique(table, "block", problems)
     out: dict[str, Block] = {}
@@ -173,6 +176,8 @@ def load_blocks(path: Path, problems: list[Problem], names: tuple[str, ...]) -> 
         if problem:
             problems.append(problem)
             continue
+        if variant is not None and _unused_columns(table, row, variant, problems):
+            continue
         out[str(name)] = Block(
             str(name), str(group),
             units.resistance_pa_s_per_ml_to_si(float(row["r_pa_s_per_ml"])),
@@ -184,6 +189,19 @@ def load_blocks(path: Path, problems: list[Problem], names: tuple[str, ...]) -> 
             if name not in out:
                 problems.append(Problem(table.path, f"block '{name}' is missing", column="block"))
     return out
+
+
+def _unused_columns(table: Table, row: dict, variant: "variants.Variant", problems: list[Problem]) -> bool:
+    """Note a non-zero value in a block column that the variant's circuit does not use; whether any."""
+    used = variant.block_columns_used(str(row["block"]))
+    found = False
+    for column in ("r_pa_s_per_ml", "l_pa_s2_per_ml", "c_ml_per_pa"):
+        if column not in used and float(row[column]) != 0:
+            problems.append(Problem(table.path, f"block '{row['block']}' has no {variants.BLOCK_ELEMENT[column]} "
+                                    f"element in the {variant.name} model's circuit: '{column}' would change "
+                                    "nothing", int(row["_row"]), column, f"{float(row[column]):g}", allowed="0"))
+            found = True
+    return found
 
 
 def load_beats(path: Path, problems: list[Problem]) -> dict[str, Beat]:
