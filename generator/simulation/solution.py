@@ -440,8 +440,14 @@ def key_table(summary: dict, bands: dict[str, tuple[float, float]] | None = None
 
 
 def _steady_line(summary: dict) -> str:
-    return (f"steady state: {summary['steady_state']} after {summary['beats_simulated']} beats in "
+    line = (f"steady state: {summary['steady_state']} after {summary['beats_simulated']} beats in "
             f"{summary['simulator_runs']} runs (largest beat-to-beat change {summary['max_beat_change_mmhg']:.3f} mmHg)")
+    if "plausibility" not in summary:  # a results set from before the checks
+        return line
+    failed = plausibility.failures(summary)
+    checks = len(summary["plausibility"]["checks"])
+    return line + ("\ncirculation: NO, " + "; ".join(failed) if failed else
+                   f"\ncirculation: yes ({checks} plausibility checks, summary.json 'plausibility')")
 
 
 def _physiological_key_table(s: dict, bands: dict[str, tuple[float, float]]) -> str:

@@ -154,3 +154,18 @@ def test_compare_and_sweep_say_a_run_is_no_circulation(data_copy, tmp_path, caps
 def test_the_readme_names_the_plausibility_code():
     text = (ROOT / "README.md").read_text().split("## Exit codes", 1)[1]
     assert "`5` the result is no circulation" in text and "plausibility" in text
+
+
+def test_the_key_table_says_whether_the_result_is_a_circulation():
+    """simulate and summarise print it under the steady-state line (a stored summary from before the
+    checks prints as before)."""
+    from generator.simulation.solution import _steady_line
+
+    base = {"steady_state": True, "beats_simulated": 2, "simulator_runs": 1, "max_beat_change_mmhg": 0.01}
+    assert "\n" not in _steady_line(base)
+    ok = plausibility.entry([plausibility.Check("min_pressure_mmhg", 7.0, "at least", -5.0, "mmHg", "pulmonary_in")])
+    assert _steady_line({**base, "plausibility": ok}).endswith(
+        "\ncirculation: yes (1 plausibility checks, summary.json 'plausibility')")
+    bad = plausibility.entry([plausibility.Check("min_pressure_mmhg", -98.0, "at least", -5.0, "mmHg", "left_atrium")])
+    assert _steady_line({**base, "plausibility": bad}).endswith(
+        "\ncirculation: NO, min_pressure_mmhg -98 mmHg at left_atrium (allowed: at least -5 mmHg)")
