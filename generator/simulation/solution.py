@@ -43,7 +43,7 @@ from generator.netlist.text import write as netlist_text
 from generator.results import metrics
 from generator.results import waveforms as results
 from generator.run.engines import check_timeout, DEFAULT_TIMEOUT_S
-from generator.simulation import steady
+from generator.simulation import plausibility, steady
 
 KEEP_BEATS = 2
 MANIFEST = "MANIFEST.txt"
@@ -100,6 +100,8 @@ def summarise(ss: steady.SteadyState, model: Model, backend: str,
         "capacitance": metrics.capacitance_totals(circuit, layout),
         "steady_state_history": ss.history,
     }
+    summary["plausibility"] = plausibility.entry(plausibility.judge(
+        beat, circuit, layout, summary, model.data.parameters["stressed_volume"].value, per))
     return summary, keep
 
 
@@ -439,8 +441,14 @@ def key_table(summary: dict, bands: dict[str, tuple[float, float]] | None = None
 
 
 def _steady_line(summary: dict) -> str:
-    return (f"steady state: {summary['steady_state']} after {summary['beats_simulated']} beats in "
+    line = (f"steady state: {summary['steady_state']} after {summary['beats_simulated']} beats in "
             f"{summary['simulator_runs']} runs (largest beat-to-beat change {summary['max_beat_change_mmhg']:.3f} mmHg)")
+    if "plausibility" not in summary:  # a results set from before the checks
+        return line
+    failed = plausibility.failures(summary)
+    checks = len(summary["plausibility"]["checks"])
+    return line + ("\ncirculation: NO, " + "; ".join(failed) if failed else
+                   f"\ncirculation: yes ({checks} plausibility checks, summary.json 'plausibility')")
 
 
 def _physiological_key_table(s: dict, bands: dict[str, tuple[float, float]]) -> str:
