@@ -8,6 +8,7 @@ from pathlib import Path
 
 from generator import resources
 from generator.errors import InputError, Problem
+from generator.io import numbers
 from generator.model import units, variants
 from generator.model.model import MODELS, Model
 
@@ -24,14 +25,23 @@ NETLIST_DIR = _BASE / "netlists"
 DOCS_DIR = _BASE / "docs"
 
 
+def whole(text: str) -> int:
+    """A whole number written in ASCII digits (``io.numbers``: not 1_0, ١٠ or １０); its range is the
+    library's to check."""
+    try:
+        return numbers.integer_number(text.strip())
+    except numbers.NotANumber:
+        raise argparse.ArgumentTypeError(f"expected a whole number in ASCII digits, got {text!r}") from None
+
+
 def compartments_for_pair(text: str) -> tuple[str, int]:
     vessel, sep, n = text.partition("=")
     if not sep:
         raise argparse.ArgumentTypeError(f"expected VESSEL=N, got {text!r}")
     try:
-        return vessel.strip(), int(n)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"N must be an integer in {text!r}") from None
+        return vessel.strip(), numbers.integer_number(n.strip())
+    except numbers.NotANumber:
+        raise argparse.ArgumentTypeError(f"N must be a whole number in ASCII digits in {text!r}") from None
 
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
@@ -45,7 +55,7 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--convention", default=None, choices=units.CONVENTIONS,
                    help="unit convention (default: paper for the paper model, consistent for the physiological "
                         "one; see docs/units.md)")
-    g.add_argument("--compartments", type=int, default=1, metavar="N",
+    g.add_argument("--compartments", type=whole, default=1, metavar="N",
                    help="compartments per vessel (default: %(default)s)")
     g.add_argument("--compartments-for", type=compartments_for_pair, action="append", default=[],
                    metavar="VESSEL=N", help="compartments for one vessel (repeatable)")
@@ -70,44 +80,47 @@ def model_from_args(args: argparse.Namespace, **options) -> Model:
 
 def add_experiment_arguments(p: argparse.ArgumentParser, beats: int = 10) -> None:
     g = p.add_argument_group("experiment")
-    g.add_argument("--beats", type=int, default=beats, help="beats in the PWL sources and .tran (default: %(default)s)")
+    g.add_argument("--beats", type=whole, default=beats, help="beats in the PWL sources and .tran (default: %(default)s)")
     add_steps_argument(g)
 
 
 def add_steps_argument(p) -> None:
     """``--steps-per-beat``; its help says each named model's default (``Variant.steps_per_beat``)."""
     defaults = ", ".join(f"{n} {v.default_steps_per_beat(c)}" for n, (v, c) in variants.NAMED.items())
-    p.add_argument("--steps-per-beat", type=int, default=None,
+    p.add_argument("--steps-per-beat", type=whole, default=None,
                    help=f"output step and largest time step = period / N (default: {defaults})")
 
 
 def positive_int(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    n = whole(text)
     if n < 1:
         raise argparse.ArgumentTypeError(f"must be 1 or more, got {n}")
     return n
 
 
 def positive_float(text: str) -> float:
-    import math
-
     try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(x) or x <= 0:
+        x = numbers.decimal_number(text.strip())
+    except numbers.NotANumber as exc:
+        if exc.reason == "not a finite number":
+            raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected {numbers.DECIMAL_RULE}, got {text!r}") from None
+    if x <= 0:
         raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
     return x
 
 
 def number_list(text: str) -> list[float]:
-    try:
-        return [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+    out = []
+    for x in (x.strip() for x in text.split(",")):
+        if not x:
+            continue
+        try:
+            out.append(numbers.decimal_number(x))
+        except numbers.NotANumber as exc:
+            raise argparse.ArgumentTypeError(f"expected comma-separated numbers ({numbers.DECIMAL_RULE} each): "
+                                             f"{x!r} is {exc.reason}") from None
+    return out
 
 
 def add_engine_arguments(p: argparse.ArgumentParser, jobs_help: str = "worker processes (local engine, or the "

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
 from generator.errors import Problem, suggest
+from generator.io import numbers
 from generator.io.ranges import Range
 
 MAX_FILE_BYTES = 5_000_000
@@ -74,13 +74,10 @@ def parse_cell(col: Column, text: str, file: str, row: int, problems: list[Probl
         return None
     if col.kind == "str":
         return text
-    try:
-        value: float = int(text) if col.kind == "int" else float(text)
-    except ValueError:
-        problems.append(Problem(file, "not a number", row, col.name, text, col.unit, col.allowed()))
-        return None
-    if not math.isfinite(value):
-        problems.append(Problem(file, "not a finite number", row, col.name, text, col.unit, col.allowed()))
+    try:  # plain ASCII decimals only (io/numbers.py): not 1_0, ١٠, １０, inf or nan
+        value: float = numbers.integer_number(text) if col.kind == "int" else numbers.decimal_number(text)
+    except numbers.NotANumber as exc:
+        problems.append(Problem(file, exc.reason, row, col.name, text, col.unit, col.allowed()))
         return None
     if not col.contains(value):
         problems.append(Problem(file, "out of range", row, col.name, text, col.unit, col.allowed()))

@@ -7,6 +7,7 @@ import tomllib
 from pathlib import Path
 
 from generator.errors import InputError, Problem
+from generator.io import numbers
 
 MAX_BYTES = 1_000_000
 
@@ -30,3 +31,6 @@ def read(path: Path | str, what: str, max_bytes: int = MAX_BYTES) -> tuple[str, 
         raise InputError([Problem(file, "not UTF-8 text")]) from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError([Problem(file, f"not valid TOML: {exc}")]) from None
+    except ValueError:  # tomllib's int() of a number of more digits than Python converts (4300)
+        raise InputError([Problem(file, "not a number as people write them: an integer of more than "
+                                  f"{numbers.MAX_DIGITS} digits")]) from None

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Mapping
@@ -24,7 +23,8 @@ from typing import Iterable, Mapping
 from generator import resources
 from generator.errors import InputError, Problem, suggest
 from generator.io.ranges import Range
-from generator.model import data, heart, units, variants
+from generator.io.numbers import shown
+from generator.model import checks, data, heart, units, variants
 from generator.model.data import VALVES, Block, DataSet, Vessel
 from generator.model.options import DEFAULT_VALVE_SET, Options
 
@@ -34,7 +34,7 @@ CHANGE_RANGES: dict[str, Range] = {
     "area_increase_percent": Range(0.0, 1000.0, False, True, "%"),
     "length_fraction": Range(1e-3, 1.0, True, True),
     "factor": Range(0.1, 10.0, True, True),
-    "hz": Range(0.5, 3.5, True, True, "Hz"),
+    "hz": variants.HEART_RATE_HZ,  # model.csv's heart_rate too (Variant.parameters)
     "resistance_pa_s_per_ml": Range(0.01, 1e4, True, True, "Pa s/ml"),  # below that the valve is no stenosis at all
     "leak_resistance_pa_s_per_ml": Range(1.0, 1e6, True, True, "Pa s/ml"),  # a leak of 1 Pa s/ml is a missing valve
 }
@@ -54,44 +54,20 @@ def parse_parameter_path(path: str) -> tuple[str, str | None, str | None]:
     """The one reading of a parameter path (PARAMETER_FORMS): (form, name, property), form one of
     ``heart_rate_hz``, ``stressed_volume_ml``, ``vessel``, ``stenosis``, ``block``; names are not
     checked here (``Model.check_parameter_path`` does)."""
-    parts = str(path).split(".")
+    parts = path.split(".") if isinstance(path, str) else []
     if parts in (["heart_rate_hz"], ["stressed_volume_ml"]):
         return parts[0], None, None
     if len(parts) == 3 and parts[0] in ("vessel", "block"):
         return parts[0], parts[1], parts[2]
     if len(parts) == 3 and parts[0] == "stenosis" and parts[2] == "area_reduction_percent":
         return "stenosis", parts[1], parts[2]
-    raise InputError([Problem("model parameter", f"unknown parameter path{suggest(str(path), PARAMETER_FORMS)}",
-                              value=str(path), allowed=", ".join(PARAMETER_FORMS))])
+    raise InputError([Problem("model parameter", f"unknown parameter path{suggest(shown(path), PARAMETER_FORMS)}",
+                              value=shown(path), allowed=", ".join(PARAMETER_FORMS))])
 
 
 def check_range(what: str, key: str, value: object, file: str = "model change") -> float:
-    """``value`` as a float within CHANGE_RANGES[key], or an InputError naming it."""
-    r = CHANGE_RANGES[key]
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise InputError([Problem(file, f"{what}: '{key}' must be a finite number", value=str(value), unit=r.unit or None)])
-    if not r.contains(value):
-        raise InputError([Problem(file, f"{what}: '{key}' out of range", value=f"{value:g}", unit=r.unit or None,
-                                  allowed=r.text())])
-    return float(value)
-
-
-def _in_column(what: str, key: str, value: object, column) -> float:
-    """``value`` as a float within the data table's range for ``column`` (the same range a data
-    file is held to), or an InputError naming it."""
-    real = not isinstance(value, bool) and isinstance(value, numbers.Real) and math.isfinite(value)
-    if not real or not column.contains(float(value)):
-        raise InputError([Problem("model change", f"{what}: '{key}' out of range",
-                                  value=f"{value:g}" if real else str(value), unit=column.unit,
-                                  allowed=column.allowed())])
-    return float(value)
-
-
-def _positive(what: str, key: str, value: object, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
-        raise InputError([Problem("model change", f"{what}: '{key}' must be a positive finite number",
-                                  value=str(value), unit=unit, allowed="> 0")])
-    return float(value)
+    """``value`` as a float within CHANGE_RANGES[key], or an InputError naming it (``checks.in_range``)."""
+    return checks.in_range(what, key, value, CHANGE_RANGES[key], file)
 
 
 @dataclass(frozen=True)
@@ -230,17 +206,15 @@ class Model:
 
     def vessel(self, name: str) -> Vessel:
         """The vessel called ``name``; an InputError with the closest name otherwise."""
-        for v in self.data.vessels:
-            if v.name == name:
-                return v
-        raise InputError([Problem("model", f"unknown vessel{suggest(str(name), self.vessel_names)}", value=str(name),
-                                  allowed="a vessel of the topology")])
+        if isinstance(name, str):
+            for v in self.data.vessels:
+                if v.name == name:
+                    return v
+        raise InputError([Problem("model", f"unknown vessel{suggest(shown(name), self.vessel_names)}",
+                                  value=shown(name), allowed="a vessel of the topology")])
 
     def block(self, name: str) -> Block:
-        if name not in self.data.blocks:
-            raise InputError([Problem("model", f"unknown block{suggest(str(name), self.data.blocks)}", value=str(name),
-                                      allowed=", ".join(self.data.blocks))])
-        return self.data.blocks[name]
+        return self.data.blocks[checks.name_in("block", name, self.data.blocks, "model")]
 
     # --- changes -----------------------------------------------------------------------
 
@@ -267,9 +241,11 @@ class Model:
                                       value=k, allowed=", ".join(VESSEL_PROPERTIES)) for k in unknown])
         columns = {c.name: c for c in data.VESSEL_COLUMNS}
         si = {}
+        given = {}
         for k, x in properties.items():  # the vessel table's own plausible ranges
-            _positive(f"vessel {name}", k, x, columns[k].unit)
-            si[_VESSEL_FIELDS[k]] = _in_column(f"vessel {name}", k, x, columns[k]) * VESSEL_PROPERTIES[k]
+            given[k] = checks.positive(f"vessel {name}", k, x, columns[k].unit)
+            checks.in_column(f"vessel {name}", k, given[k], columns[k])
+            si[_VESSEL_FIELDS[k]] = given[k] * VESSEL_PROPERTIES[k]
         if "area_m2" in si and "radius_m" not in si:
             si["radius_m"] = math.sqrt(si["area_m2"] / math.pi)
         elif "radius_m" in si and "area_m2" not in si:
@@ -278,35 +254,38 @@ class Model:
             expected = math.sqrt(si["area_m2"] / math.pi)
             if abs(si["radius_m"] - expected) > data.RADIUS_TOLERANCE * expected:
                 raise InputError([Problem("model change", f"vessel {name}: radius inconsistent with the area",
-                                          value=f"{properties['radius_cm']:g}", unit="cm",
+                                          value=f"{given['radius_cm']:g}", unit="cm",
                                           allowed=f"sqrt(area_cm2/pi) = {expected * 100:.6g} cm within 1%")])
         props = dataclasses.replace(v.properties, **si)
-        note = f"vessel {name}: " + ", ".join(f"{k} = {x:g}" for k, x in properties.items())
+        note = f"vessel {name}: " + ", ".join(f"{k} = {x:g}" for k, x in given.items())
         return self._with_vessels({name: dataclasses.replace(v, properties=props)}, note)
 
-    def _with_area_change(self, vessel: str, factor: float, length_fraction: float, note: str) -> "Model":
+    def _with_area_change(self, vessel: str, factor: float, length_fraction: object, note: str) -> "Model":
         v = self.vessel(vessel)
         f = check_range(f"vessel {vessel}", "length_fraction", length_fraction)
+        note = note.format(length_fraction=f)
         segments = ((f, factor),) if f >= 1.0 else ((1 - f, 1.0), (f, factor))
         return self._with_vessels({vessel: dataclasses.replace(v, segments=segments)}, note)
 
     def with_stenosis(self, vessel: str, area_reduction_percent: float, length_fraction: float = 1.0) -> "Model":
         """Narrow ``length_fraction`` of a vessel by ``area_reduction_percent`` of its area (an
         occlusion up to 99.9 %): R, L, C from formulas (1)-(3) over the narrowed part."""
+        self.vessel(vessel)
         x = check_range(f"stenosis of {vessel}", "area_reduction_percent", area_reduction_percent)
         return self._with_area_change(vessel, 1 - x / 100, length_fraction,
-                                      f"stenosis of {vessel}: {x:g} % of the area over {length_fraction:g} of its length")
+                                      f"stenosis of {vessel}: {x:g} % of the area over {{length_fraction:g}} of its length")
 
     def with_aneurysm(self, vessel: str, area_increase_percent: float, length_fraction: float = 1.0) -> "Model":
         """Widen ``length_fraction`` of a vessel by ``area_increase_percent`` of its area."""
+        self.vessel(vessel)
         x = check_range(f"aneurysm of {vessel}", "area_increase_percent", area_increase_percent)
         return self._with_area_change(vessel, 1 + x / 100, length_fraction,
-                                      f"aneurysm of {vessel}: +{x:g} % of the area over {length_fraction:g} of its length")
+                                      f"aneurysm of {vessel}: +{x:g} % of the area over {{length_fraction:g}} of its length")
 
     def with_stiffening(self, factor: float, vessels: Iterable[str] | None = None) -> "Model":
         """Young's modulus x ``factor`` in the named vessels (default: every vessel)."""
         f = check_range("stiffening", "factor", factor)
-        names = ([vessels] if isinstance(vessels, str) else list(vessels)) if vessels is not None else self.vessel_names
+        names = checks.names_in("vessel", vessels, self.vessel_names) if vessels is not None else self.vessel_names
         if not names:
             raise InputError([Problem("model change", "stiffening: an empty list of vessels",
                                       allowed="at least one vessel (or none given: every vessel)")])
@@ -320,8 +299,8 @@ class Model:
     def with_peripheral_resistance(self, factor: float, beds: Iterable[str] | None = None) -> "Model":
         """Resistance x ``factor``: of the arteriole block (default) or of the named terminal vessels."""
         f = check_range("peripheral resistance", "factor", factor)
-        if isinstance(beds, str):
-            beds = [beds]
+        if beds is not None:
+            beds = checks.names_in("vessel", beds, self.vessel_names)
         if self.variant.vessel_beds:
             return self._with_bed_resistance(f, beds)
         if beds is None:
@@ -374,9 +353,7 @@ class Model:
             raise InputError([Problem("model change", "contractility needs elastance ventricles: the paper model's "
                                       "ventricles are pressure sources", value=self.variant.name,
                                       allowed="the physiological model (Model.physiological())")])
-        if chamber not in self.data.elastance:
-            raise InputError([Problem("model change", f"unknown ventricle{suggest(str(chamber), list(self.data.elastance))}",
-                                      value=str(chamber), allowed=", ".join(self.data.elastance))])
+        checks.name_in("ventricle", chamber, self.data.elastance)
         el = dict(self.data.elastance)
         el[chamber] = dataclasses.replace(el[chamber], ees_pa_per_m3=el[chamber].ees_pa_per_m3 * f)
         return self._changed(f"{chamber} ventricular contractility (Ees) x {f:g}", elastance=el)
@@ -384,7 +361,7 @@ class Model:
     def with_stressed_volume(self, ml: float) -> "Model":
         """Another stressed (stored) blood volume of the closed loop, ml."""
         r = data.MODEL_PARAMETERS["stressed_volume"]
-        v = _positive("stressed volume", "ml", ml, "ml")
+        v = checks.positive("stressed volume", "ml", ml, "ml")
         if not r.contains(v):
             raise InputError([Problem("model change", "stressed volume out of range", value=f"{v:g}", unit="ml",
                                       allowed=r.text())])
@@ -401,29 +378,26 @@ class Model:
             raise InputError([Problem("model change", f"unknown block property{suggest(k, BLOCK_PROPERTIES)}",
                                       value=k, allowed=", ".join(BLOCK_PROPERTIES)) for k in unknown])
         columns = {c.name: c for c in data.BLOCK_COLUMNS}
-        for k, x in properties.items():  # the block table's own plausible ranges
-            _in_column(f"block {name}", k, x, columns[k])
+        given = {k: checks.in_column(f"block {name}", k, x, columns[k])  # the block table's own plausible ranges
+                 for k, x in properties.items()}
         si = {}
-        if "r_pa_s_per_ml" in properties:
+        if "r_pa_s_per_ml" in given:
             si["r_pa_s_per_m3"] = units.resistance_pa_s_per_ml_to_si(
-                _positive(f"block {name}", "r_pa_s_per_ml", properties["r_pa_s_per_ml"], "Pa s/ml"))
-        if "c_ml_per_pa" in properties:
+                checks.positive(f"block {name}", "r_pa_s_per_ml", given["r_pa_s_per_ml"], "Pa s/ml"))
+        if "c_ml_per_pa" in given:
             si["c_m3_per_pa"] = units.compliance_ml_per_pa_to_si(
-                _positive(f"block {name}", "c_ml_per_pa", properties["c_ml_per_pa"], "ml/Pa"))
-        if "l_pa_s2_per_ml" in properties:
-            lv = properties["l_pa_s2_per_ml"]
-            if lv != 0:
-                lv = _positive(f"block {name}", "l_pa_s2_per_ml", lv, "Pa s2/ml")
-            si["l_pa_s2_per_m3"] = units.inertance_pa_s2_per_ml_to_si(float(lv))
+                checks.positive(f"block {name}", "c_ml_per_pa", given["c_ml_per_pa"], "ml/Pa"))
+        if "l_pa_s2_per_ml" in given:
+            si["l_pa_s2_per_m3"] = units.inertance_pa_s2_per_ml_to_si(given["l_pa_s2_per_ml"])
         blocks = dict(self.data.blocks)
         blocks[name] = dataclasses.replace(b, **si)
-        return self._changed(f"block {name}: " + ", ".join(f"{k} = {x:g}" for k, x in properties.items()), blocks=blocks)
+        return self._changed(f"block {name}: " + ", ".join(f"{k} = {x:g}" for k, x in given.items()), blocks=blocks)
 
-    def _with_valve(self, field: str, valve: str, key: str, value: float, note: str) -> "Model":
-        if valve not in VALVES:
-            raise InputError([Problem("model change", f"unknown valve{suggest(str(valve), VALVES)}", value=str(valve),
-                                      allowed=", ".join(VALVES))])
-        r = units.resistance_pa_s_per_ml_to_si(check_range(f"{valve} valve", key, value))
+    def _with_valve(self, field: str, valve: str, key: str, value: object, note: str) -> "Model":
+        checks.name_in("valve", valve, VALVES)
+        x = check_range(f"{valve} valve", key, value)
+        note = note.format(x)
+        r = units.resistance_pa_s_per_ml_to_si(x)
         pairs = tuple((v, x) for v, x in getattr(self, field) if v != valve) + ((valve, r),)
         return dataclasses.replace(self, **{field: tuple(sorted(pairs))}, changes=self.changes + (note,),
                                    loaded=self.reference)
@@ -431,12 +405,12 @@ class Model:
     def with_valve_stenosis(self, valve: str, resistance_pa_s_per_ml: float) -> "Model":
         """An added series resistance at a valve."""
         return self._with_valve("valve_series_r", valve, "resistance_pa_s_per_ml", resistance_pa_s_per_ml,
-                                f"{valve} valve stenosis: + {resistance_pa_s_per_ml:g} Pa s/ml")
+                                f"{valve} valve stenosis: + {{:g}} Pa s/ml")
 
     def with_valve_regurgitation(self, valve: str, leak_resistance_pa_s_per_ml: float) -> "Model":
         """A leak of ``leak_resistance_pa_s_per_ml`` across a valve."""
         return self._with_valve("valve_leak_r", valve, "leak_resistance_pa_s_per_ml", leak_resistance_pa_s_per_ml,
-                                f"{valve} valve regurgitation: leak of {leak_resistance_pa_s_per_ml:g} Pa s/ml")
+                                f"{valve} valve regurgitation: leak of {{:g}} Pa s/ml")
 
     def with_parameter(self, path: str, value: float) -> "Model":
         """One number changed by its path (for sweeps): ``heart_rate_hz``, ``stressed_volume_ml``,

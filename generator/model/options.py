@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from generator.errors import InputError, Problem
+from generator.io.numbers import NotANumber, shown, whole_number
 from generator.io.ranges import count_range
 from generator.model import units
 
@@ -29,14 +30,31 @@ class Options:
     def __post_init__(self) -> None:
         units.convention(self.convention)  # raises with the valid names
         problems: list[Problem] = []
-        pairs = [("--compartments", self.compartments)] + [
-            (f"--compartments-for {v}", n) for v, n in self.compartments_for]
-        for label, n in pairs:
-            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_COMPARTMENTS:
-                problems.append(Problem(f"option {label}", "compartment count out of range", value=str(n),
-                                        allowed=f"{count_range(1, MAX_COMPARTMENTS).text()} (MAX_COMPARTMENTS in generator/model/options.py)"))
+        counts = count_range(1, MAX_COMPARTMENTS)
+        allowed = f"{counts.text()} (MAX_COMPARTMENTS in generator/model/options.py)"
+        pairs = self.compartments_for
+        if not isinstance(pairs, (tuple, list)) or not all(
+                isinstance(p, (tuple, list)) and len(p) == 2 and isinstance(p[0], str) for p in pairs):
+            problems.append(Problem("option --compartments-for", "not a list of (vessel, count) pairs",
+                                    value=shown(pairs), allowed=f"pairs of a vessel name and a count {allowed}"))
+            pairs = ()
+        for label, n in [("--compartments", self.compartments)] + [(f"--compartments-for {v}", n) for v, n in pairs]:
+            try:
+                whole_number(n)
+            except NotANumber as exc:
+                problems.append(Problem(f"option {label}", f"compartment count {exc.reason}", value=shown(n),
+                                        allowed=allowed))
+                continue
+            if not counts.contains(n):
+                problems.append(Problem(f"option {label}", "compartment count out of range", value=shown(n),
+                                        allowed=allowed))
+        if not isinstance(self.valve_set, str):
+            problems.append(Problem("option --valve-set", "unknown valve set", value=shown(self.valve_set),
+                                    allowed="the name of a valve set of valve_sets.csv"))
         if problems:
             raise InputError(problems)
+        object.__setattr__(self, "compartments", int(self.compartments))  # a NumPy count made an int once
+        object.__setattr__(self, "compartments_for", tuple((v, int(n)) for v, n in pairs))
 
     def count(self, vessel: str) -> int:
         return dict(self.compartments_for).get(vessel, self.compartments)
@@ -55,10 +73,17 @@ class Experiment:
             value = getattr(self, name)
             if value is None:
                 continue
-            if isinstance(value, bool) or not isinstance(value, int) or not limit.contains(value):
+            allowed = f"{limit.text()} (LIMITS in generator/model/options.py)"
+            try:
+                n = whole_number(value)
+            except NotANumber as exc:
+                problems.append(Problem(f"option --{name.replace('_', '-')}", f"{name} {exc.reason}",
+                                        value=shown(value), allowed=allowed))
+                continue
+            if not limit.contains(n):
                 problems.append(Problem(f"option --{name.replace('_', '-')}", f"{name} out of range",
-                                        value=str(value),
-                                        allowed=f"{limit.text()} (LIMITS in generator/model/options.py)"))
+                                        value=shown(value), allowed=allowed))
+            object.__setattr__(self, name, n)
         if problems:
             raise InputError(problems)
 

@@ -61,13 +61,14 @@ a scenario file and a script make the same model.
 from __future__ import annotations
 
 import math
-import numbers
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from generator.io import tomlfile
+from generator.io.text import RULE as TEXT_RULE, unprintable
 from generator.errors import InputError, Problem, suggest
+from generator.io.numbers import NotANumber, real_number, shown
 from generator.io.ranges import Range, count_range
 from generator.model import units
 from generator.model.data import VALVES, DataSet
@@ -177,13 +178,15 @@ class _Reader:
             return None
         v = entry[key]
         r = RANGES[key]
-        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
-            self.problem(f"'{key}' must be a finite number", table, i, key, v, unit=r.unit)
+        try:  # the API's one rule (io/numbers.py): a TOML string is never a number
+            x = real_number(v)
+        except NotANumber as exc:
+            self.problem(f"'{key}' {exc.reason}", table, i, key, shown(v), allowed=r.text(), unit=r.unit)
             return None
-        if not r.contains(v):
-            self.problem(f"'{key}' out of range", table, i, key, v, allowed=r.text(), unit=r.unit)
+        if not r.contains(x):
+            self.problem(f"'{key}' out of range", table, i, key, shown(v), allowed=r.text(), unit=r.unit)
             return None
-        return float(v)
+        return x
 
     def name_in(self, table, i, entry, key, choices, what):
         v = entry.get(key)
@@ -202,6 +205,13 @@ class _Reader:
                 self.problem(f"unknown key '{key}'{suggest(key, TOP_KEYS)}", key=key, allowed=", ".join(sorted(TOP_KEYS)))
         if not isinstance(self.raw.get("name"), str) or not self.raw.get("name", "").strip():
             self.problem("a scenario needs a name (name = \"...\")", key="name")
+        for key, lines in (("name", False), ("note", True)):  # printed and written: printable text only
+            value = self.raw.get(key)
+            if key == "note" and value is not None and not isinstance(value, str):
+                self.problem("'note' must be text", key=key, value=shown(value))
+            elif isinstance(value, str) and unprintable(value, lines):
+                self.problem(f"'{key}' holds the character {unprintable(value, lines)}", key=key,
+                             value=shown(value), allowed=TEXT_RULE + ("" if lines else ", on one line"))
         for table, keys in TABLE_KEYS.items():
             for i, entry in enumerate(_entries(self.raw, table)):
                 if not isinstance(entry, dict):
@@ -308,9 +318,12 @@ class _Reader:
             change = entry.get("change")
             if change not in ("increase", "decrease"):
                 self.problem("'change' must be \"increase\" or \"decrease\"", "expect", i, "change", change)
-            for k in ("at_least_percent", "at_most_percent"):
-                if k in entry:
-                    self.number("expect", i, entry, k)
+            bounds = [self.number("expect", i, entry, k) if k in entry else None
+                      for k in ("at_least_percent", "at_most_percent")]
+            if None not in bounds and bounds[0] > bounds[1]:
+                self.problem(f"'at_least_percent' ({bounds[0]:g} %) above 'at_most_percent' ({bounds[1]:g} %): "
+                             "no change can meet both", "expect", i, "at_most_percent", shown(entry["at_most_percent"]),
+                             allowed=f"at_most_percent ≥ at_least_percent ({bounds[0]:g} %)", unit="%")
             models = entry.get("models", list(MODELS))
             if not isinstance(models, list) or not models or any(m not in MODELS for m in models):
                 self.problem(f"'models' must be a list of {models_text}", "expect", i, "models", models)
@@ -318,8 +331,8 @@ class _Reader:
             if not isinstance(entry.get("metric"), str):
                 self.problem("[[expect]] needs 'metric', a key path of summary.json", "expect", i, "metric")
             else:
-                out.append(Expectation(entry["metric"], str(change), entry.get("at_least_percent"),
-                                       entry.get("at_most_percent"), tuple(models), self.where("expect", i, "metric")))
+                out.append(Expectation(entry["metric"], str(change), bounds[0], bounds[1], tuple(models),
+                                       self.where("expect", i, "metric")))
         return out
 
     def sites(self) -> list:
@@ -332,6 +345,20 @@ class _Reader:
             if s not in site_choices:
                 self.problem(f"unknown site{suggest(str(s), site_choices)}", None, 0, "sites", s)
         return list(sites)
+
+
+def sweep_paths(raw: dict) -> list[str]:
+    """The key paths a sweep may set in a scenario: each number of its changes that the file gives
+    (``stenosis.0.area_reduction_percent``, ``heart_rate.hz``), an entry of a [[table]] by its position.
+    Not [model], [[expect]] (no change of the model), names or lists."""
+    out = []
+    for table, keys in TABLE_KEYS.items():
+        if table in ("model", "expect") or table not in raw:
+            continue
+        value = raw[table]
+        entries = [(f"{table}.{i}", e) for i, e in enumerate(value)] if isinstance(value, list) else [(table, value)]
+        out += [f"{where}.{k}" for where, e in entries if isinstance(e, dict) for k in e if k in keys and k in RANGES]
+    return out
 
 
 def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from generator.io.numbers import shown
 from generator.errors import InputError, Problem, suggest
 
 # --- physical constants and unit factors (exact by definition) -------------
@@ -171,10 +172,10 @@ DEFAULT_CONVENTION = "paper"
 
 def convention(name: str) -> Convention:
     """The named convention, or an InputError that lists the valid names."""
-    if name == "paper":
+    if isinstance(name, str) and name == "paper":
         return Convention.paper()
-    if name == "consistent":
+    if isinstance(name, str) and name == "consistent":
         return Convention.consistent()
     raise InputError([Problem(
-        "option --convention", f"unknown unit convention{suggest(name, CONVENTIONS)}",
-        value=name, allowed=", ".join(CONVENTIONS))])
+        "option --convention", f"unknown unit convention{suggest(shown(name), CONVENTIONS)}",
+        value=shown(name), allowed=", ".join(CONVENTIONS))])

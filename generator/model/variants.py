@@ -69,6 +69,12 @@ def _return(venous_in: str) -> tuple[Step, ...]:
             step("valve", "tricuspid", upstream="right_atrium", downstream="right_ventricle"))
 
 
+# The heart rate a model may have, in model.csv and in a change of the API or a scenario: one range.
+# 30 to 210 beats per minute, from a resting athlete's bradycardia to about the maximal rate of a young
+# adult (220 - age); model.csv used to allow 0.2-5 Hz (12-300 per minute), at which no heart beats.
+HEART_RATE_HZ = closed_range(0.5, 3.5, "Hz")
+
+
 class Variant:
     """What a model variant is made of and how its files are named. A variant is a class; its one
     instance (``PAPER``, ``PHYSIOLOGICAL``) is what a ``DataSet`` and a ``Model`` carry."""
@@ -156,7 +162,7 @@ class Paper(Variant):
     block_rows = ("arterioles", "capillaries", "veins_1", "veins_2", "right_atrium", "right_ventricle",
                   "pulm_arteries", "pulm_capillaries", "pulm_veins", "left_atrium", "left_ventricle")
     parameters = {
-        "heart_rate": closed_range(0.2, 5.0, "Hz"),
+        "heart_rate": HEART_RATE_HZ,
         "stressed_volume": closed_range(1.0, 10000.0, "ml"),
         "initial_flow": closed_range(1.0, 1000.0, "ml/s"),
         "initial_la_minus_ra": closed_range(-50.0, 50.0, "mmHg"),

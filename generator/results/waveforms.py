@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,15 +62,24 @@ class Waveforms:
     @staticmethod
     def from_csv(text: str) -> "Waveforms":
         rows = list(csv.reader(io.StringIO(text)))
-        if not rows or rows[0][0] != "time_s":
+        if not rows or not rows[0] or rows[0][0] != "time_s":
             raise SimulationError("not a hemospice waveform CSV (first column must be time_s)")
         width = len(rows[0])
         if len(rows) < 3 or any(len(r) != width for r in rows[1:]):
             raise SimulationError("not a complete hemospice waveform CSV (rows of unequal length or too few)")
-        data = np.array([[float(x) for x in r] for r in rows[1:]])
+        body = text[text.find("\n") + 1:]  # the numbers as this class writes them: ASCII decimals only
+        try:
+            if not _ASCII_NUMBERS.fullmatch(body):
+                raise ValueError
+            data = np.array([[float(x) for x in r] for r in rows[1:]])
+        except ValueError:  # 1_0, Arabic-Indic or full-width digits (float() reads them), words
+            raise SimulationError("the waveform CSV holds a cell that is not an ASCII decimal number") from None
         if not np.all(np.isfinite(data)):
             raise SimulationError("the waveform CSV holds non-finite values (NaN or infinity)")
         return Waveforms(data[:, 0], {n: data[:, i + 1] for i, n in enumerate(rows[0][1:])})
+
+
+_ASCII_NUMBERS = re.compile(r"[!-^`-~\r\n]*")  # printable ASCII without blanks and '_' (1_0)
 
 
 def _vector(raw: RawData, name: str) -> np.ndarray:

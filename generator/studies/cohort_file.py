@@ -10,6 +10,8 @@ from pathlib import Path
 
 from generator.errors import InputError, Problem, suggest
 from generator.io import tomlfile
+from generator.io.numbers import NotANumber, real_number, shown
+from generator.io.text import RULE as TEXT_RULE, unprintable
 from generator.model import data, variants
 from generator.model.model import CHANGE_RANGES, MODELS, VESSEL_PROPERTIES, Model
 
@@ -131,9 +133,25 @@ class FileChecks:
         return v
 
     def text(self, table: dict, keys, where: str = "") -> None:
+        """Free text (a name, a note, a source): text, printable (``io.text``); a name on one line."""
         for key in keys:
             if key in table and not isinstance(table[key], str):
-                self.problem(f"{where}'{key}' must be text", key, table[key])
+                self.problem(f"{where}'{key}' must be text", key, shown(table[key]))
+            elif key in table and unprintable(table[key], lines=key != "name"):
+                self.problem(f"{where}'{key}' holds the character {unprintable(table[key], lines=key != 'name')}", key,
+                             shown(table[key]), TEXT_RULE + (", on one line" if key == "name" else ""))
+
+    def number(self, table: dict, key: str, default, where: str, infinite_ok: bool = False) -> float | None:
+        """A number of the file (``io.numbers.real_number``; ``infinite_ok``: also -inf and inf, an open
+        bound), or None with the problem noted, naming the value as given."""
+        v = table.get(key, default)
+        try:
+            return real_number(v)
+        except NotANumber as exc:
+            if infinite_ok and isinstance(v, float) and math.isinf(v):
+                return v
+            self.problem(f"{where}: '{key}' must be a number: {exc.reason}", key, shown(v))
+            return None
 
     def model_name(self, raw: dict) -> str:
         name = raw.get("model", variants.DEFAULT.name)
@@ -216,15 +234,11 @@ def _parameter(checks: FileChecks, model: Model, e: dict, where: str, seen: list
         problem(f"{where}: unknown distribution{suggest(str(dist), DISTRIBUTIONS)}", "distribution", dist,
                 ", ".join(DISTRIBUTIONS))
         return None
-    nums = {}
-    for key in DISTRIBUTIONS[dist] + ("age_slope_per_year", "age_reference_years", "min", "max"):
-        v = e.get(key, {"age_slope_per_year": 0.0, "age_reference_years": 0.0, "min": -math.inf,
-                        "max": math.inf}.get(key))
-        if v is None or isinstance(v, bool) or not isinstance(v, (int, float)) or (
-                math.isnan(v) or (math.isinf(v) and key not in ("min", "max"))):
-            problem(f"{where}: '{key}' must be a number", key, v)
-            v = 0.0
-        nums[key] = float(v)
+    nums, defaults = {}, {"age_slope_per_year": 0.0, "age_reference_years": 0.0, "min": -math.inf, "max": math.inf}
+    for key in DISTRIBUTIONS[dist] + tuple(defaults):
+        nums[key] = checks.number(e, key, defaults.get(key), where, infinite_ok=key in ("min", "max"))
+    if None in nums.values():  # the checks below would report a stand-in, not the value given
+        return None
     for key in e:
         if key in {k for d in DISTRIBUTIONS.values() for k in d} - set(DISTRIBUTIONS[dist]):
             problem(f"{where}: '{key}' is not a parameter of the {dist} distribution", key,

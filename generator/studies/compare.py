@@ -30,6 +30,7 @@ from typing import Iterable, Mapping, Sequence
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io.files import atomic_write_text, publish
+from generator.io.numbers import shown
 from generator.io.ranges import count_range
 from generator.model import scenario
 from generator.model.model import Model
@@ -215,19 +216,18 @@ def table(result: dict) -> str:
 # --- sweeps ------------------------------------------------------------------------
 
 def set_path(raw: dict, path: str, value: float) -> dict:
-    """A copy of the scenario dict with ``path`` (e.g. stenosis.0.area_reduction_percent) set."""
+    """A copy of the scenario dict with ``path`` (one of ``scenario.sweep_paths``, e.g.
+    stenosis.0.area_reduction_percent) set; any other path refused, with the closest."""
+    paths = scenario.sweep_paths(raw)
+    if path not in paths:
+        raise InputError([Problem("option --parameter", f"no such entry in the scenario{suggest(shown(path), paths)}: a "
+                                  "sweep sets a number of the scenario's changes", value=shown(path),
+                                  allowed=", ".join(paths) or "none (the scenario changes no number)")])
     out = copy.deepcopy(raw)
     node = out
     parts = path.split(".")
-    try:
-        for p in parts[:-1]:
-            node = node[int(p)] if isinstance(node, list) else node[p]
-        if parts[-1] not in node:
-            raise KeyError(parts[-1])
-    except (KeyError, IndexError, ValueError, TypeError):
-        raise InputError([Problem("option --parameter", "no such entry in the scenario", value=path,
-                                  allowed="a key path of the scenario file, e.g. stenosis.0.area_reduction_percent")]
-                         ) from None
+    for p in parts[:-1]:  # the path is one of sweep_paths: its positions are plain indices of its lists
+        node = node[int(p)] if isinstance(node, list) else node[p]
     node[parts[-1]] = value
     return out
 

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -119,10 +118,12 @@ def load(path: Path | str) -> Study:
         if not checks.parameter_path(model, p, where):
             continue
         p = cohort_file.canonical_path(p)
-        lo, hi = e.get("low"), e.get("high")
-        if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in (lo, hi)) \
-                or not lo < hi:
-            problem(f"{where}: needs numbers low < high", "low", f"{lo}, {hi}")
+        checks.text(e, ("source",), f"{where}: ")
+        lo, hi = (checks.number(e, k, None, where) for k in ("low", "high"))
+        if lo is None or hi is None:
+            continue
+        if not lo < hi:
+            problem(f"{where}: needs numbers low < high", "low", f"{lo:g}, {hi:g}")
             continue
         plo, phi = cohort_file.physical_range(model, p)
         if lo < plo or hi > phi:

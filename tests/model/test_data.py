@@ -93,7 +93,7 @@ def test_parameter_out_of_range_and_unknown(data_copy):
     edit(data_copy / "model.csv", "heart_rate,1.219,Hz", "heart_rate,0,Hz")
     edit(data_copy / "blood.csv", "viscosity,", "viscosty,")
     msg = load_problems(data_copy)
-    assert "model.csv, row 1, column 'value': 'heart_rate' out of range (value '0' Hz); allowed: ≥ 0.2 and ≤ 5 Hz" in msg
+    assert "model.csv, row 1, column 'value': 'heart_rate' out of range (value '0' Hz); allowed: ≥ 0.5 and ≤ 3.5 Hz" in msg
     assert "blood.csv, row 2, column 'parameter': unknown parameter (did you mean 'viscosity'?)" in msg
 
 
@@ -217,12 +217,20 @@ def test_corrupted_files_give_our_error_and_no_output(tmp_path_factory, file, ho
         assert not list((folder / "out").iterdir())
 
 
-@pytest.mark.parametrize("hz", ["0", "50"])
+@pytest.mark.parametrize("hz", ["0", "50", "0.3", "4"])  # 0.3 and 4 Hz were accepted here (0.2-5 Hz), not by the API
 def test_heart_rate_limits(data_copy, hz):
     text = (data_copy / "model.csv").read_text()
     (data_copy / "model.csv").write_text(text.replace("heart_rate,1.219,Hz", f"heart_rate,{hz},Hz"))
-    with pytest.raises(InputError, match=rf"'heart_rate' out of range \(value '{hz}' Hz\); allowed: ≥ 0.2 and ≤ 5 Hz"):
+    with pytest.raises(InputError, match=rf"'heart_rate' out of range \(value '{hz}' Hz\); allowed: ≥ 0.5 and ≤ 3.5 Hz"):
         data.load(data_copy)
+
+
+def test_heart_rate_has_one_range_for_the_data_and_the_api():
+    from generator.model import model, variants
+    assert data.MODEL_PARAMETERS["heart_rate"] is model.CHANGE_RANGES["hz"] is variants.HEART_RATE_HZ
+    assert variants.PHYSIOLOGICAL.parameters["heart_rate"] is variants.HEART_RATE_HZ
+    for m in (model.Model.default(), model.Model.physiological()):  # both named models' own rate lies within it
+        assert variants.HEART_RATE_HZ.contains(m.heart_rate_hz)
 
 
 @pytest.mark.parametrize("name,clash", [("pulm_veins", "pulm_veins"), ("veins", "veins_1"), ("arterioles", "arterioles"),

@@ -17,3 +17,79 @@ def test_api_changes_keep_the_data_files_ranges():
         model.with_stenosis("thoracic_aorta", 50, length_fraction=1e-300)
     with pytest.raises(InputError, match="an empty list of vessels"):
         model.with_stiffening(2, vessels=[])
+
+
+def test_api_values_follow_one_rule_real_numbers_accepted():
+    """int, float, NumPy scalars and 0-d arrays, Fraction and Decimal are numbers, converted once:
+    the same model as the float. (Fraction raised a raw TypeError; np.array(0.8) and Decimal were
+    refused as not a number.)"""
+    import decimal
+    import fractions
+
+    import numpy as np
+
+    model = hs.Model.default()
+    same = [(lambda x: model.with_stiffening(x), (0.8, np.array(0.8), np.float64(0.8), decimal.Decimal("0.8"),
+                                                  fractions.Fraction(4, 5))),
+            (lambda x: model.with_valve_stenosis("aortic", x), (20.0, 20, np.int64(20), decimal.Decimal(20),
+                                                                fractions.Fraction(20), np.array(20))),
+            (lambda x: model.with_vessel("asc_aorta", length_cm=x), (4.0, np.float32(4), fractions.Fraction(8, 2))),
+            (lambda x: model.with_stenosis("r_int_carotid", 50, length_fraction=x), (0.5, fractions.Fraction(1, 2)))]
+    for make, values in same:
+        models = [make(v) for v in values]
+        assert all(m == models[0] for m in models), [m.changes for m in models]
+
+
+@pytest.mark.parametrize("call,message", [
+    (lambda m: m.with_valve_stenosis("aortic", "20"),
+     "model change: aortic valve: 'resistance_pa_s_per_ml' not a real number (a str) (value '20' Pa s/ml); "
+     "allowed: ≥ 0.01 and ≤ 10000 Pa s/ml"),
+    (lambda m: m.with_valve_regurgitation("mitral", [150]),
+     "mitral valve: 'leak_resistance_pa_s_per_ml' not a real number (a list) (value '[150]' Pa s/ml)"),
+    (lambda m: m.with_valve_regurgitation("mitral", None), "'leak_resistance_pa_s_per_ml' not a real number (None)"),
+    (lambda m: m.with_heart_rate(True), "heart rate: 'hz' not a real number (a bool) (value 'True' Hz)"),
+    (lambda m: m.with_heart_rate(1.2 + 0j), "heart rate: 'hz' not a real number (a complex)"),
+    (lambda m: m.with_heart_rate(float("nan")),
+     "heart rate: 'hz' not a finite number (value 'nan' Hz); allowed: ≥ 0.5 and ≤ 3.5 Hz"),
+    (lambda m: m.with_stressed_volume(10 ** 400), "stressed volume: 'ml' not a finite number"),
+    (lambda m: m.with_block("arterioles", c_ml_per_pa="1"), "block arterioles: 'c_ml_per_pa' not a real number (a str)"),
+    (lambda m: m.with_vessel("asc_aorta", area_cm2=[5]), "vessel asc_aorta: 'area_cm2' not a real number (a list)"),
+    (lambda m: m.with_stenosis("r_int_carotid", 50, length_fraction="1"),
+     "vessel r_int_carotid: 'length_fraction' not a real number (a str)"),
+    (lambda m: m.with_stiffening(2, vessels=5), "not a vessel or a list of them (value '5')"),
+    (lambda m: m.with_stiffening(2, vessels=[["asc_aorta"]]), "unknown vessel"),
+    (lambda m: m.with_block(["arterioles"]), "unknown block (a list, not a name) (did you mean 'arterioles'?) (value \"['arterioles']\")"),
+    (lambda m: m.with_valve_stenosis(["aortic"], 20), "unknown valve (a list, not a name) (did you mean 'aortic'?)"),
+    (lambda m: m.with_options(compartments=2.0),
+     "option --compartments: compartment count not a whole number (a float) (value '2.0')"),
+    (lambda m: m.with_options(compartments_for=5), "option --compartments-for: not a list of (vessel, count) pairs"),
+    (lambda m: m.with_parameter(5, 1.0), "unknown parameter path (value '5')"),
+])
+def test_api_values_follow_one_rule_others_refused_by_name(call, message):
+    """Each raised a raw TypeError or ValueError, or said nothing of the type, before."""
+    with pytest.raises(InputError) as e:
+        call(hs.Model.default())
+    assert message in str(e.value)
+
+
+def test_a_numpy_count_is_a_count():
+    import numpy as np
+
+    model = hs.Model.default()
+    assert model.with_options(compartments=np.int64(2)) == model.with_options(compartments=2)
+    assert type(model.with_options(compartments=np.int64(2)).options.compartments) is int
+
+
+def test_experiment_counts_follow_the_count_rule():
+    """Experiment(beats=10**5000) raised a raw ValueError (str() of the int) before."""
+    import numpy as np
+
+    from generator.model.options import Experiment
+
+    assert Experiment(np.int64(5)) == Experiment(5) and type(Experiment(np.int64(5)).beats) is int
+    for value, message in ((10 ** 5000, "beats out of range (value 'a whole number of 16610 bits')"),
+                           (2.0, "beats not a whole number (a float) (value '2.0')"),
+                           ("3", "beats not a whole number (a str) (value '3')")):
+        with pytest.raises(InputError) as e:
+            Experiment(value)
+        assert f"option --beats: {message}; allowed: ≥ 1 and ≤ 10000" in str(e.value)

@@ -188,3 +188,79 @@ def test_scenario_empty_vessel_list_refused(tmp_path):
     f.write_text('name = "x"\n[stiffening]\nfactor = 2\nvessels = []\n')
     with pytest.raises(InputError, match="'vessels' is an empty list"):
         scenario.load(f, data.load())
+
+
+@pytest.mark.parametrize("text,message", [
+    ('name = "x"\n[heart_rate]\nhz = "2"\n',
+     "line 3, column 'hz': 'hz' not a real number (a str) (value '2' Hz); allowed: ≥ 0.5 and ≤ 3.5 Hz"),
+    ('name = "x"\n[heart_rate]\nhz = nan\n', "line 3, column 'hz': 'hz' not a finite number (value 'nan' Hz)"),
+    ('name = "x"\n[stiffening]\nfactor = true\n', "'factor' not a real number (a bool) (value 'True')"),
+])
+def test_scenario_numbers_follow_the_api_rule(tmp_path, dataset, text, message):
+    assert message in bad(tmp_path, dataset, text)
+
+
+def test_an_empty_interval_of_an_expectation_is_refused(tmp_path, dataset):
+    """at_least_percent = 10 with at_most_percent = 5 was accepted: no change could meet it."""
+    msg = bad(tmp_path, dataset, 'name = "x"\n[[expect]]\nmetric = "heart_rate_hz"\nchange = "increase"\n'
+                                 'at_least_percent = 10\nat_most_percent = 5\n')
+    assert ("line 6, column 'at_most_percent': 'at_least_percent' (10 %) above 'at_most_percent' (5 %): no change "
+            "can meet both (value '5' %); allowed: at_most_percent ≥ at_least_percent (10 %)") in msg
+    f = tmp_path / "ok.toml"  # equal bounds: one relative change meets both
+    f.write_text('name = "x"\n[[expect]]\nmetric = "heart_rate_hz"\nchange = "increase"\n'
+                 'at_least_percent = 5\nat_most_percent = 5.0\n')
+    e = scenario.load(f, dataset).expectations[0]
+    assert (e.at_least_percent, e.at_most_percent) == (5.0, 5.0)
+
+
+@pytest.mark.parametrize("key,text", [
+    ("name", '"\\u001b[2J\\u001b]0;owned\\u0007 stenosis"'), ("name", '"two\\nlines"'), ("name", '"a\\rb"'),
+    ("name", '"right-to-left \\u202e override"'), ("note", '"\\u001b[31mred"'), ("note", '"\\u009b1m"')])
+def test_terminal_escapes_in_names_and_notes_are_refused(tmp_path, dataset, key, text):
+    """A name with escape sequences was printed and written raw (it recoloured, cleared, retitled
+    the terminal); the message shows the value escaped."""
+    body = f'{key} = {text}\n' + ('name = "x"\n' if key != "name" else "")
+    msg = bad(tmp_path, dataset, body)
+    assert f"column '{key}': '{key}' holds the character U+" in msg
+    assert "allowed: printable text (no control characters, escape sequences or invisible format characters)" in msg
+    assert not any(ch in msg for ch in "\x1b\x07\r\u202e\x9b")
+
+
+def test_a_note_may_have_lines(tmp_path, dataset):
+    f = tmp_path / "ok.toml"
+    f.write_text('name = "x"\nnote = """two\nlines\tand a tab, é, ü, 中"""\n')
+    assert scenario.load(f, dataset).note.startswith("two\nlines")
+
+
+def test_compare_prints_no_escape_sequence(tmp_path, capsys):
+    from generator import cli
+
+    f = tmp_path / "esc.toml"
+    f.write_text('name = "\\u001b[2Jgone"\n[heart_rate]\nhz = 2.0\n')
+    assert cli.main(["compare", str(f), "--results", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "'name' holds the character U+001B" in err and "\x1b" not in err
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("path,close", [
+    ("expect.0.at_least_percent", None),  # an expectation changes no model
+    ("stenosis.-1.area_reduction_percent", "stenosis.0.area_reduction_percent"),  # was the last entry
+    ("stenosis.1.area_reduction_percent", "stenosis.0.area_reduction_percent"),
+    ("stenosis.٠.area_reduction_percent", "stenosis.0.area_reduction_percent"),  # int() reads Arabic-Indic digits
+    ("stenosis.00.area_reduction_percent", "stenosis.0.area_reduction_percent"),
+    ("stenosis. 0.area_reduction_percent", "stenosis.0.area_reduction_percent"),
+    ("stenosis.0.vessel", None), ("name", None), ("heart_rate.0.hz", "heart_rate.hz"),
+])
+def test_sweep_paths_are_the_numbers_of_the_changes(path, close):
+    raw = {"name": "x", "stenosis": [{"vessel": "r_femoral", "area_reduction_percent": 50}],
+           "heart_rate": {"hz": 1.5}, "expect": [{"metric": "heart_rate_hz", "change": "increase", "at_least_percent": 1}]}
+    with pytest.raises(InputError) as e:
+        compare.set_path(raw, path, 5.0)
+    assert scenario.sweep_paths(raw) == ["stenosis.0.area_reduction_percent", "heart_rate.hz"]
+    msg = str(e.value)
+    assert "option --parameter: no such entry in the scenario" in msg
+    assert "allowed: stenosis.0.area_reduction_percent, heart_rate.hz" in msg
+    assert (f"(did you mean '{close}'?)" in msg) if close else "did you mean" not in msg
+    assert compare.set_path(raw, "stenosis.0.area_reduction_percent", 5.0)["stenosis"][0]["area_reduction_percent"] == 5
+    assert raw["stenosis"][0]["area_reduction_percent"] == 50  # a copy

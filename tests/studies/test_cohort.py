@@ -649,3 +649,38 @@ def test_segment_delays_follow_a_stiffened_thoracic_aorta():
     assert b["r_common_iliac"][1] == pytest.approx(a["r_common_iliac"][1])
     assert b["thoracic_aorta"][0] < 0.8 * a["thoracic_aorta"][0]
     assert all(d > 0 for d, _ in a.values())
+
+
+@pytest.mark.parametrize("value,shown", [("nan", "nan"), ('"0.1"', "0.1"), ("true", "True"), ("[0.1]", "[0.1]")])
+def test_a_bad_number_of_a_cohort_is_reported_as_given(tmp_path, value, shown):
+    """sd = nan was reported as "value '0.0'" (a stand-in the later checks saw)."""
+    f = write(tmp_path, text=COHORT.replace("sigma = 0.2", f"sigma = {value}"))
+    with pytest.raises(InputError) as e:
+        cohort.load(f)
+    msg = str(e.value)
+    assert f"parameter 1: 'sigma' must be a number: not a " in msg and f"(value '{shown}')" in msg
+    assert "'0.0'" not in msg and "must be positive" not in msg
+    f = write(tmp_path, text=COHORT.replace("median = 1.0", "median = 1.0\nmax = inf").replace("max = 1.6\n", ""))
+    assert cohort.load(f).parameters[0].high == pytest.approx(10.0)  # an open bound is the physical range's
+
+
+@pytest.mark.parametrize("key,old", [("name", 'name = "test cohort"'), ("source", 'source = "assumed, for a test"')])
+def test_terminal_escapes_in_a_cohort_file_are_refused(tmp_path, key, old):
+    f = write(tmp_path, text=COHORT.replace(old, f'{key} = "\\u001b]0;title\\u0007x"', 1))
+    with pytest.raises(InputError) as e:
+        cohort.load(f)
+    assert f"'{key}' holds the character U+001B" in str(e.value) and "\x1b" not in str(e.value)
+
+
+def test_a_study_file_follows_the_number_and_text_rules(tmp_path):
+    from generator.studies import sensitivity
+
+    f = tmp_path / "s.toml"
+    f.write_text('name = "s"\nmethod = "morris"\nsamples = 4\noutputs = ["aorta_mean_mmhg"]\n'
+                 '[[parameter]]\npath = "heart_rate_hz"\nlow = "1"\nhigh = 2\n'
+                 '[[parameter]]\npath = "stiffening_factor"\nlow = 1\nhigh = 2\nsource = "\\u001b[2J"\n')
+    with pytest.raises(InputError) as e:
+        sensitivity.load(f)
+    msg = str(e.value)
+    assert "parameter 1: 'low' must be a number: not a real number (a str) (value '1')" in msg
+    assert "parameter 2: 'source' holds the character U+001B" in msg

@@ -1,0 +1,122 @@
+"""Numbers as people write them: plain ASCII decimals in every file and argument (``io.numbers``),
+and the API's one rule for a number it is given."""
+
+import decimal
+import fractions
+
+import numpy as np
+import pytest
+
+from conftest import edit, load_problems
+from generator import cli
+from generator.errors import Problem
+from generator.io import csvschema, numbers
+
+# what Python's int() and float() read as a number and a person would not write as one
+NOT_DECIMALS = ["1_0", "١٠", "１０", "۱۰", "0x10", "1e", ".", "+-1", "1 0", "½", "²"]
+
+
+@pytest.mark.parametrize("text", NOT_DECIMALS)
+def test_only_ascii_decimals_are_numbers(text):
+    with pytest.raises(numbers.NotANumber, match="^not a number$"):
+        numbers.decimal_number(text)
+    with pytest.raises(numbers.NotANumber, match="^not a number$"):
+        numbers.integer_number(text)
+
+
+@pytest.mark.parametrize("text,value", [("10", 10.0), ("-0.5", -0.5), (".5", 0.5), ("1.", 1.0), ("+2", 2.0),
+                                        ("1.5e-3", 1.5e-3), ("1E3", 1000.0), ("007", 7.0)])
+def test_ascii_decimals_are_read(text, value):
+    assert numbers.decimal_number(text) == value
+
+
+@pytest.mark.parametrize("text", ["inf", "-Infinity", "nan", "NaN", "1e999"])
+def test_non_finite_decimals_are_refused_as_such(text):
+    with pytest.raises(numbers.NotANumber, match="^not a finite number$"):
+        numbers.decimal_number(text)
+
+
+@pytest.mark.parametrize("cell", ["1_0", "١٠", "１０"])
+def test_number_cells_accept_no_underscores_or_other_digits(tmp_path, cell):
+    """Python's float() reads '1_0' as 10 and '١٠', '１０' as 10: a cell was read so before."""
+    f = tmp_path / "t.csv"
+    f.write_text(f"name,length_cm,row\nx,{cell},{cell}\n", encoding="utf-8")
+    problems: list[Problem] = []
+    cols = [csvschema.Column("name", "str"), csvschema.Column("length_cm", unit="cm", minimum=0.01, maximum=200),
+            csvschema.Column("row", "int")]
+    table = csvschema.read_table(f, cols, problems)
+    assert table.rows[0]["length_cm"] is None and table.rows[0]["row"] is None
+    assert [str(p) for p in problems] == [
+        f"{f}, row 1, column 'length_cm': not a number (value '{cell}' cm); allowed: a finite number > 0.01 and ≤ 200 cm",
+        f"{f}, row 1, column 'row': not a number (value '{cell}'); allowed: an integer"]
+
+
+def test_a_data_file_with_an_underscored_number_is_refused(data_copy):
+    edit(data_copy / "model.csv", "heart_rate,1.219,Hz", "heart_rate,1_2,Hz")
+    assert "model.csv, row 1, column 'value': not a number (value '1_2')" in load_problems(data_copy)
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["generate", "--compartments", "1_0"], "argument --compartments: expected a whole number in ASCII digits, got '1_0'"),
+    (["generate", "--beats", "١٠"], "argument --beats: expected a whole number in ASCII digits, got '١٠'"),
+    (["simulate", "--steps-per-beat", "５００"], "argument --steps-per-beat: expected a whole number in ASCII digits"),
+    (["simulate", "--timeout", "1_0"], "argument --timeout: expected an ASCII decimal number (12, -0.5, 1.5e-3), got '1_0'"),
+    (["simulate", "--timeout", "inf"], "argument --timeout: must be a positive finite number, got 'inf'"),
+    (["simulate", "--compartments-for", "r_femoral=٣"], "N must be a whole number in ASCII digits in 'r_femoral=٣'"),
+    (["cohort", "c.toml", "--jobs", "１"], "argument --jobs: expected a whole number in ASCII digits, got '１'"),
+    (["sweep", "s.toml", "--parameter", "heart_rate.hz", "--values", "1,2_0"],
+     "argument --values: expected comma-separated numbers (an ASCII decimal number (12, -0.5, 1.5e-3) each): "
+     "'2_0' is not a number"),
+])
+def test_arguments_are_ascii_decimals(capsys, argv, message):
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv)
+    assert e.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value,expected", [
+    (2, 2.0), (2.5, 2.5), (fractions.Fraction(3, 2), 1.5), (decimal.Decimal("0.8"), 0.8), (np.float64(0.8), 0.8),
+    (np.float32(0.5), 0.5), (np.int64(3), 3.0), (np.array(0.8), 0.8), (np.array(3, dtype=np.int8), 3.0)])
+def test_real_numbers_of_python_and_numpy_are_numbers(value, expected):
+    x = numbers.real_number(value)
+    assert type(x) is float and x == expected
+
+
+@pytest.mark.parametrize("value,reason", [
+    (True, "not a real number (a bool)"), (np.bool_(False), "not a real number (a bool)"),
+    ("20", "not a real number (a str)"), (None, "not a real number (None)"), (1j, "not a real number (a complex)"),
+    ([0.8], "not a real number (a list)"), ({"x": 1}, "not a real number (a dict)"),
+    (np.array([0.8]), "not a real number (an array of shape (1,), dtype float64)"),
+    (np.array(True), "not a real number (an array of shape (), dtype bool)"),
+    (float("nan"), "not a finite number"), (float("inf"), "not a finite number"), (10 ** 400, "not a finite number"),
+    (fractions.Fraction(10 ** 400), "not a finite number"), (decimal.Decimal("sNaN"), "not a finite number"),
+    (decimal.Decimal("1e999"), "not a finite number")])
+def test_other_values_are_refused_with_the_reason(value, reason):
+    with pytest.raises(numbers.NotANumber) as e:
+        numbers.real_number(value)
+    assert e.value.reason == reason
+
+
+def test_a_value_is_shown_as_given_and_never_at_length():
+    assert numbers.shown("20") == "20" and numbers.shown(2.0) == "2.0" and numbers.shown(fractions.Fraction(1, 3)) == "1/3"
+    assert numbers.shown(10 ** 5000) == "a whole number of 16610 bits"  # str() of it raises
+    deep: list = []
+    for _ in range(10_000):
+        deep = [deep]
+    assert len(numbers.shown(deep)) <= 60 and len(numbers.shown(list(range(10 ** 5)))) <= 60
+
+
+def test_a_toml_integer_of_more_digits_than_python_converts_is_our_error(tmp_path):
+    """tomllib raised a raw ValueError (Python's 4300-digit limit of int()): an internal error, exit 3."""
+    from generator.errors import InputError
+    from generator.io import tomlfile
+
+    f = tmp_path / "s.toml"
+    f.write_text('name = "x"\n[heart_rate]\nhz = ' + "1" * 5000 + "\n")
+    with pytest.raises(InputError, match="not a number as people write them: an integer of more than 4300 digits"):
+        tomlfile.read(f, "scenario")
+    f.write_text('name = "x"\n[heart_rate]\nhz = ' + "1" * 4000 + "\n")  # converted: refused as a value
+    from generator.model import data, scenario
+    with pytest.raises(InputError, match=r"'hz' not a finite number \(value '1111"):
+        scenario.load(f, data.load())
