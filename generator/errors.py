@@ -7,6 +7,7 @@ first and raised together as one InputError, so a user fixes a file in one pass.
 from __future__ import annotations
 
 import difflib
+import unicodedata
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
@@ -41,7 +42,17 @@ class Problem:
             text += f" (value {self.value!r}" + (f" {self.unit}" if self.unit else "") + ")"
         if self.allowed is not None:
             text += f"; allowed: {self.allowed}"
-        return text
+        return printable(text)
+
+
+def printable(text: str) -> str:
+    """``text`` with every character a terminal would act on or not show (control characters, escape
+    sequences, invisible format characters, line separators) written as Python writes it in a string
+    (``\\x1b``), so that a message shows an input's key, column or file name and never runs it."""
+    return "".join(ch if unicodedata.category(ch) not in _UNSHOWN else repr(ch)[1:-1] for ch in text)
+
+
+_UNSHOWN = ("Cc", "Cf", "Zl", "Zp", "Cs")
 
 
 class InputError(HemospiceError):

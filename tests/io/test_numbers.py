@@ -120,3 +120,15 @@ def test_a_toml_integer_of_more_digits_than_python_converts_is_our_error(tmp_pat
     from generator.model import data, scenario
     with pytest.raises(InputError, match=r"'hz' not a finite number \(value '1111"):
         scenario.load(f, data.load())
+
+
+@pytest.mark.parametrize("cell", ["1_0", "١٠", "１０", " 10", "ten"])
+def test_a_waveform_csv_holds_ascii_decimals_only(cell):
+    """Waveforms.from_csv read '1_0' and the other digits as 10, and raised a raw ValueError on a word."""
+    from generator.errors import SimulationError
+    from generator.results.waveforms import Waveforms
+
+    good = "time_s,asc_aorta\n0,80\n0.5,120\n1,80\n"
+    assert Waveforms.from_csv(good).series["asc_aorta"].tolist() == [80.0, 120.0, 80.0]
+    with pytest.raises(SimulationError, match="the waveform CSV holds a cell that is not an ASCII decimal number"):
+        Waveforms.from_csv(good.replace("120", cell))

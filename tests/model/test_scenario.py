@@ -264,3 +264,11 @@ def test_sweep_paths_are_the_numbers_of_the_changes(path, close):
     assert (f"(did you mean '{close}'?)" in msg) if close else "did you mean" not in msg
     assert compare.set_path(raw, "stenosis.0.area_reduction_percent", 5.0)["stenosis"][0]["area_reduction_percent"] == 5
     assert raw["stenosis"][0]["area_reduction_percent"] == 50  # a copy
+
+
+def test_an_input_key_or_file_name_is_shown_escaped(tmp_path, dataset):
+    """A TOML key (or a CSV column, a file name) reaches the message text itself, not only its
+    value: "\\u001b[2J" = 1 cleared the terminal that printed "unknown key"."""
+    msg = bad(tmp_path, dataset, 'name = "x"\n"\\u001b[2J\\u202e" = 1\n')
+    assert "column '\\x1b[2J\\u202e': unknown key '\\x1b[2J\\u202e'" in msg
+    assert "\x1b" not in msg and "\u202e" not in msg
