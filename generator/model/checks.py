@@ -62,7 +62,8 @@ def name_in(what: str, value: object, choices: Iterable[str], file: str = "model
                               allowed=allowed or ", ".join(choices))])
 
 
-def names_in(what: str, value: object, choices: Iterable[str], file: str = "model change") -> list[str]:
+def names_in(what: str, value: object, choices: Iterable[str], file: str = "model change",
+             allowed: str | None = None) -> list[str]:
     """A name or names (a list, a tuple, any iterable but a mapping; a set in sorted order, so that
     the change reads the same every run), each one of ``choices``; an InputError otherwise."""
     if isinstance(value, str):
@@ -73,4 +74,4 @@ def names_in(what: str, value: object, choices: Iterable[str], file: str = "mode
         raise InputError([Problem(file, f"not a {what} or a list of them", value=shown(value),
                                   allowed=f"a name or a list of names of the {what}s")])
     choices = list(choices)
-    return [name_in(what, v, choices, file, f"a {what} of the model") for v in list(value)]
+    return [name_in(what, v, choices, file, allowed or f"a {what} of the model") for v in list(value)]

@@ -33,7 +33,8 @@ from generator.io.files import atomic_write_text, publish
 from generator.io.numbers import shown
 from generator.io.ranges import count_range
 from generator.model import scenario
-from generator.model.model import Model
+from generator.model import checks
+from generator.model.model import PARAMETER_FORMS, Model
 from generator.results import metrics
 from generator.simulation.solution import Solution, metric_paths, simulate
 from generator.run import executor
@@ -139,14 +140,9 @@ class Comparison:
 def check_sites(model: Model, sites) -> tuple[str, ...]:
     """Sites of a comparison or sweep: vessels, beds or the periphery and lung blocks (whose
     pressures summary.json reports); an unknown name raises before anything runs."""
-    sites = (sites,) if isinstance(sites, str) else tuple(sites)
     known = model.vessel_names + [b.name for b in model.data.beds] + [
         b for b in model.data.blocks if not b.endswith("ventricle")]
-    for site in sites:
-        if site not in known:
-            raise InputError([Problem("sites", f"unknown site{suggest(str(site), known)}", value=str(site),
-                                      allowed="a vessel, a bed or a periphery or lung block")])
-    return sites
+    return tuple(checks.names_in("site", sites, known, "sites", "a vessel, a bed or a periphery or lung block"))
 
 
 def compare(base: Model, changed: Model, sites: Iterable[str] = ("asc_aorta",), title: str = "") -> Comparison:
@@ -331,14 +327,27 @@ def _grid(parameters: Mapping[str, Sequence[float]]) -> list[tuple[float, ...]]:
     return points
 
 
+def _sweep_grid(parameter, values) -> dict[str, list]:
+    """``sweep``'s grid: a path and its values, or a mapping of paths to values (each any iterable of
+    values, which ``with_parameter`` checks point by point); any other shape refused."""
+    if not isinstance(parameter, (str, Mapping)):
+        raise InputError([Problem("sweep", "the parameter must be a path, or a mapping of paths to their values",
+                                  value=shown(parameter), allowed=", ".join(PARAMETER_FORMS))])
+    pairs = [(parameter, [] if values is None else values)] if isinstance(parameter, str) else list(parameter.items())
+    for path, vals in pairs:
+        if isinstance(vals, (str, bytes, bytearray, Mapping)) or not isinstance(vals, Iterable):
+            raise InputError([Problem("sweep", f"the values of {shown(path)} must be a list of numbers",
+                                      value=shown(vals))])
+    return {path: list(vals) for path, vals in pairs}
+
+
 def sweep(model: Model, parameter: "str | Mapping[str, Sequence[float]]", values: Sequence[float] | None = None, *,
           sites: Iterable[str] = ("asc_aorta",), jobs: int = 1, progress: bool = False) -> Sweep:
     """The model's periodic steady state over a grid: ``parameter`` is a path of
     ``Model.with_parameter`` (for example ``"vessel.thoracic_aorta.youngs_modulus_mpa"``) with
     its ``values``, or a mapping of several paths to their values (every combination).
     A point whose value is refused is a failed point, with the reason."""
-    grid = ({parameter: list(values) if values is not None else []} if isinstance(parameter, str)
-            else {k: list(v) for k, v in parameter.items()})
+    grid = _sweep_grid(parameter, values)
     sites = list(check_sites(model, sites))
     for path in grid:
         model.check_parameter_path(path)

@@ -30,3 +30,25 @@ def test_metric_paths_of_the_physiological_model_know_its_beds():
     assert {"aorta_systolic_mmhg", "vessels.r_femoral.mean_mmhg", "valves.aortic.regurgitant_fraction",
             "incisura.depth_mmhg", "lv_ejection_fraction"} <= paper & physio
     assert "valves" not in paper and "vessels.r_femoral.node" not in paper  # a table, a name: no numbers
+
+
+def test_sweep_and_compare_arguments_of_any_shape_give_our_error():
+    """hs.sweep(m, 'heart_rate_hz', 5), a parameter that is no path and sites=5 raised raw TypeErrors
+    (nothing runs: unmarked test)."""
+    import pytest
+
+    import generator as hs
+
+    m = Model.default()
+    for call, message in (
+            (lambda: hs.sweep(m, "heart_rate_hz", 5), "sweep: the values of heart_rate_hz must be a list of numbers "
+                                                      "(value '5')"),
+            (lambda: hs.sweep(m, {"heart_rate_hz": "1,2"}), "the values of heart_rate_hz must be a list of numbers"),
+            (lambda: hs.sweep(m, 5, [1.0]), "sweep: the parameter must be a path, or a mapping of paths to their values"),
+            (lambda: hs.compare(m, m, sites=5), "sites: not a site or a list of them (value '5')"),
+            (lambda: hs.sweep(m, "heart_rate_hz", [1.0], sites=[None]),
+             "sites: unknown site (None, not a name) (value 'None'); allowed: a vessel, a bed or a periphery or lung "
+             "block")):
+        with pytest.raises(hs.InputError) as e:
+            call()
+        assert message in str(e.value)
