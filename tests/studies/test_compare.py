@@ -52,3 +52,17 @@ def test_sweep_and_compare_arguments_of_any_shape_give_our_error():
         with pytest.raises(hs.InputError) as e:
             call()
         assert message in str(e.value)
+
+
+def test_a_swept_scenario_is_read_once_as_a_scenario_is(tmp_path):
+    """sweep_scenario read the file a second time as UTF-8 without a byte-order mark: a scenario saved
+    by a Windows editor loaded, then failed with a raw TOMLDecodeError. Every point here is refused
+    (100 %), so nothing runs."""
+    from generator.studies import compare
+
+    f = tmp_path / "bom.toml"
+    f.write_bytes(b"\xef\xbb\xbf" + b'name = "x"\n[[stenosis]]\nvessel = "r_femoral"\narea_reduction_percent = 50\n')
+    result, sc = compare.sweep_scenario(Model.default(), f, [("stenosis.0.area_reduction_percent", [100.0])],
+                                        progress=False)
+    assert sc.name == "x" and len(result.rows) == 1
+    assert "'area_reduction_percent' out of range (value '100.0' %)" in result.rows[0]["error"]
