@@ -64,7 +64,10 @@ def integer_number(text: str) -> int:
 
 def kind_of(value: object) -> str:
     """What a value is, as a message says it: ``a str``, ``a list``, ``None``."""
-    return "None" if value is None else f"a {type(value).__name__}"
+    if value is None:
+        return "None"
+    name = type(value).__name__
+    return f"{'an' if name[:1].lower() in 'aeiou' else 'a'} {name}"
 
 
 def real_number(value: object) -> float:

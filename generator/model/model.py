@@ -363,7 +363,7 @@ class Model:
         r = data.MODEL_PARAMETERS["stressed_volume"]
         v = checks.positive("stressed volume", "ml", ml, "ml")
         if not r.contains(v):
-            raise InputError([Problem("model change", "stressed volume out of range", value=f"{v:g}", unit="ml",
+            raise InputError([Problem("model change", "stressed volume out of range", value=shown(ml), unit="ml",
                                       allowed=r.text())])
         params = dict(self.data.parameters)
         params["stressed_volume"] = dataclasses.replace(params["stressed_volume"], value=v, source="changed in the model")

@@ -132,3 +132,8 @@ def test_a_waveform_csv_holds_ascii_decimals_only(cell):
     assert Waveforms.from_csv(good).series["asc_aorta"].tolist() == [80.0, 120.0, 80.0]
     with pytest.raises(SimulationError, match="the waveform CSV holds a cell that is not an ASCII decimal number"):
         Waveforms.from_csv(good.replace("120", cell))
+
+
+def test_what_a_value_is_reads_as_english():
+    assert [numbers.kind_of(v) for v in (1, "x", [1], None, ..., {1: 2})] == [
+        "an int", "a str", "a list", "None", "an ellipsis", "a dict"]

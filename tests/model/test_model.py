@@ -64,6 +64,7 @@ def test_api_values_follow_one_rule_real_numbers_accepted():
      "option --compartments: compartment count not a whole number (a float) (value '2.0')"),
     (lambda m: m.with_options(compartments_for=5), "option --compartments-for: not a list of (vessel, count) pairs"),
     (lambda m: m.with_parameter(5, 1.0), "unknown parameter path (value '5')"),
+    (lambda m: m.with_stressed_volume(1e-320), "stressed volume out of range (value '1e-320' ml)"),  # as given
 ])
 def test_api_values_follow_one_rule_others_refused_by_name(call, message):
     """Each raised a raw TypeError or ValueError, or said nothing of the type, before."""
