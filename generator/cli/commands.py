@@ -175,6 +175,8 @@ def cmd_cohort(args: argparse.Namespace) -> int:
     c = cohort.load(args.cohort)
     out = args.results or Path("results") / "cohort" / Path(args.cohort).stem
     result = cohort.run(c, out, ex, fmt=args.format, figures=not args.no_figures, progress=True)
+    for line in result.recomputed:  # parts found in the folder that were not this study's
+        print(f"hemospice: {line}", file=sys.stderr)
     unsteady = sum(1 for r in result.failures if r["error"] == cohort.UNSTEADY)
     print(f"{len(result.rows)} subjects in {result.elapsed_s:.1f} s on the {result.engine} engine; "
           f"{len(result.failures) - unsteady} failed, {unsteady} without a periodic steady state (their last beat kept)")

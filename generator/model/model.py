@@ -24,7 +24,7 @@ from typing import Iterable, Mapping
 from generator import resources
 from generator.errors import InputError, Problem, suggest
 from generator.io.ranges import Range
-from generator.model import data, heart, units, variants
+from generator.model import data, heart, provenance, units, variants
 from generator.model.data import VALVES, Block, DataSet, Vessel
 from generator.model.options import DEFAULT_VALVE_SET, Options
 
@@ -203,6 +203,11 @@ class Model:
     def identity(self) -> str:
         """The name of its committed netlist, stored periodic state and default step (``Variant.identity``)."""
         return self.variant.identity(self.options.convention)
+
+    def fingerprint(self, **run) -> dict:
+        """What made a result of this model (``generator.model.provenance``): its data files by content
+        hash, its content and changes, its options, the code; ``run``: how it is simulated or studied."""
+        return provenance.fingerprint(self, **run)
 
     @property
     def default_steps_per_beat(self) -> int:

@@ -20,11 +20,15 @@ Files of a results set (docs/summary-schema.md):
     deck.cir            the model started from the periodic state found (IC= values): every
                         beat it simulates is the steady beat
     ngspice.log         the simulator's log of the final run (ngspice command-line backend)
+    provenance.json     what made it (``Solution.fingerprint``, ``generator.model.provenance``): the
+                        code, every data file by content hash, the model's content and changes, the
+                        options and how it was run; its digest also heads MANIFEST.txt
     *.png               figures (``generator.results.plots.FIGURES``)
 """
 
 from __future__ import annotations
 
+import json
 import tempfile
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -33,7 +37,7 @@ import numpy as np
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io.files import atomic_write_text, move_in, number, staging
-from generator.model import periodic_state, units, variants
+from generator.model import periodic_state, provenance, units, variants
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist import assemble, compartments
@@ -48,7 +52,8 @@ from generator.simulation import steady
 KEEP_BEATS = 2
 MANIFEST = "MANIFEST.txt"
 # every file a results set may hold: what a save does not write again is removed
-RESULT_FILES = frozenset({"summary.json", "waveforms.csv", "deck.cir", "ngspice.log", MANIFEST,
+PROVENANCE = "provenance.json"
+RESULT_FILES = frozenset({"summary.json", "waveforms.csv", "deck.cir", "ngspice.log", MANIFEST, PROVENANCE,
                           "right_ventricle.png", "left_ventricle.png", "ascending_aorta.png", "pressure_path.png",
                           "terminal_flows.png", "aortic_root.png", "paths.png", "flow_shares.png", "pv_loop.png"})
 
@@ -194,6 +199,15 @@ class Solution:
     summary: dict
     beats: results.Waveforms  # the last KEEP_BEATS beats, on the simulator's time points, from 0 s
     steady: steady.SteadyState
+    provenance_json: str = ""  # the fingerprint taken when it was simulated (JSON text; ``fingerprint``)
+
+    @property
+    def fingerprint(self) -> dict:
+        """What made this solution (``generator.model.provenance``): taken by ``simulate`` before it ran;
+        a Solution made otherwise: its model's, with the backend and step of its summary."""
+        s = self.summary
+        return json.loads(self.provenance_json) if self.provenance_json else self.model.fingerprint(
+            backend=s.get("backend"), steps_per_beat=s.get("steps_per_beat"))
 
     @property
     def layout(self) -> Layout:
@@ -317,6 +331,7 @@ class Solution:
         from generator._version import __version__
 
         lines = [f"hemospice {__version__} results set",
+                 f"fingerprint: {self.fingerprint['digest']} ({PROVENANCE})",
                  f"model: {self.model.variant.name}, convention {s['convention']}, valve set {s['valve_set']}, "
                  f"backend {s['backend']}, steps per beat {s['steps_per_beat']}",
                  *(f"model change: {c}" for c in self.model.changes),
@@ -339,7 +354,7 @@ class Solution:
         folder = Path(folder)
         with staging(folder, "results folder") as stage:
             files = {"summary.json": metrics.summary_json(self.summary), "waveforms.csv": self.beats.to_csv(),
-                     "deck.cir": self.deck(folder)}
+                     "deck.cir": self.deck(folder), PROVENANCE: provenance.text(self.fingerprint)}
             if self.steady.log:
                 files["ngspice.log"] = self.steady.log
             for name, text in files.items():
@@ -404,11 +419,13 @@ def simulate(model: Model, *, backend: str = "ngspice", steps_per_beat: int | No
         raise InputError([Problem("simulate", "expects a generator.Model (for example Model.default())",
                                   value=type(model).__name__)])
     steps = Experiment(steady.FIRST_RUN_BEATS, steps_per_beat).steps(model.default_steps_per_beat)
+    fp = model.fingerprint(backend=backend, steps_per_beat=steps, start=provenance.start_kind(start),
+                           tolerance=tolerance, max_runs=max_runs)  # the data files as they are now
     with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
         ss = steady.solve(model, Path(tmp) / "work", steps, backend, timeout_s=timeout_s, progress=progress,
                           start=start, tolerance=tolerance, max_runs=max_runs)
     summary, keep = summarise(ss, model, backend, steps)
-    return Solution(model, summary, keep, ss)
+    return Solution(model, summary, keep, ss, provenance.text(fp))
 
 
 KEY_ROWS = (

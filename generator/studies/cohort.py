@@ -37,14 +37,17 @@ by the inverse distribution function of the truncated distribution (``scipy.stat
 subject's values depend on the seed and the file alone. Output (``--results``, default
 ``results/cohort/<file stem>/``): ``cohort.parquet`` (or ``.csv``), one row per subject: its
 inputs, its summary metrics (``COHORT_METRICS``), ``steady_state``, ``error`` (empty, or why it
-failed) and ``wall_s`` (the only column that differs between runs); ``cohort.png``.
-Chunks are written to ``parts/`` as they finish (Parquet, atomically); a rerun of the same file
-skips finished chunks, so an interrupted study resumes where it stopped.
+failed) and ``wall_s`` (the only column that differs between runs); ``cohort.png``;
+``provenance.json`` (the study's fingerprint: code, data files by content hash, options, cohort file,
+seed, and each part's subjects and draws; ``generator.model.provenance``).
+Chunks are written to ``parts/`` as they finish (Parquet, atomically, each with its fingerprint); a
+rerun of the same study skips finished chunks, so an interrupted study resumes where it stopped. A
+rerun whose fingerprint differs (a data file edited, another seed or hemospice) is refused and names
+the difference; a part that is not this study's is run again (``generator.studies.cohort_parts``).
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
@@ -55,12 +58,12 @@ from pathlib import Path
 
 import numpy as np
 
-from generator._version import __version__
 from generator.errors import HemospiceError, InputError, Problem
-from generator.io.files import atomic_write_bytes, atomic_write_text, publish
+from generator.io.files import publish
 from generator.model.model import Model
 from generator.simulation.solution import simulate
 from generator.run import executor as executors
+from generator.studies import cohort_parts
 from generator.studies.compare import sweep_csv
 from generator.studies.cohort_file import (  # noqa: F401 (the cohort file's reader and records, named here too)
     apply, canonical_path, Cohort, DISTRIBUTIONS, FACTOR_PATHS, FileChecks, load, MAX_SUBJECTS, MIN_MASS,
@@ -120,10 +123,11 @@ def _metric(summary: dict, path: str):
 
 def run_chunk(task: tuple) -> list[dict]:
     """Simulate one chunk of subjects (in a worker): their rows, failures included. ``task`` is
-    (model name, subjects) or (model name, subjects, metric key paths)."""
-    model_name, subjects = task[0], task[1]
+    (model, subjects) or (model, subjects, metric key paths); the model is the study's base ``Model``
+    (the one the study's fingerprint is of: a worker does not read the data files again) or a name."""
+    model, subjects = task[0], task[1]
     metrics = tuple(task[2]) if len(task) > 2 else COHORT_METRICS
-    base = Model.named(model_name)
+    base = Model.named(model) if isinstance(model, str) else model
     rows = []
     for s in subjects:
         row = dict(s)
@@ -152,69 +156,61 @@ def run_chunk(task: tuple) -> list[dict]:
     return rows
 
 
-def run_subjects(model_name: str, subjects: list[dict], chunk_subjects: int, source_text: str,
+def run_subjects(model: Model | str, subjects: list[dict], chunk_subjects: int, source_text: str,
                  folder: Path | str | None, ex: executors.Executor | None, progress: bool = False,
-                 metrics: tuple[str, ...] = COHORT_METRICS) -> list[dict]:
-    """Every subject's row, sorted by subject: chunks on ``ex``; each finished chunk written to
-    ``folder/parts`` at once, and chunks found there (of the same study file and hemospice
-    version) not run again."""
+                 metrics: tuple[str, ...] = COHORT_METRICS, seed: int | None = None,
+                 recomputed: list[str] | None = None) -> list[dict]:
+    """Every subject's row, sorted by subject: chunks on ``ex``, every chunk of the one base ``model``
+    (a name: loaded once, here); each finished chunk written to ``folder/parts`` at once with its
+    fingerprint, and chunks found there not run again where their fingerprint is this study's
+    (``generator.studies.cohort_parts``: a changed study refused, a foreign part run again and the
+    reason appended to ``recomputed``)."""
     ex = ex or executors.LocalExecutor(1)
-    chunks = [(model_name, subjects[i: i + chunk_subjects], tuple(metrics))
+    base = Model.named(model) if isinstance(model, str) else model
+    chunks = [(base, subjects[i: i + chunk_subjects], tuple(metrics))
               for i in range(0, len(subjects), chunk_subjects)]
     done: dict[int, list[dict]] = {}
     # "x/../y" normalised: mkdir would make x on its way, and only the folders listed in made are removed
     folder = Path(os.path.abspath(folder)) if folder is not None else None
     parts = folder / "parts" if folder is not None else None
     made = []  # folders this call made: removed again if nothing was written into them
+    store = None
     if parts is not None:
         made = [d for d in (*reversed(folder.parents), folder, parts) if not d.exists()]
         try:
             parts.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise HemospiceError(f"cannot make the parts folder {parts}: {exc.strerror or exc}") from None
-        stamp = parts / "COHORT"
-        if stamp.exists() and not stamp.is_file():
-            raise HemospiceError(f"{stamp} is not a file: remove it")
-        fingerprint = hashlib.sha256((source_text + __version__).encode()).hexdigest()[:16]
-        if stamp.exists() and stamp.read_text().strip() != fingerprint:
-            raise HemospiceError(f"{parts} holds chunks of another cohort file or hemospice version: remove it, "
-                                 "or write this cohort elsewhere (--results)")
-        atomic_write_text(stamp, fingerprint + "\n")
-        for i in range(len(chunks)):
-            f = parts / f"chunk-{i:05d}.parquet"
-            if f.is_file():
-                try:
-                    rows = _read_parquet(f)
-                except Exception:  # a part cut short: run it again
-                    rows = None
-                # a part is reused only when it holds exactly its own subjects
-                if rows is not None and [r.get("subject") for r in rows] == [x["subject"] for x in chunks[i][1]]:
-                    done[i] = rows
-                else:
-                    f.unlink()
-            elif f.exists():
-                raise HemospiceError(f"{f} is not a file: remove it")
+        store = cohort_parts.Parts(parts, cohort_parts.study_fingerprint(base, source_text, seed, chunk_subjects,
+                                                                          tuple(metrics)))
+        for i, chunk in enumerate(chunks):
+            rows = store.reuse(i, chunk[1])
+            if rows is not None:
+                done[i] = rows
+        if recomputed is not None:
+            recomputed.extend(store.recomputed)
     start = time.perf_counter()
-    failed = sum(1 for rows in done.values() for r in rows if r["error"])
-    finished = sum(len(rows) for rows in done.values())
+    count = {"finished": sum(len(rows) for rows in done.values()), "failed": 0, "unsteady": 0}
+    for rows in done.values():
+        _count(count, rows)
 
     def on_done(i: int, rows: list[dict]) -> None:
-        nonlocal failed, finished
         if i in done:  # a chunk run twice (a retried task): the first result stands
             return
         done[i] = rows
-        if parts is not None:
-            atomic_write_bytes(parts / f"chunk-{i:05d}.parquet", _parquet_bytes(rows))
-        finished += len(rows)
-        failed += sum(1 for r in rows if r["error"])
-        executors.show(executors.progress_line(finished, failed, len(subjects), time.perf_counter() - start), progress)
+        if store is not None:
+            store.write(i, chunks[i][1], rows)
+        count["finished"] += len(rows)
+        _count(count, rows)
+        executors.show(executors.progress_line(count["finished"], count["failed"], len(subjects),
+                                               time.perf_counter() - start, unsteady=count["unsteady"]), progress)
 
     todo = [i for i in range(len(chunks)) if i not in done]
     try:
         ex.run(run_chunk, [chunks[i] for i in todo], lambda k, rows: on_done(todo[k], rows))
     except BaseException:  # no chunk finished (a scheduler that cannot be reached): leave nothing behind
         if made and not done:
-            (parts / "COHORT").unlink(missing_ok=True)
+            (parts / cohort_parts.STAMP).unlink(missing_ok=True)
             for d in reversed(made):
                 try:
                     d.rmdir()
@@ -226,6 +222,15 @@ def run_subjects(model_name: str, subjects: list[dict], chunk_subjects: int, sou
     return sorted((r for rs in done.values() for r in rs), key=lambda r: r["subject"])
 
 
+def _count(count: dict, rows: list[dict]) -> None:
+    """Failed and unsteady subjects counted apart, as the summary line counts them."""
+    for r in rows:
+        if r["error"] == UNSTEADY:
+            count["unsteady"] += 1
+        elif r["error"]:
+            count["failed"] += 1
+
+
 @dataclass
 class CohortResult:
     cohort: Cohort
@@ -233,6 +238,7 @@ class CohortResult:
     folder: Path | None
     elapsed_s: float
     engine: str
+    recomputed: tuple[str, ...] = ()  # parts found in the folder but run again, and why (cohort_parts)
 
     @property
     def failures(self) -> list[dict]:
@@ -244,40 +250,51 @@ class CohortResult:
         return pd.DataFrame(self.rows)
 
 
-def _parquet_bytes(rows: list[dict]) -> bytes:
-    import io
-
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    buf = io.BytesIO()
-    pq.write_table(pa.Table.from_pylist(rows), buf)
-    return buf.getvalue()
+def _parquet_bytes(rows: list[dict], fingerprint: dict | None = None) -> bytes:
+    return cohort_parts.parquet_bytes(rows, fingerprint)
 
 
 def _read_parquet(path: Path) -> list[dict]:
-    import pyarrow.parquet as pq
-
-    return pq.read_table(path).to_pylist()
+    return cohort_parts.read_part(path)[0]
 
 
 def run(cohort: Cohort | Path | str, folder: Path | str | None = None, ex: executors.Executor | None = None,
-        fmt: str = "parquet", figures: bool = True, progress: bool = False) -> CohortResult:
-    """Simulate every subject (resuming from ``folder/parts``) and write the table."""
+        fmt: str = "parquet", figures: bool = True, progress: bool = False, model: Model | None = None) -> CohortResult:
+    """Simulate every subject (resuming from ``folder/parts`` what matches this study's fingerprint)
+    and write the table and ``provenance.json`` (what made it). ``model``: the base model (default:
+    the cohort file's named model, loaded once here); it must be of the file's model."""
     c = cohort if isinstance(cohort, Cohort) else load(cohort)
     folder = Path(os.path.abspath(folder)) if folder is not None else None  # as run_subjects: no stray "x" of x/..
     if fmt not in ("parquet", "csv"):
         raise InputError([Problem("option --format", "unknown table format", value=str(fmt), allowed="parquet, csv")])
+    base = model if model is not None else Model.named(c.model)
+    if base.variant.name != c.model:
+        raise InputError([Problem(c.file, "the base model is not the cohort file's model", column="model",
+                                  value=base.variant.name, allowed=c.model)])
     ex = ex or executors.LocalExecutor(1)
     start = time.perf_counter()
-    rows = run_subjects(c.model, sample(c), c.chunk_subjects, c.text, folder, ex, progress)
-    result = CohortResult(c, rows, Path(folder) if folder is not None else None, time.perf_counter() - start, ex.name)
+    again: list[str] = []
+    subjects = sample(c)
+    rows = run_subjects(base, subjects, c.chunk_subjects, c.text, folder, ex, progress, seed=c.seed, recomputed=again)
+    result = CohortResult(c, rows, Path(folder) if folder is not None else None, time.perf_counter() - start, ex.name,
+                          tuple(again))
     if folder is not None:
-        files = {f"cohort.{fmt}": _parquet_bytes(rows) if fmt == "parquet" else sweep_csv(rows, digits=9).encode()}
+        prov = provenance_json(base, c, subjects)
+        files = {f"cohort.{fmt}": _parquet_bytes(rows, json.loads(prov)) if fmt == "parquet"
+                 else sweep_csv(rows, digits=9).encode(), "provenance.json": prov.encode()}
         if figures:
             files["cohort.png"] = figure(result)
-        publish(Path(folder), files, stale=frozenset({"cohort.parquet", "cohort.csv", "cohort.png"}))
+        publish(Path(folder), files,
+                stale=frozenset({"cohort.parquet", "cohort.csv", "cohort.png", "provenance.json"}))
     return result
+
+
+def provenance_json(base: Model, c: Cohort, subjects: list[dict]) -> str:
+    """What made a cohort's table: the study's fingerprint and each part's (its subjects and draws)."""
+    study = cohort_parts.study_fingerprint(base, c.text, c.seed, c.chunk_subjects, COHORT_METRICS)
+    parts = [cohort_parts.part_fingerprint(study, subjects[i: i + c.chunk_subjects])
+             for i in range(0, len(subjects), c.chunk_subjects)]
+    return json.dumps({"study": study, "parts": parts}, indent=1, sort_keys=True) + "\n"
 
 
 def figure(result: CohortResult) -> bytes:

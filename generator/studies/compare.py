@@ -31,7 +31,7 @@ from typing import Iterable, Mapping, Sequence
 from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io.files import atomic_write_text, publish
 from generator.io.ranges import count_range
-from generator.model import scenario
+from generator.model import provenance, scenario
 from generator.model.model import Model
 from generator.results import metrics
 from generator.simulation.solution import Solution, metric_paths, simulate
@@ -117,6 +117,11 @@ class Comparison:
     def table(self) -> str:
         return table({"rows": self.rows})
 
+    @property
+    def fingerprint(self) -> dict:
+        """What made each side (``Solution.fingerprint``): {"base": ..., "scenario": ...}."""
+        return {"base": self.base.fingerprint, "scenario": self.changed.fingerprint}
+
     def save(self, folder: Path | str, figures: bool = True, extra: dict[str, str] | None = None) -> Path:
         """comparison.csv, summary_base.json, summary_scenario.json (and comparison.png), as one unit."""
         import tempfile
@@ -124,7 +129,8 @@ class Comparison:
         folder = Path(folder)
         out = {"comparison.csv": rows_csv(self.rows).encode(),
                "summary_base.json": metrics.summary_json(self.base.summary).encode(),
-               "summary_scenario.json": metrics.summary_json(self.changed.summary).encode()}
+               "summary_scenario.json": metrics.summary_json(self.changed.summary).encode(),
+               "provenance.json": provenance.text(self.fingerprint).encode()}
         out.update({k: v.encode() for k, v in (extra or {}).items()})
         if figures:
             with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
@@ -235,7 +241,8 @@ def set_path(raw: dict, path: str, value: float) -> dict:
 def _point(model: Model) -> dict:
     """One sweep point, in a worker process: its summary or its error."""
     try:
-        return {"summary": simulate(model).summary, "error": ""}
+        sol = simulate(model)
+        return {"summary": sol.summary, "error": "", "fingerprint": sol.fingerprint}
     except HemospiceError as exc:
         return {"summary": None, "error": str(exc).replace("\n", " ")}
     except Exception as exc:  # a failed point is reported, the rest still completes
@@ -250,6 +257,7 @@ class Sweep:
     rows: list[dict]
     elapsed_s: float
     jobs: int
+    fingerprints: tuple[dict | None, ...] = ()  # each point's (Solution.fingerprint; None: it did not run)
 
     @property
     def failed(self) -> list[dict]:
@@ -273,7 +281,9 @@ class Sweep:
         folder = Path(folder)
         with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
             sweep_figure(self.rows, [(p, None) for p in self.parameters], Path(tmp) / "sweep.png", title)
-            publish(folder, {"sweep.csv": self.to_csv().encode(), "sweep.png": (Path(tmp) / "sweep.png").read_bytes()})
+            prov = dict(provenance.shared(list(self.fingerprints)), parameters=list(self.parameters))
+            publish(folder, {"sweep.csv": self.to_csv().encode(), "sweep.png": (Path(tmp) / "sweep.png").read_bytes(),
+                             "provenance.json": provenance.text(prov).encode()})
         return folder
 
 
@@ -319,7 +329,7 @@ def run_points(points: list[tuple[tuple[float, ...], "Model | str"]], parameters
             row[f"{site}_flow_ml_s"] = s["vessels"][site].get("mean_flow_ml_s", "") if s else ""
         row["error"] = r["error"]
         rows.append(row)
-    return Sweep(tuple(parameters), rows, elapsed, jobs)
+    return Sweep(tuple(parameters), rows, elapsed, jobs, tuple(outcome[i].get("fingerprint") for i in range(len(points))))
 
 
 def _grid(parameters: Mapping[str, Sequence[float]]) -> list[tuple[float, ...]]:

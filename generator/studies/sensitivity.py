@@ -41,10 +41,11 @@ import numpy as np
 from generator.io import tomlfile
 from generator.errors import HemospiceError, suggest
 from generator.io.files import publish
+from generator.model import provenance
 from generator.model.model import Model
 from generator.simulation.solution import metric_paths, null_or_yes_no_paths
 from generator.studies import cohort as cohorts
-from generator.studies import cohort_file
+from generator.studies import cohort_file, cohort_parts
 from generator.run import executor as executors
 
 TOP_KEYS = {"name", "note", "model", "method", "samples", "seed", "chunk_subjects", "outputs", "parameter"}
@@ -200,7 +201,8 @@ def run(study: Study | Path | str, folder: Path | str | None = None, ex: executo
     x = sample(s)
     subjects = [{"subject": i, **{p[0]: float(v) for p, v in zip(s.parameters, row)}} for i, row in enumerate(x)]
     start = time.perf_counter()
-    rows = cohorts.run_subjects(s.model, subjects, s.chunk_subjects, s.text, folder, ex, progress, s.outputs)
+    base = Model.named(s.model)  # loaded once: every run of the one model the fingerprint is of
+    rows = cohorts.run_subjects(base, subjects, s.chunk_subjects, s.text, folder, ex, progress, s.outputs, seed=s.seed)
     # a run that did not meet the steady criterion keeps the metrics of its last beat (counted and
     # reported with its largest beat-to-beat change); a run without metrics stops the analysis
     failed = [r for r in rows if r["error"] and r["error"] != cohorts.UNSTEADY]
@@ -228,7 +230,9 @@ def run(study: Study | Path | str, folder: Path | str | None = None, ex: executo
         bad = [o for o, y in outputs.items() if not np.all(np.isfinite(y))]
         raise HemospiceError(f"{', '.join(bad)}: not a number in some run (null in summary.json): choose other outputs")
     if folder is not None:
-        files = {"indices.csv": result.table().encode(), "runs.parquet": cohorts._parquet_bytes(rows)}
+        prov = cohort_parts.study_fingerprint(base, s.text, s.seed, s.chunk_subjects, tuple(s.outputs))
+        files = {"indices.csv": result.table().encode(), "runs.parquet": cohorts._parquet_bytes(rows, prov),
+                 "provenance.json": provenance.text(prov).encode()}
         if figures:
             files["sensitivity.png"] = figure(result)
         publish(Path(folder), files)

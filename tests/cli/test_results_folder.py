@@ -47,7 +47,7 @@ def test_results_set_is_one_run_whole(tmp_path):
     assert not list(out.glob("*.png"))
     manifest = (out / "MANIFEST.txt").read_text()
     listed = {line.split()[-1] for line in manifest.split("files (SHA-256):\n", 1)[1].splitlines()}
-    assert listed == {"summary.json", "waveforms.csv", "deck.cir", "ngspice.log"}
+    assert listed == {"summary.json", "waveforms.csv", "deck.cir", "ngspice.log", "provenance.json"}
     # a folder where a file should go: refused before anything moves
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     (out / "pressure_path.png").mkdir()

@@ -1,0 +1,126 @@
+"""Provenance that cannot mix: a cohort's parts carry the fingerprint of what made them; a resume of a
+changed study is refused and names the change, a part of another run is run again, and the progress
+line counts failed and unsteady subjects as the summary does."""
+
+import json
+import shutil
+
+import pytest
+
+from generator import cli
+from generator.errors import InputError
+from generator.model import provenance, variants
+from generator.model.model import Model
+from generator.run import executor
+from generator.studies import cohort, cohort_parts
+from conftest import ROOT
+from simulators import require_ngspice
+
+TINY = """name = "tiny"
+model = "paper"
+subjects = {n}
+seed = {seed}
+chunk_subjects = 1
+[[parameter]]
+path = "heart_rate_hz"
+distribution = "uniform"
+low = 1.0
+high = 1.4
+source = "assumed, for a test"
+"""
+
+
+def tiny(folder, n=2, seed=7):
+    folder.mkdir(parents=True, exist_ok=True)
+    f = folder / "c.toml"
+    f.write_text(TINY.format(n=n, seed=seed))
+    return f
+
+
+def _from_copy(monkeypatch, data):
+    """Every named model read from the copy ``data`` of the shipped data folder."""
+    monkeypatch.setattr(Model, "named", classmethod(lambda cls, name, **o: cls.of_variant(variants.named(name),
+                                                                                          data, **o)))
+
+
+def _edit_arteriole_resistance(blocks_csv):
+    lines = blocks_csv.read_text().splitlines(keepends=True)
+    header = lines[0].rstrip("\n").split(",")
+    col = header.index("r_pa_s_per_ml")
+    for k, line in enumerate(lines):
+        cells = line.split(",")
+        if cells[0] == "arterioles":
+            cells[col] = repr(float(cells[col]) * 1.2)
+            lines[k] = ",".join(cells)
+    blocks_csv.write_text("".join(lines))
+
+
+@pytest.mark.simulator
+def test_a_resume_after_a_data_file_changed_is_refused_and_names_the_file(tmp_path, monkeypatch):
+    require_ngspice()
+    data = tmp_path / "data"
+    shutil.copytree(ROOT / "data", data)
+    _from_copy(monkeypatch, data)
+    f = tiny(tmp_path)
+    out = tmp_path / "out"
+    cohort.run(f, out, figures=False)
+    (out / "parts" / "chunk-00001.parquet").unlink()  # as if the first run had been stopped after one subject
+    _edit_arteriole_resistance(data / "blocks.csv")  # a calibrate --write between the runs
+    with pytest.raises(InputError) as err:
+        cohort.run(f, out, figures=False)
+    msg = str(err.value)
+    assert f"data file {data / 'blocks.csv'} changed" in msg, msg
+    assert "resuming would mix them with this run's; write this cohort elsewhere (--results) or remove" in msg
+    assert "vessels.csv" not in msg  # only what changed is named
+    assert not (out / "parts" / "chunk-00001.parquet").exists()  # nothing run of the new data
+    # the CLI: the same words, exit 2 (bad input)
+    assert cli.main(["cohort", str(f), "--results", str(out), "--jobs", "1", "--no-figures"]) == 2
+
+
+@pytest.mark.simulator
+def test_a_part_of_a_seed_8_run_in_a_seed_7_folder_is_run_again_and_said_why(tmp_path, capsys):
+    require_ngspice()
+    f7, f8 = tiny(tmp_path / "s7", seed=7), tiny(tmp_path / "s8", seed=8)
+    seven = cohort.run(f7, tmp_path / "r7", figures=False)
+    eight = cohort.run(f8, tmp_path / "r8", figures=False)
+    assert seven.rows[0]["heart_rate_hz"] != eight.rows[0]["heart_rate_hz"]
+    shutil.copy(tmp_path / "r8" / "parts" / "chunk-00000.parquet", tmp_path / "r7" / "parts" / "chunk-00000.parquet")
+    again = cohort.run(f7, tmp_path / "r7", figures=False)
+    assert cohort.same_table(again.rows, seven.rows)  # subject 0 of seed 7, not of seed 8
+    assert again.recomputed == ("chunk-00000.parquet run again: seed 8 vs 7; made by another study (its cohort "
+                                "file, data, options or code)",)
+    # the part written again is seed 7's; a third run reuses both parts and says nothing
+    third = cohort.run(f7, tmp_path / "r7", figures=False)
+    assert third.recomputed == () and cohort.same_table(third.rows, seven.rows)
+    # the CLI says which part it ran again, and why
+    shutil.copy(tmp_path / "r8" / "parts" / "chunk-00000.parquet", tmp_path / "r7" / "parts" / "chunk-00000.parquet")
+    assert cli.main(["cohort", str(f7), "--results", str(tmp_path / "r7"), "--jobs", "1", "--no-figures"]) == 0
+    assert "chunk-00000.parquet run again: seed 8 vs 7" in capsys.readouterr().err
+    # the whole run's provenance: the study's fingerprint and each part's draws
+    prov = json.loads((tmp_path / "r7" / "provenance.json").read_text())
+    assert prov["study"]["cohort"]["seed"] == 7 and [p["subjects"] for p in prov["parts"]] == [[0], [1]]
+    assert prov["study"]["data"]["blocks"]["file"] == "blocks.csv"
+
+
+def test_a_stamp_of_another_seed_is_refused_by_the_seed():
+    base = Model.named("paper")
+    seven = cohort_parts.study_fingerprint(base, TINY.format(n=2, seed=7), 7, 1, cohort.COHORT_METRICS)
+    eight = cohort_parts.study_fingerprint(base, TINY.format(n=2, seed=8), 8, 1, cohort.COHORT_METRICS)
+    assert provenance.differences(eight, seven) == ["file_sha256 differs", "seed 8 vs 7"]
+    assert provenance.differences(seven, seven) == []
+    # deterministic: the same study, the same fingerprint
+    assert cohort_parts.study_fingerprint(Model.named("paper"), TINY.format(n=2, seed=7), 7, 1,
+                                          cohort.COHORT_METRICS) == seven
+
+
+def test_the_progress_line_counts_unsteady_subjects_apart_as_the_summary_does(monkeypatch, capsys):
+    class Unsteady:
+        summary = {"aorta_mean_mmhg": 90.0, "steady_state": False, "max_beat_change_mmhg": 3.0}
+
+    monkeypatch.setattr(cohort, "simulate", lambda m: Unsteady())
+    subjects = [{"subject": i, "heart_rate_hz": 1.2} for i in range(3)]
+    rows = cohort.run_subjects("paper", subjects, 1, "x", None, executor.LocalExecutor(1), progress=True,
+                               metrics=("aorta_mean_mmhg",))
+    assert [r["error"] for r in rows] == [cohort.UNSTEADY] * 3
+    err = capsys.readouterr().err
+    assert "3/3 done, 0 failed, 3 unsteady, 0 remaining" in err, err
