@@ -50,7 +50,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                    progress=True)
     sol.save(args.results, figures=not args.no_figures)
     print(key_table(sol.summary, _target_bands(sol.summary)))
-    print(f"results in {args.results}: summary.json, waveforms.csv, deck.cir"
+    print(f"results in {args.results}: summary.json, waveforms.csv, deck.cir, provenance.json"
           + (", figures (*.png)" if not args.no_figures else ""))
     if not sol.summary["steady_state"]:
         print(f"hemospice: warning: the periodic steady state was not reached (largest beat-to-beat change "
@@ -180,7 +180,7 @@ def cmd_cohort(args: argparse.Namespace) -> int:
     unsteady = sum(1 for r in result.failures if r["error"] == cohort.UNSTEADY)
     print(f"{len(result.rows)} subjects in {result.elapsed_s:.1f} s on the {result.engine} engine; "
           f"{len(result.failures) - unsteady} failed, {unsteady} without a periodic steady state (their last beat kept)")
-    print(f"results in {out}: cohort.{args.format}" + ("" if args.no_figures else ", cohort.png") + ", parts/")
+    print(f"results in {out}: cohort.{args.format}" + ("" if args.no_figures else ", cohort.png") + ", provenance.json, parts/")
     # 1: a subject failed; 4 (as simulate): every subject ran, some without a periodic steady state
     if any(r["error"] != cohort.UNSTEADY for r in result.failures):
         return Exit.CHECK_FAILED
@@ -200,7 +200,7 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
         print(f"{o}: halving the sample moves a total-order index by at most {c['max_change']:.3f} "
               f"({c['parameter']}; its interval {c['conf']:.3f}): {'converged' if c['converged'] else 'NOT converged'}")
     print(f"{len(result.rows)} runs in {result.elapsed_s:.1f} s on the {ex.name} engine; results in {out}: "
-          "indices.csv, runs.parquet" + ("" if args.no_figures else ", sensitivity.png"))
+          "indices.csv, runs.parquet, provenance.json" + ("" if args.no_figures else ", sensitivity.png"))
     return Exit.DONE if result.converged or study.method != "sobol" else Exit.CHECK_FAILED
 
 

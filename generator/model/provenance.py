@@ -25,7 +25,6 @@ import dataclasses
 import functools
 import hashlib
 import json
-import math
 import os
 from pathlib import Path
 from typing import Any, Mapping
@@ -60,19 +59,17 @@ def code_sha256() -> str:
 
 
 def canonical(obj: Any) -> Any:
-    """``obj`` as JSON-ready data with every float exact (``float.hex``): dataclasses by their fields
-    (a ``files`` field of paths left out: where the files lie is no part of what they say), mappings in
-    their own order, sequences as lists."""
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: canonical(getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.name != "files"}
-    if isinstance(obj, Mapping):
-        return [[canonical(k), canonical(v)] for k, v in obj.items()]
+    """``obj`` as JSON-ready data, every float exact (JSON writes a float's shortest exact form):
+    dataclasses by their fields (a ``files`` field of paths left out: where the files lie is no part
+    of what they say), mappings in their own order, sequences as lists."""
+    if obj is None or isinstance(obj, (str, bool, int, float)):
+        return obj
     if isinstance(obj, (list, tuple)):
         return [canonical(x) for x in obj]
-    if isinstance(obj, bool) or obj is None or isinstance(obj, (int, str)):
-        return obj
-    if isinstance(obj, float):
-        return obj.hex() if math.isfinite(obj) else repr(obj)
+    if isinstance(obj, Mapping):
+        return [[canonical(k), canonical(v)] for k, v in obj.items()]
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: canonical(getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.name != "files"}
     if hasattr(obj, "tolist"):  # a numpy array or scalar
         return canonical(obj.tolist())
     return repr(obj)
@@ -161,8 +158,8 @@ def _comparable(node: Any) -> Any:
 
 
 def differences(stored: Mapping, current: Mapping) -> list[str]:
-    """What differs between a stored fingerprint and the current one, in words ("data file data/blocks.csv
-    changed", "seed 8 vs 7", "hemospice 0.1.0 vs 0.2.0"); empty when they match."""
+    """What differs between a stored fingerprint and the current one, in words, the stored value first
+    ("data file data/blocks.csv changed", "seed 8 vs 7", "hemospice 0.1.0 vs 0.2.0"); empty when they match."""
     if not isinstance(stored, Mapping) or stored.get("format") != current.get("format"):
         return [f"fingerprint format {stored.get('format') if isinstance(stored, Mapping) else None!r} vs "
                 f"{current.get('format')!r} (written by another hemospice)"]
@@ -206,6 +203,8 @@ def _shown(path: str) -> str:
 
 def _leaf_differences(where: str, s: Any, c: Any) -> list[str]:
     """``seed 8 vs 7``: each differing leaf by its key path (the stored value first)."""
+    if where.endswith("file_sha256") and s != c:
+        return ["cohort file changed" if where == "file_sha256" else f"{where.removesuffix('_sha256')} changed"]
     if isinstance(s, Mapping) and isinstance(c, Mapping):
         out = []
         for k in sorted(set(s) | set(c)):

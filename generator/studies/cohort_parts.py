@@ -111,7 +111,7 @@ class Parts:
                  ["its parts carry no fingerprint (written by an earlier hemospice)"])
         if diffs:
             raise InputError([Problem(str(stamp), f"{self.parts} holds chunks of another cohort file, data, options "
-                                      f"or hemospice ({'; '.join(diffs)}): resuming would mix them with this run's; "
+                                      f"or hemospice (then vs now: {'; '.join(diffs)}): resuming would mix them with this run's; "
                                       f"write this cohort elsewhere (--results) or remove {self.parts}")])
 
     def path(self, i: int) -> Path:
@@ -135,7 +135,7 @@ class Parts:
             diffs = ["its rows are not its own subjects"]
         if not diffs:
             return rows
-        self.recomputed.append(f"{f.name} run again: {'; '.join(diffs)}")
+        self.recomputed.append(f"{f.name} run again (then vs now): {'; '.join(diffs)}")
         f.unlink()
         return None
 

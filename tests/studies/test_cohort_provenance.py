@@ -69,7 +69,7 @@ def test_a_resume_after_a_data_file_changed_is_refused_and_names_the_file(tmp_pa
     with pytest.raises(InputError) as err:
         cohort.run(f, out, figures=False)
     msg = str(err.value)
-    assert f"data file {data / 'blocks.csv'} changed" in msg, msg
+    assert f"(then vs now: data file {data / 'blocks.csv'} changed)" in msg, msg
     assert "resuming would mix them with this run's; write this cohort elsewhere (--results) or remove" in msg
     assert "vessels.csv" not in msg  # only what changed is named
     assert not (out / "parts" / "chunk-00001.parquet").exists()  # nothing run of the new data
@@ -87,30 +87,39 @@ def test_a_part_of_a_seed_8_run_in_a_seed_7_folder_is_run_again_and_said_why(tmp
     shutil.copy(tmp_path / "r8" / "parts" / "chunk-00000.parquet", tmp_path / "r7" / "parts" / "chunk-00000.parquet")
     again = cohort.run(f7, tmp_path / "r7", figures=False)
     assert cohort.same_table(again.rows, seven.rows)  # subject 0 of seed 7, not of seed 8
-    assert again.recomputed == ("chunk-00000.parquet run again: seed 8 vs 7; made by another study (its cohort "
-                                "file, data, options or code)",)
+    assert again.recomputed == ("chunk-00000.parquet run again (then vs now): seed 8 vs 7; made by another study "
+                                "(its cohort file, data, options or code)",)
     # the part written again is seed 7's; a third run reuses both parts and says nothing
     third = cohort.run(f7, tmp_path / "r7", figures=False)
     assert third.recomputed == () and cohort.same_table(third.rows, seven.rows)
     # the CLI says which part it ran again, and why
     shutil.copy(tmp_path / "r8" / "parts" / "chunk-00000.parquet", tmp_path / "r7" / "parts" / "chunk-00000.parquet")
     assert cli.main(["cohort", str(f7), "--results", str(tmp_path / "r7"), "--jobs", "1", "--no-figures"]) == 0
-    assert "chunk-00000.parquet run again: seed 8 vs 7" in capsys.readouterr().err
+    assert "hemospice: chunk-00000.parquet run again (then vs now): seed 8 vs 7" in capsys.readouterr().err
     # the whole run's provenance: the study's fingerprint and each part's draws
     prov = json.loads((tmp_path / "r7" / "provenance.json").read_text())
     assert prov["study"]["cohort"]["seed"] == 7 and [p["subjects"] for p in prov["parts"]] == [[0], [1]]
     assert prov["study"]["data"]["blocks"]["file"] == "blocks.csv"
 
 
-def test_a_stamp_of_another_seed_is_refused_by_the_seed():
+def test_a_stamp_of_another_seed_or_of_an_earlier_hemospice_is_refused_by_name(tmp_path):
     base = Model.named("paper")
     seven = cohort_parts.study_fingerprint(base, TINY.format(n=2, seed=7), 7, 1, cohort.COHORT_METRICS)
     eight = cohort_parts.study_fingerprint(base, TINY.format(n=2, seed=8), 8, 1, cohort.COHORT_METRICS)
-    assert provenance.differences(eight, seven) == ["file_sha256 differs", "seed 8 vs 7"]
+    assert provenance.differences(eight, seven) == ["cohort file changed", "seed 8 vs 7"]
     assert provenance.differences(seven, seven) == []
     # deterministic: the same study, the same fingerprint
     assert cohort_parts.study_fingerprint(Model.named("paper"), TINY.format(n=2, seed=7), 7, 1,
                                           cohort.COHORT_METRICS) == seven
+    parts = tmp_path / "parts"
+    parts.mkdir()
+    cohort_parts.Parts(parts, eight)
+    with pytest.raises(InputError, match=r"holds chunks of another cohort file, data, options or hemospice \(then "
+                                         r"vs now: cohort file changed; seed 8 vs 7\)"):
+        cohort_parts.Parts(parts, seven)
+    (parts / "COHORT").write_text("0123456789abcdef\n")  # the stamp of hemospice before fingerprints
+    with pytest.raises(InputError, match=r"its parts carry no fingerprint \(written by an earlier hemospice\)"):
+        cohort_parts.Parts(parts, seven)
 
 
 def test_the_progress_line_counts_unsteady_subjects_apart_as_the_summary_does(monkeypatch, capsys):
