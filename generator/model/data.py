@@ -28,7 +28,7 @@ from pathlib import Path
 
 from generator import resources
 from generator.errors import InputError, Problem
-from generator.model import variants
+from generator.model import provenance, variants
 from generator.model.tables.tree import (  # noqa: F401 (the records and loaders, by what they read)
     RADIUS_TOLERANCE, ROOT_VESSEL, VesselRow, Vessel, VESSEL_COLUMNS, TOPOLOGY_COLUMNS, load_vessels,
     load_topology, GEOMETRY_COLUMNS, MAX_TAPER, apply_geometry, WAVE_SPEED_COLUMNS, apply_wave_speeds,
@@ -77,6 +77,8 @@ class DataSet:
     # stored periodic steady states by netlist name (paper, consistent, physiological): element
     # name -> IC (V across a capacitor, A through an inductor, in that netlist's convention)
     periodic_states: dict[str, dict[str, float]] = field(default_factory=dict)
+    # (role, SHA-256) of every file read, taken as they were read (``provenance``: the fingerprint's data)
+    file_sha256: tuple[tuple[str, str], ...] = ()
 
     def vessel(self, name: str) -> Vessel:
         for v in self.vessels:
@@ -169,4 +171,4 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
     return DataSet(tuple(tree), blood["density"].value, blood["viscosity"].value, blocks, params, beats,
                    valve_sets, {k: str(v) for k, v in files.items()},
                    variant, inertance, viscous_loss, walls, beds, elastance, groups,
-                   states)
+                   states, tuple((k, provenance.sha256_of(v)) for k, v in sorted(files.items())))

@@ -5,8 +5,8 @@ A fingerprint is a plain, JSON-ready dict with no time in it (same inputs, same 
 
     code        the hemospice version and a SHA-256 over the package's own source files
     data        every data file the model read (the physiological overlay's included), by its name
-                in the data folder and the SHA-256 of its bytes (a folder, such as the stored periodic
-                states: over its files' names and bytes)
+                in the data folder and the SHA-256 of its bytes as ``data.load`` read them (a folder,
+                such as the stored periodic states: over its files' names and bytes)
     model       the variant, the changes made to the loaded data (``Model.changes``) and a SHA-256 over
                 the model's whole content as checked (the data records in SI, the valve changes): a
                 model changed in the program (``with_*``) differs from the loaded one even where the
@@ -61,7 +61,8 @@ def code_sha256() -> str:
 def canonical(obj: Any) -> Any:
     """``obj`` as JSON-ready data, every float exact (JSON writes a float's shortest exact form):
     dataclasses by their fields (a ``files`` field of paths left out: where the files lie is no part
-    of what they say), mappings in their own order, sequences as lists."""
+    of what they say; and their hashes, which the data part holds), mappings in their own order,
+    sequences as lists."""
     if obj is None or isinstance(obj, (str, bool, int, float)):
         return obj
     if isinstance(obj, (list, tuple)):
@@ -69,7 +70,8 @@ def canonical(obj: Any) -> Any:
     if isinstance(obj, Mapping):
         return [[canonical(k), canonical(v)] for k, v in obj.items()]
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: canonical(getattr(obj, f.name)) for f in dataclasses.fields(obj) if f.name != "files"}
+        return {f.name: canonical(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+                if f.name not in ("files", "file_sha256")}
     if hasattr(obj, "tolist"):  # a numpy array or scalar
         return canonical(obj.tolist())
     return repr(obj)
@@ -89,17 +91,19 @@ def _relative_name(path: str, data_dir: str | None) -> str:
     return Path(p).name
 
 
-def data_files(files: Mapping[str, str]) -> dict[str, dict[str, str]]:
+def data_files(files: Mapping[str, str], read: Mapping[str, str] | None = None) -> dict[str, dict[str, str]]:
     """Every file a data set read, by its role (``vessels``, ``blocks``, ...): its name in the data
-    folder, its path as read (for messages) and the SHA-256 of its content now."""
+    folder, its path as read (for messages) and its SHA-256: as it was read (``read``, by role:
+    ``DataSet.file_sha256``), else of its content now."""
     root = str(Path(files["blocks"]).parent) if "blocks" in files else None
     if "blood" in files:  # blood.csv lies in the data folder itself (an overlay does not replace it)
         root = str(Path(files["blood"]).parent)
+    read = read or {}
     out = {}
     for role in sorted(files):
         path = files[role]
-        out[role] = {"file": _relative_name(path, root), "path": str(path),
-                     "sha256": sha256_of(path) if Path(path).exists() else "missing"}
+        sha = read.get(role) or (sha256_of(path) if Path(path).exists() else "missing")
+        out[role] = {"file": _relative_name(path, root), "path": str(path), "sha256": sha}
     return out
 
 
@@ -110,7 +114,7 @@ def fingerprint(model, **extra: Any) -> dict:
     out = {
         "format": FINGERPRINT_FORMAT,
         "code": {"hemospice": __version__, "source_sha256": code_sha256()},
-        "data": data_files(model.data.files),
+        "data": data_files(model.data.files, dict(model.data.file_sha256)),
         "model": {"variant": model.variant.name, "changes": list(model.changes),
                   "content_sha256": content_sha256((model.data, model.valve_series_r, model.valve_leak_r))},
         "options": {"convention": o.convention, "compartments": o.compartments,
@@ -186,8 +190,8 @@ def differences(stored: Mapping, current: Mapping) -> list[str]:
         out.append(f"model {sm.get('variant')} vs {cm.get('variant')}")
     elif sm.get("changes") != cm.get("changes"):
         out.append(f"model changes {sm.get('changes')} vs {cm.get('changes')}")
-    elif sm.get("content_sha256") != cm.get("content_sha256"):
-        out.append("the model's content (its data as checked) differs")
+    elif sm.get("content_sha256") != cm.get("content_sha256") and not any("data file" in d for d in out):
+        out.append("the model's content (its data as checked) differs")  # not from its files: changed in the program
     for key in sorted(set(stored) | set(current)):
         if key in ("format", "code", "data", "model", "digest"):
             continue

@@ -28,7 +28,6 @@ Files of a results set (docs/summary-schema.md):
 
 from __future__ import annotations
 
-import json
 import tempfile
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -199,15 +198,15 @@ class Solution:
     summary: dict
     beats: results.Waveforms  # the last KEEP_BEATS beats, on the simulator's time points, from 0 s
     steady: steady.SteadyState
-    provenance_json: str = ""  # the fingerprint taken when it was simulated (JSON text; ``fingerprint``)
+    run: tuple[tuple[str, object], ...] = ()  # how ``simulate`` ran it (backend, steps, start, ...)
 
     @property
     def fingerprint(self) -> dict:
-        """What made this solution (``generator.model.provenance``): taken by ``simulate`` before it ran;
-        a Solution made otherwise: its model's, with the backend and step of its summary."""
+        """What made this solution (``generator.model.provenance``): its model's (the data files as
+        loaded) and how it ran; a Solution made otherwise: the backend and step of its summary."""
         s = self.summary
-        return json.loads(self.provenance_json) if self.provenance_json else self.model.fingerprint(
-            backend=s.get("backend"), steps_per_beat=s.get("steps_per_beat"))
+        return self.model.fingerprint(**(dict(self.run) or {"backend": s.get("backend"),
+                                                            "steps_per_beat": s.get("steps_per_beat")}))
 
     @property
     def layout(self) -> Layout:
@@ -419,13 +418,13 @@ def simulate(model: Model, *, backend: str = "ngspice", steps_per_beat: int | No
         raise InputError([Problem("simulate", "expects a generator.Model (for example Model.default())",
                                   value=type(model).__name__)])
     steps = Experiment(steady.FIRST_RUN_BEATS, steps_per_beat).steps(model.default_steps_per_beat)
-    fp = model.fingerprint(backend=backend, steps_per_beat=steps, start=provenance.start_kind(start),
-                           tolerance=tolerance, max_runs=max_runs)  # the data files as they are now
     with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
         ss = steady.solve(model, Path(tmp) / "work", steps, backend, timeout_s=timeout_s, progress=progress,
                           start=start, tolerance=tolerance, max_runs=max_runs)
     summary, keep = summarise(ss, model, backend, steps)
-    return Solution(model, summary, keep, ss, provenance.text(fp))
+    run = (("backend", backend), ("steps_per_beat", steps), ("start", provenance.start_kind(start)),
+           ("tolerance", tolerance), ("max_runs", max_runs))
+    return Solution(model, summary, keep, ss, run)
 
 
 KEY_ROWS = (

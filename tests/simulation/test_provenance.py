@@ -33,6 +33,12 @@ def test_a_fingerprint_names_the_data_file_the_change_and_the_option_that_differ
     assert provenance.differences(m.fingerprint(backend="ngspice"),
                                   m.with_options(convention="consistent").fingerprint(backend="pyspice")) == [
         'convention "paper" vs "consistent"', 'backend "ngspice" vs "pyspice"']
+    # a model whose data were changed in the program (not through a with_* change): its content differs
+    import dataclasses
+
+    denser = dataclasses.replace(m, data=dataclasses.replace(m.data, density_kg_m3=m.data.density_kg_m3 * 1.01))
+    assert provenance.differences(m.fingerprint(), denser.fingerprint()) == [
+        "the model's content (its data as checked) differs"]
     # the physiological overlay's own files are read, and so fingerprinted
     phys = Model.physiological().fingerprint()
     assert phys["data"]["beds"]["file"] == "physiological/beds.csv" and "elastance" in phys["data"]
