@@ -28,6 +28,7 @@ from pathlib import Path
 
 from generator import resources
 from generator.errors import InputError, Problem
+from generator.io.frozen import frozen
 from generator.model import variants
 from generator.model.tables.tree import (  # noqa: F401 (the records and loaders, by what they read)
     RADIUS_TOLERANCE, ROOT_VESSEL, VesselRow, Vessel, VESSEL_COLUMNS, TOPOLOGY_COLUMNS, load_vessels,
@@ -57,7 +58,9 @@ DATA_DIR = resources.DATA_DIR
 @dataclass(frozen=True)
 class DataSet:
     """Everything the data files say, validated, in SI; no circuit choices, no scenario.
-    Immutable: a changed model is a new DataSet (``dataclasses.replace``)."""
+    Immutable all the way down: its mappings are read-only (``io.frozen.FrozenDict``, made so when
+    it is made, whatever it was given), its sequences tuples, its records frozen dataclasses; a
+    changed model is a new DataSet (``dataclasses.replace``, through ``Model.with_*``)."""
 
     vessels: tuple[Vessel, ...]  # anatomical order of topology.csv
     density_kg_m3: float
@@ -78,6 +81,13 @@ class DataSet:
     # name -> IC (V across a capacitor, A through an inductor, in that netlist's convention)
     periodic_states: dict[str, dict[str, float]] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        for name in _CONTAINERS:
+            value = getattr(self, name)
+            fixed = frozen(tuple(value) if isinstance(value, list) else value)
+            if fixed is not value:
+                object.__setattr__(self, name, fixed)
+
     def vessel(self, name: str) -> Vessel:
         for v in self.vessels:
             if v.name == name:
@@ -90,6 +100,10 @@ class DataSet:
     def terminal_vessels(self) -> list[str]:
         parents = {v.parent for v in self.vessels}
         return [v.name for v in self.vessels if v.name not in parents]
+
+
+_CONTAINERS = ("vessels", "blocks", "parameters", "beats", "valve_sets", "files", "walls", "beds", "elastance",
+               "flow_groups", "periodic_states")  # DataSet's fields that hold more than one value
 
 
 def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, vessels: Path | str | None = None,

@@ -1,7 +1,8 @@
 """``Model``: data plus circuit options, checked once when made, then passed down unchanged.
 
-A model is immutable. Every change (a stiffer aorta, a stenosis, a faster heart) is a
-method that returns a new, checked model and records the change in ``changes``:
+A model is immutable all the way down (its data's mappings read-only, ``io.frozen``). Every
+change (a stiffer aorta, a stenosis, a faster heart) is a method that returns a new, checked model
+and records the change in ``changes``:
 
     model = Model.default()                                   # data/, paper convention
     stiff = model.with_vessel("thoracic_aorta", youngs_modulus_mpa=0.8).with_heart_rate(1.5)
@@ -23,13 +24,14 @@ from typing import Iterable, Mapping
 
 from generator import resources
 from generator.errors import InputError, Problem, suggest
+from generator.io.frozen import FrozenDict, frozen
 from generator.io.ranges import Range
 from generator.model import data, heart, units, variants
 from generator.model.data import VALVES, Block, DataSet, Vessel
 from generator.model.options import DEFAULT_VALVE_SET, Options
 
 # the value of each change (``io.ranges.Range``: the one representation of a range)
-CHANGE_RANGES: dict[str, Range] = {
+CHANGE_RANGES: dict[str, Range] = FrozenDict({
     "area_reduction_percent": Range(0.0, 100.0, True, False, "%"),
     "area_increase_percent": Range(0.0, 1000.0, False, True, "%"),
     "length_fraction": Range(1e-3, 1.0, True, True),
@@ -37,10 +39,10 @@ CHANGE_RANGES: dict[str, Range] = {
     "hz": Range(0.5, 3.5, True, True, "Hz"),
     "resistance_pa_s_per_ml": Range(0.01, 1e4, True, True, "Pa s/ml"),  # below that the valve is no stenosis at all
     "leak_resistance_pa_s_per_ml": Range(1.0, 1e6, True, True, "Pa s/ml"),  # a leak of 1 Pa s/ml is a missing valve
-}
+})
 # Vessel properties a user may set (with_vessel): the vessel table's columns and their SI factor.
-VESSEL_PROPERTIES = {"area_cm2": units.M2_PER_CM2, "length_cm": units.M_PER_CM, "thickness_cm": units.M_PER_CM,
-                     "radius_cm": units.M_PER_CM, "youngs_modulus_mpa": units.PA_PER_MPA}
+VESSEL_PROPERTIES = FrozenDict({"area_cm2": units.M2_PER_CM2, "length_cm": units.M_PER_CM, "thickness_cm": units.M_PER_CM,
+                                "radius_cm": units.M_PER_CM, "youngs_modulus_mpa": units.PA_PER_MPA})
 _VESSEL_FIELDS = {"area_cm2": "area_m2", "length_cm": "length_m", "thickness_cm": "thickness_m",
                   "radius_cm": "radius_m", "youngs_modulus_mpa": "modulus_pa"}
 MODELS = variants.MODELS
@@ -114,6 +116,9 @@ class Model:
         return self.loaded if self.loaded is not None else self.data
 
     def __post_init__(self) -> None:
+        for name in ("valve_series_r", "valve_leak_r", "changes"):  # sequences given as lists: tuples
+            if not isinstance(getattr(self, name), tuple):
+                object.__setattr__(self, name, frozen(tuple(getattr(self, name))))
         problems: list[Problem] = []
         problems += self.variant.convention_problems(self.options.convention)
         names = self.vessel_names

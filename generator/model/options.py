@@ -5,13 +5,15 @@ made; ``Model`` checks the options against its data (vessel and valve-set names)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Mapping
 
 from generator.errors import InputError, Problem
+from generator.io.frozen import FrozenDict
 from generator.io.ranges import count_range
 from generator.model import units
 
 MAX_COMPARTMENTS = 1000  # per vessel; larger splits are refused (docs/input-checks.md)
-LIMITS = {"beats": count_range(1, 10_000), "steps_per_beat": count_range(20, 1_000_000)}
+LIMITS = FrozenDict({"beats": count_range(1, 10_000), "steps_per_beat": count_range(20, 1_000_000)})
 # Output step and largest time step = period / steps_per_beat; the default is the variant's
 # (``Variant.steps_per_beat``, generator/model/variants.py).
 DEFAULT_VALVE_SET = "default"
@@ -27,6 +29,9 @@ class Options:
     valve_set: str = DEFAULT_VALVE_SET
 
     def __post_init__(self) -> None:
+        pairs = self.compartments_for  # a mapping or lists given: the same pairs, as tuples (immutable)
+        pairs = pairs.items() if isinstance(pairs, Mapping) else pairs
+        object.__setattr__(self, "compartments_for", tuple(tuple(p) if isinstance(p, list) else p for p in pairs))
         units.convention(self.convention)  # raises with the valid names
         problems: list[Problem] = []
         pairs = [("--compartments", self.compartments)] + [

@@ -68,6 +68,7 @@ from pathlib import Path
 
 from generator.io import tomlfile
 from generator.errors import InputError, Problem, suggest
+from generator.io.frozen import FrozenDict
 from generator.io.ranges import Range, count_range
 from generator.model import units
 from generator.model.data import VALVES, DataSet
@@ -88,12 +89,12 @@ TABLE_KEYS = {
     "valve_regurgitation": {"valve", "leak_resistance_pa_s_per_ml"},
     "expect": {"metric", "change", "at_least_percent", "at_most_percent", "models"},
 }
-RANGES = {  # key: its Range (io/ranges.py): the model changes' own, and the scenario's
+RANGES = FrozenDict({  # key: its Range (io/ranges.py): the model changes' own, and the scenario's
     **CHANGE_RANGES,
     "compartments": count_range(1, 64),
     "at_least_percent": Range(0.0, 1e6, True, True, "%"),
     "at_most_percent": Range(0.0, 1e6, True, True, "%"),
-}
+})
 
 
 @dataclass

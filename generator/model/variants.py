@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from generator.errors import InputError, Problem, suggest
+from generator.io.frozen import ADVICE, FrozenDict, frozen
 from generator.io.ranges import Range, closed_range
 
 #: nodes the loops below share with the results layer (metrics name them)
@@ -71,17 +72,19 @@ def _return(venous_in: str) -> tuple[Step, ...]:
 
 class Variant:
     """What a model variant is made of and how its files are named. A variant is a class; its one
-    instance (``PAPER``, ``PHYSIOLOGICAL``) is what a ``DataSet`` and a ``Model`` carry."""
+    instance (``PAPER``, ``PHYSIOLOGICAL``) is what a ``DataSet`` and a ``Model`` carry. Immutable:
+    its tables (``parameters``, ``steps_per_beat``...) are read-only (``io.frozen``), made so when
+    its class is defined, and its instance takes no attribute."""
 
     name: str = ""
     description: str = ""
     overlay: str | None = None  # folder of its own data files inside the data folder
     conventions: tuple[str, ...] = ("paper", "consistent")  # the first is its default
     # default steps per beat by identity (docs/benchmark.md and docs/verification.md measure them)
-    steps_per_beat: dict[str, int] = {}
+    steps_per_beat: dict[str, int] = FrozenDict()
     loop: tuple[Step, ...] = ()
     block_rows: tuple[str, ...] = ()  # the rows of blocks.csv it needs, each exactly once
-    parameters: dict[str, Range] = {}  # model.csv: parameter -> its allowed values (io/ranges.py)
+    parameters: dict[str, Range] = FrozenDict()  # model.csv: parameter -> its allowed values (io/ranges.py)
     optional_files: tuple[str, ...] = ()  # files of its overlay it reads when they are there
     targets: str | None = None  # the file of its overlay that holds its physiological targets
     marker: str | None = None  # the overlay file whose presence makes a data folder this variant
@@ -93,6 +96,18 @@ class Variant:
     vessel_beds = False  # resistance changes act on per-bed Windkessels, not on the arteriole block
     elastance_ventricles = False  # the ventricles are time-varying elastances (contractility acts)
     deck_note: tuple[str, ...] = ()  # header lines of its decks
+
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        for name, value in list(vars(cls).items()):
+            if isinstance(value, (dict, list, set, tuple)):
+                setattr(cls, name, frozen(value))
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"a model variant is immutable ({type(self).__name__}.{name}): {ADVICE}")
+
+    def __delattr__(self, name: str) -> None:
+        self.__setattr__(name, None)
 
     @property
     def default_convention(self) -> str:
@@ -215,11 +230,11 @@ class Physiological(Variant):
 PAPER = Paper()
 PHYSIOLOGICAL = Physiological()
 DEFAULT = PAPER
-VARIANTS = {v.name: v for v in (PAPER, PHYSIOLOGICAL)}
+VARIANTS = FrozenDict({v.name: v for v in (PAPER, PHYSIOLOGICAL)})
 MODELS = tuple(VARIANTS)
 
 #: the named models with a committed netlist and a stored periodic state: identity -> (variant, convention)
-NAMED = {v.identity(c): (v, c) for v in VARIANTS.values() for c in v.conventions}
+NAMED = FrozenDict({v.identity(c): (v, c) for v in VARIANTS.values() for c in v.conventions})
 
 
 def named(name: str, where: str = "option --model") -> Variant:

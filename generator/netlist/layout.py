@@ -1,12 +1,14 @@
 """``Layout``: where things are in a built circuit, what the results layer needs to name waveforms.
 
-Built once by ``assemble.build`` from the probes its blocks return (``blocks.Built``) and frozen: a
-later change (where the initial state came from) is a new Layout (``dataclasses.replace``)."""
+Built once by ``assemble.build`` from the probes its blocks return (``blocks.Built``) and frozen all
+the way down (its mappings read-only, ``io.frozen``): a later change (where the initial state came
+from) is a new Layout (``dataclasses.replace``)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
+from generator.io.frozen import frozen
 from generator.model.variants import PAPER, Variant
 
 
@@ -32,6 +34,13 @@ class Layout:
     outlet_distance_m: dict[str, float] = field(default_factory=dict)  # vessel -> path length from the valve
     flow_groups: dict[str, tuple[str, ...]] = field(default_factory=dict)  # group -> beds or terminal vessels
     start: str = "given"  # where the ICs came from: given, known (a stored or base state), partial, mean-flow
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            fixed = frozen(value)
+            if fixed is not value:
+                object.__setattr__(self, f.name, fixed)
 
     @property
     def model(self) -> str:

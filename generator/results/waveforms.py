@@ -24,13 +24,21 @@ from generator.model import units
 from generator.netlist.circuit import GROUND, Circuit
 from generator.errors import SimulationError
 from generator.io.files import number
+from generator.io.frozen import FrozenDict, frozen_array
 from generator.io.rawfile import RawData
 
 
-@dataclass
+@dataclass(frozen=True)
 class Waveforms:
+    """Waveforms on a common time grid; immutable (its arrays ``writeable=False``, its mapping
+    read-only: ``io.frozen``); a changed set is a new Waveforms."""
+
     time_s: np.ndarray
     series: dict[str, np.ndarray]  # name -> values on time_s
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "time_s", frozen_array(np.asarray(self.time_s)))
+        object.__setattr__(self, "series", FrozenDict({k: frozen_array(np.asarray(v)) for k, v in self.series.items()}))
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.series[name]

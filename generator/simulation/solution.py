@@ -33,6 +33,7 @@ import numpy as np
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io.files import atomic_write_text, move_in, number, staging
+from generator.io.frozen import digest as sha256_of, frozen
 from generator.model import periodic_state, units, variants
 from generator.model.model import Model
 from generator.model.options import Experiment
@@ -188,12 +189,36 @@ class Metrics:
 
 @dataclass(frozen=True)
 class Solution:
-    """One periodic steady state of a model (what ``simulate`` returns)."""
+    """One periodic steady state of a model (what ``simulate`` returns). Immutable all the way
+    down: ``summary`` is a read-only mapping (its nested mappings and lists too, ``io.frozen``), the
+    waveforms' arrays are ``writeable=False``. ``digest``: the SHA-256 of what was computed (summary,
+    waveforms, final state, log), taken when it is made; ``save`` refuses a solution whose content
+    no longer matches it (changed behind the read-only views, or a copy with another summary)."""
 
     model: Model
     summary: dict
     beats: results.Waveforms  # the last KEEP_BEATS beats, on the simulator's time points, from 0 s
     steady: steady.SteadyState
+    digest: str = ""  # "": taken now, of the content given
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "summary", frozen(self.summary))
+        if not self.digest:
+            object.__setattr__(self, "digest", self.content_digest())
+
+    def content_digest(self) -> str:
+        """The SHA-256 (``io.frozen.digest``) of what a results set is written from: the model's options
+        and changes, the summary, the kept beats' arrays, the final state and the simulator's log."""
+        m = self.model
+        return sha256_of(((m.variant.name, m.options, m.changes, m.valve_series_r, m.valve_leak_r), self.summary,
+                       self.beats.time_s, self.beats.series, self.steady.final_state, self.steady.log))
+
+    def check_unchanged(self) -> None:
+        """Refuse (``HemospiceError``) a solution whose content is not what was computed."""
+        if self.content_digest() != self.digest:
+            raise HemospiceError("this solution's summary, waveforms or final state were changed after it was "
+                                 "computed (its content no longer matches its digest): refusing to save edited "
+                                 "results; simulate the model again (a changed model: Model.with_*)")
 
     @property
     def layout(self) -> Layout:
@@ -337,6 +362,7 @@ class Solution:
         set that this run does not write (figures after ``figures=False``, ngspice.log after the
         PySpice backend) are removed; ``MANIFEST.txt`` lists the set with a SHA-256 of each file."""
         folder = Path(folder)
+        self.check_unchanged()
         with staging(folder, "results folder") as stage:
             files = {"summary.json": metrics.summary_json(self.summary), "waveforms.csv": self.beats.to_csv(),
                      "deck.cir": self.deck(folder)}

@@ -44,6 +44,7 @@ import numpy as np
 
 from generator.errors import SimulationError
 from generator.io.rawfile import RawData
+from generator.io.frozen import frozen
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist import assemble
@@ -62,7 +63,7 @@ MPE_STATES = 6  # beat-end states (x_0 .. x_5) in one extrapolation: enough for 
 MAX_RUNS = 8
 
 
-@dataclass
+@dataclass(frozen=True)
 class Periodicity:
     max_beat_change_mmhg: float
     worst_node: str
@@ -80,7 +81,7 @@ class Periodicity:
                 and self.flow_imbalance <= scale * STROKE_TOL)
 
 
-@dataclass
+@dataclass(frozen=True)
 class SteadyState:
     circuit: Circuit  # circuit of the last run (its ICs are the accepted initial state)
     layout: Layout
@@ -92,6 +93,10 @@ class SteadyState:
     history: list[dict] = field(default_factory=list)
     final_state: dict[str, float] = field(default_factory=dict)  # state at the end of the last run
     log: str = ""  # the simulator's log of the last run (empty for in-process engines)
+
+    def __post_init__(self) -> None:  # immutable all the way down (io.frozen): what a Solution saves
+        object.__setattr__(self, "history", frozen(self.history))
+        object.__setattr__(self, "final_state", frozen(self.final_state))
 
 
 def periodicity(raw: RawData, circuit: Circuit, layout: Layout, beats: int,

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from generator.errors import Problem, suggest
+from generator.io.frozen import FrozenDict
 from generator.io.ranges import Range, closed_range
 from generator.io.csvschema import Column, Table, check_name, read_table, unique
 from generator.model import units, variants
@@ -75,7 +76,8 @@ VALVE_COLUMNS = (Column("valve_set", "str"), Column("valve", "str"), Column("mod
                  Column("source", "str"))
 
 # Known parameters: unit and allowed range (documented in docs/input-checks.md).
-BLOOD_PARAMETERS = {"density": closed_range(500.0, 2000.0, "kg/m3"), "viscosity": closed_range(1e-4, 0.1, "Pa s")}
+BLOOD_PARAMETERS = FrozenDict({"density": closed_range(500.0, 2000.0, "kg/m3"),
+                               "viscosity": closed_range(1e-4, 0.1, "Pa s")})
 # the parameters (model.csv) and the blocks (blocks.csv) each variant reads: its own (variants.py)
 MODEL_PARAMETERS = variants.PAPER.parameters
 VENTRICLE_BLOCKS = ("left_ventricle", "right_ventricle")  # their R column is not used

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from generator.errors import Problem, suggest
+from generator.io.frozen import FrozenDict
 from generator.io.ranges import closed_range
 from generator.io.csvschema import Column, check_name, read_table, unique
 from generator.model import physics, units, variants
@@ -56,12 +57,12 @@ class Wall:
     gamma_b0_kg_s: float
     gamma_b1_kg_m_s: float
     source: str
-ELASTANCE_PARAMETERS = {  # parameter: its allowed values (io/ranges.py)
+ELASTANCE_PARAMETERS = FrozenDict({  # parameter: its allowed values (io/ranges.py)
     "Ees": closed_range(0.05, 20.0, "mmHg/ml"), "Emin": closed_range(0.001, 2.0, "mmHg/ml"),
     "V0": closed_range(0.0, 200.0, "ml"), "tau1": closed_range(0.01, 1.0, "of the period"),
     "tau2": closed_range(0.01, 1.5, "of the period"), "m1": closed_range(0.1, 50.0, "1"),
     "m2": closed_range(0.1, 100.0, "1"),
-}
+})
 
 
 BED_COLUMNS = (Column("bed", "str"), Column("attach_to", "str"),
@@ -72,8 +73,8 @@ BED_COLUMNS = (Column("bed", "str"), Column("attach_to", "str"),
 
 
 CHOICE_COLUMNS = (Column("choice", "str"), Column("value", "str"), Column("source", "str"))
-CHOICES = {"inertance": ("formula2", "womersley"),  # choice -> its values (physics.INERTANCES)
-           "viscous_loss": ("poiseuille", "womersley")}  # womersley: the R || L ladder (physics.viscous_ladder)
+CHOICES = FrozenDict({"inertance": ("formula2", "womersley"),  # choice -> its values (physics.INERTANCES)
+                     "viscous_loss": ("poiseuille", "womersley")})  # womersley: the R || L ladder (physics.viscous_ladder)
 
 
 def load_choices(path: Path, problems: list[Problem]) -> dict[str, str]:
