@@ -118,10 +118,13 @@ class Comparison:
         return table({"rows": self.rows})
 
     def save(self, folder: Path | str, figures: bool = True, extra: dict[str, str] | None = None) -> Path:
-        """comparison.csv, summary_base.json, summary_scenario.json (and comparison.png), as one unit."""
+        """comparison.csv, summary_base.json, summary_scenario.json (and comparison.png), as one unit;
+        refused, nothing written, when either solution was changed after it was computed."""
         import tempfile
 
         folder = Path(folder)
+        self.base.check_unchanged()
+        self.changed.check_unchanged()
         out = {"comparison.csv": rows_csv(self.rows).encode(),
                "summary_base.json": metrics.summary_json(self.base.summary).encode(),
                "summary_scenario.json": metrics.summary_json(self.changed.summary).encode()}

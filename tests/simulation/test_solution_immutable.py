@@ -104,3 +104,16 @@ def test_an_edited_solution_is_not_saved(edit, tmp_path):
     with pytest.raises(HemospiceError, match=EDITED):
         sol.save(tmp_path / "run", figures=False)
     assert not (tmp_path / "run").exists() or not any((tmp_path / "run").iterdir())  # nothing written
+
+
+def test_a_comparison_of_an_edited_solution_is_not_saved(tmp_path):
+    from generator.studies.compare import Comparison
+
+    base, changed = synthetic(hs.Model.default()), synthetic(hs.Model.default().with_heart_rate(1.5))
+    Comparison(base, changed, ("asc_aorta",)).save(tmp_path / "fine", figures=False)
+    assert json.loads((tmp_path / "fine" / "summary_base.json").read_text())["aorta_mean_mmhg"] == pytest.approx(
+        base.summary["aorta_mean_mmhg"], rel=1e-6)
+    dict.__setitem__(changed.summary, "aorta_mean_mmhg", 120.4)
+    with pytest.raises(HemospiceError, match=EDITED):
+        Comparison(base, changed, ("asc_aorta",)).save(tmp_path / "edited", figures=False)
+    assert not (tmp_path / "edited").exists()
