@@ -69,3 +69,21 @@ def suggest(name: str, choices: Iterable[str]) -> str:
     """' (did you mean 'x'?)' for the closest choice, or '' when none is close."""
     close = difflib.get_close_matches(name, list(choices), n=1, cutoff=0.6)
     return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+MAX_SUGGESTIONS = 20  # closest names suggested per check of a file (``Suggestions``)
+
+
+class Suggestions:
+    """``suggest`` against one list of choices for the first ``limit`` names asked, '' after: each
+    call compares the name with every choice, so a file of 10 000 misspelt names against 10 000
+    choices cost 10^8 comparisons (3 000 of them took a minute); the problems are all still listed."""
+
+    def __init__(self, choices: Iterable[str], limit: int = MAX_SUGGESTIONS) -> None:
+        self.choices, self.left = list(choices), limit
+
+    def __call__(self, name: str) -> str:
+        if self.left <= 0:
+            return ""
+        self.left -= 1
+        return suggest(name, self.choices)

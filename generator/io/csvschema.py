@@ -19,9 +19,12 @@ from pathlib import Path
 from typing import Sequence
 
 from generator.errors import Problem, suggest
-from generator.io.ranges import Range
+from generator.io.ranges import Range, count_range
 
 MAX_FILE_BYTES = 5_000_000
+# Data rows of any one CSV file (a loader may set a smaller limit, e.g. MAX_VESSELS): checked
+# before any cell is parsed, so the cost of a file is bounded by its row count, not only its size.
+MAX_ROWS = 100_000
 # Names become SPICE identifiers: a documented, SPICE-safe alphabet (docs/input-checks.md).
 NAME_PATTERN = re.compile(r"^[a-z][a-z0-9_]{0,39}$")
 NAME_RULE = "lower-case letter, then up to 39 of a-z 0-9 _"
@@ -88,8 +91,11 @@ def parse_cell(col: Column, text: str, file: str, row: int, problems: list[Probl
     return value
 
 
-def read_table(path: Path, columns: Sequence[Column], problems: list[Problem]) -> Table:
-    """Read a CSV file against a schema; problems are appended, never raised here."""
+def read_table(path: Path, columns: Sequence[Column], problems: list[Problem], max_rows: int = MAX_ROWS,
+               limit: str = "MAX_ROWS in generator/io/csvschema.py", rows_are: str = "data rows") -> Table:
+    """Read a CSV file against a schema; problems are appended, never raised here. More than
+    ``max_rows`` data rows (``rows_are``: what they are, ``limit``: where the limit is set) is
+    one problem, found before any cell is parsed."""
     file = str(path)
     try:  # the size and kind first: /dev/zero, a FIFO or a huge file is never read whole
         if not path.is_file():
@@ -144,6 +150,10 @@ def read_table(path: Path, columns: Sequence[Column], problems: list[Problem]) -
         return Table(file, [])
     if len(records) == 1:
         problems.append(Problem(file, "no data rows after the header"))
+    if len(records) - 1 > max_rows:
+        problems.append(Problem(file, f"too many {rows_are}", value=str(len(records) - 1),
+                                allowed=f"{count_range(1, max_rows).text()} ({limit})"))
+        return Table(file, [])
     index = {h: i for i, h in enumerate(header)}
     rows: list[dict[str, object]] = []
     for n, record in enumerate(records[1:], start=1):

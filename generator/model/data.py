@@ -24,6 +24,7 @@ which reads a data folder and its overlay through them (and names them all, for 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 from generator import resources
@@ -78,18 +79,39 @@ class DataSet:
     # name -> IC (V across a capacitor, A through an inductor, in that netlist's convention)
     periodic_states: dict[str, dict[str, float]] = field(default_factory=dict)
 
-    def vessel(self, name: str) -> Vessel:
+    @cached_property
+    def _tree(self) -> tuple[dict[str, Vessel], dict[str, list[str]], list[str]]:
+        """The tree's index, made once (in one pass): vessel by name, children by name, the terminal
+        vessels; a lookup per vessel of the build is then constant, not a scan of the tree."""
+        by_name = {v.name: v for v in self.vessels}
+        children: dict[str, list[str]] = {}
         for v in self.vessels:
-            if v.name == name:
-                return v
-        raise KeyError(name)
+            if v.parent is not None:
+                children.setdefault(v.parent, []).append(v.name)
+        return by_name, children, [v.name for v in self.vessels if v.name not in children]
+
+    def vessel(self, name: str) -> Vessel:
+        return self._tree[0][name]  # KeyError for an unknown name
 
     def children(self, name: str) -> list[str]:
-        return [v.name for v in self.vessels if v.parent == name]
+        return list(self._tree[1].get(name, []))
 
     def terminal_vessels(self) -> list[str]:
-        parents = {v.parent for v in self.vessels}
-        return [v.name for v in self.vessels if v.name not in parents]
+        return list(self._tree[2])
+
+    def is_terminal(self, name: str) -> bool:
+        return name in self._tree[0] and name not in self._tree[1]
+
+    @cached_property
+    def _beds_by_vessel(self) -> dict[str, list[Bed]]:
+        out: dict[str, list[Bed]] = {}
+        for b in self.beds:
+            out.setdefault(b.attach_to, []).append(b)
+        return out
+
+    def beds_at(self, vessel: str) -> list[Bed]:
+        """The beds attached to ``vessel``, in the order of beds.csv (an index made once)."""
+        return list(self._beds_by_vessel.get(vessel, []))
 
 
 def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, vessels: Path | str | None = None,
@@ -145,10 +167,10 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
         beds = load_beds(files["beds"], [v.name for v in tree], problems)
         attached = {b.attach_to for b in beds}
         parents = {v.parent for v in tree}
-        for v in tree:
-            if v.name not in parents and v.name not in attached and not any(q.file == str(files["beds"]) for q in problems):
-                problems.append(Problem(str(files["beds"]), f"terminal vessel '{v.name}' has no bed",
-                                        column="attach_to", allowed="one bed per terminal vessel at least"))
+        bare = [v.name for v in tree if v.name not in parents and v.name not in attached]
+        if bare and not any(q.file == str(files["beds"]) for q in problems):  # the first one (one scan)
+            problems.append(Problem(str(files["beds"]), f"terminal vessel '{bare[0]}' has no bed",
+                                    column="attach_to", allowed="one bed per terminal vessel at least"))
     if variant.elastance_ventricles:
         hr = params["heart_rate"].value if "heart_rate" in params else None
         elastance = load_elastance(files["elastance"], hr, problems)

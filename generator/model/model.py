@@ -230,9 +230,10 @@ class Model:
 
     def vessel(self, name: str) -> Vessel:
         """The vessel called ``name``; an InputError with the closest name otherwise."""
-        for v in self.data.vessels:
-            if v.name == name:
-                return v
+        try:
+            return self.data.vessel(name)
+        except (KeyError, TypeError):  # TypeError: an unhashable name
+            pass
         raise InputError([Problem("model", f"unknown vessel{suggest(str(name), self.vessel_names)}", value=str(name),
                                   allowed="a vessel of the topology")])
 
@@ -332,7 +333,7 @@ class Model:
         new, terminals = {}, self.terminal_vessels
         for name in beds:
             v = self.vessel(name)
-            if name not in terminals:
+            if not self.data.is_terminal(name):
                 raise InputError([Problem("model change", f"not a terminal vessel (bed){suggest(name, terminals)}",
                                           value=name, allowed=", ".join(terminals))])
             new[name] = dataclasses.replace(v, r_factor=v.r_factor * f)
@@ -342,7 +343,7 @@ class Model:
         names = None if vessels is None else list(vessels)
         for name in names or []:
             self.vessel(name)
-            if not any(b.attach_to == name for b in self.data.beds):
+            if not self.data.beds_at(name):
                 raise InputError([Problem("model change", "no bed at this vessel", value=name,
                                           allowed=", ".join(sorted({b.attach_to for b in self.data.beds})))])
         beds = tuple(dataclasses.replace(b, r1_pa_s_per_m3=b.r1_pa_s_per_m3 * f, r2_pa_s_per_m3=b.r2_pa_s_per_m3 * f)

@@ -11,6 +11,9 @@ from generator.io.ranges import count_range
 from generator.model import units
 
 MAX_COMPARTMENTS = 1000  # per vessel; larger splits are refused (docs/input-checks.md)
+# in the whole tree, the physiological model's wavelength criterion included: 36 vessels x MAX_COMPARTMENTS
+# fit; checked before the circuit is built (netlist/compartments.check_total; docs/benchmark.md)
+MAX_TOTAL_COMPARTMENTS = 40_000
 LIMITS = {"beats": count_range(1, 10_000), "steps_per_beat": count_range(20, 1_000_000)}
 # Output step and largest time step = period / steps_per_beat; the default is the variant's
 # (``Variant.steps_per_beat``, generator/model/variants.py).

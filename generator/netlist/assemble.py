@@ -119,10 +119,11 @@ def build(model: Model, experiment: Experiment = Experiment(),
     ``diode_library``: the .include path as written (relative to the netlist's folder)."""
     ds, options = model.data, model.options
     conv = units.convention(options.convention)
+    compartments.check_total(model)  # the limits before anything is built
+    step = time_step_s(model, experiment)
     sections, probes = run_blocks(blocks.Context(model, experiment, conv, state or {}, model.period_s))
     layout = Layout(model.period_s, options.convention, terminal_vessels=ds.terminal_vessels(), variant=model.variant,
                     flow_groups={g.name: g.members for g in ds.flow_groups}, **probes)
-    step = time_step_s(model, experiment)
     circuit = Circuit(
         title=f"* hemospice cardiovascular model ({model.variant.deck_title(options.convention)})",
         header=header_lines(model, experiment, step), includes=[diode_library], sections=sections,

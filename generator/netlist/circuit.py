@@ -147,10 +147,13 @@ def check(circuit: Circuit) -> None:
     for n in nodes:
         if dc[n] != dc[GROUND] and n not in floating:
             islands.setdefault(dc[n], []).append(n)
-    for members in islands.values():
-        member_set = set(members)
-        caps = [e for e in elements if e.kind == "C" and member_set & set(e.nodes)]
-        unset = [e.name for e in caps if e.ic is None]
+    caps_of: dict[str, list[Element]] = {}  # island -> its capacitors, in one pass over the elements
+    for e in elements:
+        if e.kind == "C":
+            for rep in dict.fromkeys(dc[n] for n in e.nodes):
+                caps_of.setdefault(rep, []).append(e)
+    for rep, members in islands.items():
+        unset = [e.name for e in caps_of.get(rep, []) if e.ic is None]
         if not circuit.uic or unset:
             why = "the analysis does not use uic" if not circuit.uic else \
                 "capacitors without an initial condition: " + ", ".join(sorted(unset))

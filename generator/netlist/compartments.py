@@ -17,10 +17,13 @@ import io
 import math
 from dataclasses import dataclass
 
+from generator.errors import InputError, Problem
 from generator.io.files import number as fmt
+from generator.io.ranges import count_range
 from generator.model import physics, units
 from generator.model.data import DataSet, Vessel
 from generator.model.model import Model
+from generator.model.options import MAX_TOTAL_COMPARTMENTS
 
 
 def vessel_rlc(ds: DataSet, vessel: Vessel) -> physics.RLC:
@@ -47,7 +50,7 @@ def womersley_omega_rad_s(ds: DataSet) -> float | None:
 
 def side_branch_fractions(ds: DataSet, vessel: str) -> list[float]:
     """Where along ``vessel`` (fractions of its length, strictly inside) beds branch off it."""
-    return sorted({b.attach_fraction for b in ds.beds if b.attach_to == vessel and 0 < b.attach_fraction < 1})
+    return sorted({b.attach_fraction for b in ds.beds_at(vessel) if 0 < b.attach_fraction < 1})
 
 
 def compartment_bounds(ds: DataSet, vessel: Vessel, n: int) -> list[float]:
@@ -167,6 +170,18 @@ def count(model: Model, vessel: str) -> int:
     return o.compartments * criterion_count(model.data, model.data.vessel(vessel))
 
 
+def check_total(model: Model) -> int:
+    """The compartments of the whole tree; more than MAX_TOTAL_COMPARTMENTS is an InputError, raised
+    before anything is built (counting is linear in the vessel count)."""
+    total = sum(count(model, v.name) for v in model.data.vessels)
+    if total > MAX_TOTAL_COMPARTMENTS:
+        raise InputError([Problem(
+            "option --compartments", f"too many compartments in the tree ({len(model.data.vessels)} vessels)",
+            value=str(total), allowed=f"{count_range(1, MAX_TOTAL_COMPARTMENTS).text()} in all "
+                                      "(MAX_TOTAL_COMPARTMENTS in generator/model/options.py)")])
+    return total
+
+
 VESSEL_ROW = "vessel"  # the kind column of a vessel's rows (a block's is its group)
 
 
@@ -195,6 +210,7 @@ def element_rows(model: Model) -> list[ElementRow]:
     compartments each integrated over its own piece (``vessel_parts``)."""
     ds, options = model.data, model.options
     conv = units.convention(options.convention)
+    check_total(model)
     rows: list[ElementRow] = []
 
     def add(name, kind, row1, mirrored, parts: list[physics.RLC]) -> None:

@@ -39,63 +39,129 @@ from generator.errors import CircuitError
 
 def dc_solve(nodes: list[str], resistors: list[tuple[str, str, float]], shorts: list[tuple[str, str, str]],
              fixed: dict[str, float], injections: dict[str, float]) -> tuple[dict[str, float], dict[str, float]]:
-    """Modified nodal analysis of a DC network.
+    """Nodal analysis of a DC network, in time and memory linear in its size on a tree.
 
     resistors: (a, b, ohm); shorts: (name, a, b) 0 V branches whose current a -> b is
     returned; fixed: node -> volts (ideal sources to ground); injections: node -> amps in.
-    """
-    # sparse: memory and time grow with the element count, not its square
+    A node that ``nodes`` does not name is ground.
+
+    The shorts first merge the nodes they join into one unknown each (``_short_groups``); the
+    conductance matrix of those groups, the fixed ones moved to the right-hand side, is
+    symmetric positive definite, and a minimum-degree ordering factors it with little fill-in on
+    a tree, even one whose leaves all meet at one node (the arterioles). Modified nodal analysis of the same network
+    (an unknown per short, zeros on the diagonal) made SuperLU pivot off the diagonal and fill
+    its factors with the square of the vessel count (docs/benchmark.md, "Scale: vessels").
+    The current of each short then follows from Kirchhoff's current law along the forest of
+    shorts (``_short_currents``)."""
     from scipy.sparse import coo_matrix
-    from scipy.sparse.linalg import MatrixRankWarning, spsolve
+    from scipy.sparse.csgraph import connected_components
+    from scipy.sparse.linalg import splu
 
     index = {n: i for i, n in enumerate(nodes)}
-    n_v, n_b = len(nodes), len(shorts) + len(fixed)
-    rows: list[int] = []
-    cols: list[int] = []
-    vals: list[float] = []
-    rhs = np.zeros(n_v + n_b)
-
-    def put(i: int, j: int, v: float) -> None:
-        rows.append(i)
-        cols.append(j)
-        vals.append(v)
-
-    def stamp(i: int | None, j: int | None, g: float) -> None:
-        if i is not None:
-            put(i, i, g)
-        if j is not None:
-            put(j, j, g)
-        if i is not None and j is not None:
-            put(i, j, -g)
-            put(j, i, -g)
-
-    for x, y, r in resistors:
-        stamp(index.get(x), index.get(y), 1.0 / r)
-    branches = [(name, x, y, 0.0) for name, x, y in shorts] + [(f"fix:{n}", n, GROUND, v) for n, v in fixed.items()]
-    for k, (_, x, y, v) in enumerate(branches):
-        row = n_v + k
-        for node, sign in ((x, 1.0), (y, -1.0)):
-            if node in index:
-                put(index[node], row, sign)
-                put(row, index[node], sign)
-        rhs[row] = v
+    ground = len(nodes)  # one index for every node that ``nodes`` does not name
+    anchors = [ground] + [index.get(node, ground) for node in fixed]
+    group, n_groups, forest = _short_groups(len(nodes) + 1, [(index.get(x, ground), index.get(y, ground))
+                                                             for _, x, y in shorts], anchors)
+    if forest is None:
+        raise CircuitError(SINGULAR + " (a loop of 0 V branches: inductors or flow meters)")
+    held: dict[int, float] = {}
+    for i, volts in zip(anchors, [0.0, *fixed.values()]):
+        if int(group[i]) in held:
+            raise CircuitError(SINGULAR + " (two fixed pressures joined by 0 V branches)")
+        held[int(group[i])] = volts
+    ia = np.array([index.get(x, ground) for x, _, _ in resistors], dtype=np.int64)
+    ib = np.array([index.get(y, ground) for _, y, _ in resistors], dtype=np.int64)
+    cond = 1.0 / np.array([r for _, _, r in resistors], dtype=float)
+    ga, gb = group[ia], group[ib]
+    link = ga != gb  # a resistor inside one group carries no current
+    lap = coo_matrix((np.concatenate([cond[link], cond[link], -cond[link], -cond[link]]),
+                      (np.concatenate([ga[link], gb[link], ga[link], gb[link]]),
+                       np.concatenate([ga[link], gb[link], gb[link], ga[link]]))),
+                     shape=(n_groups, n_groups)).tocsr()  # duplicates add up
+    # every group needs a resistive path to a fixed one
+    _, component = connected_components(lap, directed=False)
+    anchored = np.zeros(n_groups, dtype=bool)
+    anchored[component[list(held)]] = True
+    if not np.all(anchored[component]):
+        raise CircuitError(SINGULAR + ": some node has no resistive path to the atria (check the periphery blocks)")
+    known = np.zeros(n_groups, dtype=bool)
+    known[list(held)] = True
+    v = np.zeros(n_groups)
+    v[list(held)] = list(held.values())
+    inj = np.zeros(len(nodes) + 1)
     for node, amps in injections.items():
-        rhs[index[node]] += amps
-    a = coo_matrix((vals, (rows, cols)), shape=(n_v + n_b, n_v + n_b)).tocsc()  # duplicates add up
-    import warnings
+        inj[index[node]] += amps
+    rhs = np.bincount(group, weights=inj, minlength=n_groups) - lap[:, known] @ v[known]
+    free = np.flatnonzero(~known)
+    if len(free):
+        a = lap[free][:, free].tocsc()
+        v[free] = splu(a, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True}).solve(rhs[free])
+    if not np.all(np.isfinite(v)):
+        raise CircuitError(SINGULAR + ": some node has no resistive path to the atria (check the periphery blocks)")
+    node_v = v[group]
+    residual = inj.copy()  # the current into each node from everything but the shorts
+    through = (node_v[ia] - node_v[ib]) * cond
+    np.add.at(residual, ib, through)
+    np.subtract.at(residual, ia, through)
+    volts = {n: float(node_v[i]) for n, i in index.items()}
+    flows = _short_currents(forest, residual)
+    return volts, {name: float(flows[k]) for k, (name, _, _) in enumerate(shorts)}
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", MatrixRankWarning)
-        try:
-            x = spsolve(a, rhs)
-        except (MatrixRankWarning, RuntimeError):
-            x = np.full(n_v + n_b, np.nan)
-    if not np.all(np.isfinite(x)):
-        raise CircuitError("the mean-flow network is singular: some node has no resistive path "
-                           "to the atria (check the periphery blocks)")
-    volts = {n: float(x[index[n]]) for n in nodes}
-    currents = {name: float(x[n_v + k]) for k, (name, _, _, _) in enumerate(branches[: len(shorts)])}
-    return volts, currents
+
+SINGULAR = "the mean-flow network is singular"
+
+
+def _short_groups(size: int, edges: list[tuple[int, int]], roots: list[int]):
+    """The nodes 0..size-1 joined by the 0 V branches ``edges`` into groups: (group of each node,
+    number of groups, the forest of the branches: (breadth-first order, the branch to each node's
+    parent, -1 at a root)); the forest is None when the branches close a loop. Each group grows from
+    the first of ``roots`` it holds (a fixed node), else from its lowest node. Linear in size."""
+    adjacent: list[list[tuple[int, int]]] = [[] for _ in range(size)]
+    for k, (a, b) in enumerate(edges):
+        if a == b:
+            return np.zeros(size, dtype=np.int64), 1, None
+        adjacent[a].append((k, b))
+        adjacent[b].append((k, a))
+    group = np.full(size, -1, dtype=np.int64)
+    up = [-1] * size
+    order: list[int] = []
+    count = 0
+    for start in list(roots) + list(range(size)):
+        if group[start] >= 0:
+            continue
+        group[start] = count
+        order.append(start)
+        head = len(order) - 1
+        while head < len(order):
+            x = order[head]
+            head += 1
+            for k, y in adjacent[x]:
+                if k == up[x]:
+                    continue
+                if group[y] >= 0:
+                    return group, count + 1, None
+                group[y], up[y] = count, k
+                order.append(y)
+        count += 1
+    return group, count, (order, up, edges)
+
+
+def _short_currents(forest, residual: np.ndarray) -> np.ndarray:
+    """The current a -> b of every branch of the forest of 0 V branches: the current into a node's
+    subtree from the other elements (``residual``, summed leaves first) leaves it through the branch
+    to its parent. The root of a group takes the rest (a fixed node's source, or round-off)."""
+    order, up, edges = forest
+    subtree = residual.astype(float).copy()
+    flows = np.zeros(len(edges))
+    for x in reversed(order):
+        k = up[x]
+        if k < 0:
+            continue
+        a, b = edges[k]
+        flows[k] = subtree[x] if a == x else -subtree[x]
+        subtree[b if a == x else a] += subtree[x]
+    return flows
 
 
 def mean_flow_state(ds, circuit: Circuit, layout, conv: units.Convention) -> dict[str, float]:
@@ -162,21 +228,29 @@ def match_volume(ds, circuit: Circuit, layout, conv: units.Convention, state: di
 
 def _fill_nodes(circuit: Circuit, state: dict[str, float]) -> None:
     """Nodes the known state lacks (a stenosis's new nodes) take a neighbour's voltage: at 0 V
-    next to nodes at arterial pressure they would start with a spike of thousands of mmHg."""
+    next to nodes at arterial pressure they would start with a spike of thousands of mmHg.
+    Breadth first from the known nodes, one ring at a time: a node takes the voltage of its first
+    element's (in netlist order) other end known before its ring; linear in the circuit's size."""
     missing = {n for n in circuit.nodes() if n != GROUND and f"v({n})" not in state}
-    while missing:
-        found = {}
-        for e in circuit.elements():
-            a, b = e.nodes
-            if a in missing and f"v({b})" in state:
-                found.setdefault(a, state[f"v({b})"])
-            elif b in missing and f"v({a})" in state:
-                found.setdefault(b, state[f"v({a})"])
-        if not found:
-            return
-        for n, v in found.items():
+    incident: dict[str, list[tuple[int, str]]] = {}  # missing node -> (element index, other end)
+    for i, e in enumerate(circuit.elements()):
+        a, b = e.nodes
+        if a in missing:
+            incident.setdefault(a, []).append((i, b))
+        if b in missing:
+            incident.setdefault(b, []).append((i, a))
+    ring = [n for n in missing if n in incident]
+    while ring:
+        found: dict[str, tuple[int, float]] = {}
+        for n in ring:
+            for i, other in incident[n]:
+                if f"v({other})" in state:
+                    found[n] = (i, state[f"v({other})"])
+                    break
+        for n, (_, v) in sorted(found.items(), key=lambda item: item[1][0]):
             state[f"v({n})"] = v
         missing -= set(found)
+        ring = list(dict.fromkeys(o for n in found for _, o in incident[n] if o in missing))
 
 
 def start_state(ds, circuit: Circuit, layout, conv: units.Convention,

@@ -15,7 +15,9 @@ as a ratio where a comparison is made; no test asserts a time. What it measures:
 * throughput: a ``SWEEP_POINTS``-point sweep from the command line, as steady states per second;
 * calibration: a few steps of the paper fit with its Jacobians on 1 and 2 local workers;
 * scale: generation (with the initial-state solve), and ngspice time and memory per beat,
-  against the total compartment count, with the fitted exponent of time against count.
+  against the total compartment count, with the fitted exponent of time against count;
+* scale against the vessel count, wide and deep trees to ``MAX_VESSELS`` (``scaling``: its own
+  section, regenerable alone with ``--only scaling``).
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ from generator.model.options import Experiment
 from generator.netlist import assemble
 from generator.netlist.circuit import check
 from generator.netlist.text import write
+from generator.reports import scaling
 from generator.results import waveforms as results
 from generator.run import engines
 from generator.simulation import steady
@@ -280,7 +283,7 @@ def measure(repeat: int = 5, sweep_repeat: int = 3) -> dict:
             "accuracy": accuracy(), "sweep": sweep_throughput(sweep_repeat), "bulk": bulk_backends(),
             "calibration": calibration(sweep_repeat),
             "scale": rows, "ladder": ladder([r["total"] for r in rows]), "repeat": repeat,
-            "sweep_repeat": sweep_repeat}
+            "sweep_repeat": sweep_repeat, "vessels": scaling.measure(sweep_repeat)}
 
 
 def targets(m: dict) -> dict[str, float]:
@@ -335,6 +338,7 @@ def report(m: dict) -> str:
     lines += _steady_and_accuracy_lines(m)
     lines += _sweep_and_calibration_lines(m)
     lines += _scale_lines(m)
+    lines += ["", scaling.section(m["vessels"], m["sweep_repeat"])]
     return "\n".join(lines) + "\n"
 
 
@@ -422,9 +426,15 @@ def _scale_lines(m) -> list[str]:
     return lines
 
 
-def main(output: Path, repeat: int = 5) -> str:
+def main(output: Path, repeat: int = 5, only: str | None = None) -> str:
+    """Write the whole document, or with ``only="scaling"`` its section "Scale: vessels" alone
+    (between its markers, the rest of ``output`` kept)."""
     from generator.io.files import atomic_write_text
 
-    text = report(measure(repeat))
+    if only == "scaling":
+        text = scaling.rewrite(output.read_text() if output.exists() else "", scaling.section(
+            scaling.measure(repeat), repeat))
+    else:
+        text = report(measure(repeat))
     atomic_write_text(output, text)
     return text

@@ -283,8 +283,8 @@ def physiology_metrics(w: Waveforms, layout, summary: dict) -> dict:
     if layout.bed_meter:
         beds = {bed: _mean(w.flow(meter), t) for bed, meter in layout.bed_meter.items()}
         by_member = dict(beds)
-        by_member.update({layout.bed_attach[bed]: f for bed, f in beds.items()
-                          if layout.bed_attach[bed] in layout.terminal_vessels})
+        terminals = set(layout.terminal_vessels)
+        by_member.update({layout.bed_attach[bed]: f for bed, f in beds.items() if layout.bed_attach[bed] in terminals})
     else:
         beds = dict(summary["terminal_bed_flow_ml_s"])
         by_member = dict(beds)

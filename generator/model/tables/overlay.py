@@ -8,7 +8,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from generator.errors import Problem, suggest
+from generator.errors import Problem, Suggestions
 from generator.io.ranges import closed_range
 from generator.io.csvschema import Column, check_name, read_table, unique
 from generator.model import physics, units, variants
@@ -113,6 +113,7 @@ def load_walls(path: Path, vessel_names: list[str], problems: list[Problem]) -> 
     unique(table, "wall_class", problems)
     out: dict[str, Wall] = {}
     first: dict[str, int] = {}
+    known, like = set(vessel_names), Suggestions(vessel_names)
     for row in table.rows:
         n = int(row["_row"])
         complete = all(row[c] is not None for c in ("wall_class", "gamma_b0_g_per_s", "gamma_b1_g_cm_per_s", "source"))
@@ -120,8 +121,8 @@ def load_walls(path: Path, vessel_names: list[str], problems: list[Problem]) -> 
                     float(row["gamma_b1_g_cm_per_s"]) * units.KG_PER_G * units.M_PER_CM, str(row["source"])) \
             if complete else None
         for name in str(row["vessels"] or "").split():
-            if name not in vessel_names:
-                problems.append(Problem(table.path, f"unknown vessel{suggest(name, vessel_names)}", n, "vessels", name,
+            if name not in known:
+                problems.append(Problem(table.path, f"unknown vessel{like(name)}", n, "vessels", name,
                                         allowed="a vessel of the topology"))
             elif name in first:
                 problems.append(Problem(table.path, f"vessel '{name}' is in two wall classes (first on row {first[name]})",
@@ -178,10 +179,11 @@ def load_beds(path: Path, vessel_names: list[str], problems: list[Problem]) -> t
     check_name(table, "bed", problems)
     unique(table, "bed", problems)
     out = []
+    known, like = set(vessel_names), Suggestions(vessel_names)
     for row in table.rows:
         n = int(row["_row"])
-        if row["attach_to"] is not None and row["attach_to"] not in vessel_names:
-            problems.append(Problem(table.path, f"unknown vessel{suggest(str(row['attach_to']), vessel_names)}", n,
+        if row["attach_to"] is not None and row["attach_to"] not in known:
+            problems.append(Problem(table.path, f"unknown vessel{like(str(row['attach_to']))}", n,
                                     "attach_to", str(row["attach_to"]), allowed="a vessel of the topology"))
             continue
         if any(row[c] is None for c in ("bed", "attach_to", "r1_pa_s_per_ml", "r2_pa_s_per_ml", "c_ml_per_pa", "source")):

@@ -8,13 +8,21 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from generator.errors import Problem, suggest
+from generator.errors import Problem, Suggestions
 from generator.io.csvschema import Column, check_name, read_table, unique
+from generator.io.ranges import count_range
 from generator.model import physics, units
 
 
 RADIUS_TOLERANCE = 0.01  # |r - sqrt(A/pi)| / sqrt(A/pi)
 ROOT_VESSEL = "asc_aorta"
+# The size of a tree (docs/input-checks.md, measured in docs/benchmark.md, "Scale: vessels"): rows of
+# vessels.csv and topology.csv (and the overlay's files by vessel), checked before a cell is parsed;
+# the depth (vessels on the longest path from the root; the arterial tree has some 30 generations
+# to the arterioles) checked with the tree. Every step of the build is linear in the vessel count.
+MAX_VESSELS = 10_000
+MAX_DEPTH = 1_000
+VESSEL_LIMIT = "MAX_VESSELS in generator/model/tables/tree.py"
 
 
 # --- records -----------------------------------------------------------------
@@ -81,7 +89,7 @@ TOPOLOGY_COLUMNS = (
 
 def load_vessels(path: Path, problems: list[Problem]) -> tuple[dict[str, VesselRow], set[str]]:
     """Valid rows by vessel name, and the names of all rows (valid or not)."""
-    table = read_table(path, VESSEL_COLUMNS, problems)
+    table = read_table(path, VESSEL_COLUMNS, problems, MAX_VESSELS, VESSEL_LIMIT, "vessel rows")
     check_name(table, "vessel", problems)
     unique(table, "vessel", problems)
     unique(table, "table1_row", problems)
@@ -121,12 +129,14 @@ def load_topology(path: Path, rows: dict[str, VesselRow], row_names: set[str], r
     # When the vessel file itself is broken (truncated, unreadable), rows it lacks are
     # already explained there: do not repeat that as one problem per vessel here.
     rows_clean = not any(p.file == rows_file for p in problems)
-    table = read_table(path, TOPOLOGY_COLUMNS, problems)
+    table = read_table(path, TOPOLOGY_COLUMNS, problems, MAX_VESSELS, VESSEL_LIMIT, "vessels")
     check_name(table, "vessel", problems)
     check_name(table, "parent", problems)
     check_name(table, "properties_of", problems)
     unique(table, "vessel", problems)
     names = [str(r["vessel"]) for r in table.rows if r["vessel"] is not None]
+    known = set(names)
+    parent_like, row_like = Suggestions(names), Suggestions(row_names)
     vessels: list[Vessel] = []
     nodes: dict[str, str | None] = {}  # structure of every usable row, for the tree checks
     for row in table.rows:
@@ -134,14 +144,14 @@ def load_topology(path: Path, rows: dict[str, VesselRow], row_names: set[str], r
         name, parent, props = row["vessel"], row["parent"], row["properties_of"]
         if name is None or name in nodes:
             continue
-        if parent is not None and parent not in names:
-            problems.append(Problem(table.path, f"unknown parent vessel{suggest(str(parent), names)}",
+        if parent is not None and parent not in known:
+            problems.append(Problem(table.path, f"unknown parent vessel{parent_like(str(parent))}",
                                     n, "parent", str(parent), allowed="a vessel named in this file"))
             continue
         nodes[str(name)] = None if parent is None else str(parent)
         if props is not None and props not in row_names and rows_clean:
             problems.append(Problem(
-                table.path, f"properties_of names no row of {rows_file}{suggest(str(props), row_names)}",
+                table.path, f"properties_of names no row of {rows_file}{row_like(str(props))}",
                 n, "properties_of", str(props), allowed=f"a vessel of {rows_file}"))
             continue
         if props is None or props not in rows or row["source"] is None:
@@ -164,26 +174,40 @@ def _check_tree(parent: dict[str, str | None], file: str, line: dict[str, int],
             + (", ".join(f"'{r}'" for r in roots) or "none"), column="parent",
             allowed=f"only '{ROOT_VESSEL}' has an empty parent"))
     reported: set[str] = set()
+    # each vessel is walked once: a walk up from a vessel stops at the root, at a vessel an earlier
+    # walk finished (its way up is known), or on its own path (a cycle); linear in the tree's size
+    done: set[str] = set()
     for name in parent:
-        path, node = [], name
-        while node is not None and node not in path:
-            path.append(node)
+        path: dict[str, int] = {}  # vessel -> its place on this walk
+        node = name
+        while node is not None and node not in done and node not in path:
+            path[node] = len(path)
             node = parent.get(node)
-        if node is not None and node not in reported:
-            cycle = path[path.index(node):]
+        if node is not None and node in path:
+            cycle = list(path)[path[node]:]
             reported.update(cycle)
             problems.append(Problem(file, "cycle in the tree: " + " -> ".join(cycle + [node]),
                                     line.get(node), "parent", str(parent[node])))
+        done.update(path)
     children: dict[str, list[str]] = {}
     for name, p in parent.items():
         if p is not None:
             children.setdefault(p, []).append(name)
     reach, stack = set(), [ROOT_VESSEL] if ROOT_VESSEL in parent else []
+    depth = {ROOT_VESSEL: 1}
     while stack:
         node = stack.pop()
         if node not in reach:
             reach.add(node)
-            stack.extend(children.get(node, []))
+            for child in children.get(node, []):
+                depth.setdefault(child, depth[node] + 1)
+                stack.append(child)
+    deepest = max(reach, key=lambda n: (depth[n], -line.get(n, 0)), default=None)
+    if deepest is not None and depth[deepest] > MAX_DEPTH:
+        problems.append(Problem(file, f"tree too deep: '{deepest}' is {depth[deepest]} vessels from the root",
+                                line.get(deepest), "parent",
+                                allowed=f"{count_range(1, MAX_DEPTH).text()} vessels on a path from '{ROOT_VESSEL}' "
+                                        "(MAX_DEPTH in generator/model/tables/tree.py)"))
     for name in parent:
         if name not in reach and name not in reported and name != ROOT_VESSEL:
             problems.append(Problem(file, f"vessel cannot be reached from '{ROOT_VESSEL}'",
@@ -203,13 +227,13 @@ def _rows_naming_vessels(path: Path, columns, rows: dict[str, VesselRow], row_na
     """The table of an overlay file keyed by vessel row, and its complete rows naming a valid row of
     vessels.csv: (line, row, vessel row). A name vessels.csv lacks is a problem (with the closest name);
     a name whose row there is invalid is skipped, that problem being reported in vessels.csv."""
-    table = read_table(path, columns, problems)
+    table = read_table(path, columns, problems, MAX_VESSELS, VESSEL_LIMIT, "vessel rows")
     unique(table, "vessel", problems)
-    found = []
+    found, like = [], Suggestions(rows)
     for row in table.rows:
         n, name = int(row["_row"]), row["vessel"]
         if name is not None and name not in (row_names if row_names is not None else rows):
-            problems.append(Problem(table.path, f"unknown vessel row{suggest(str(name), rows)}", n, "vessel", str(name),
+            problems.append(Problem(table.path, f"unknown vessel row{like(str(name))}", n, "vessel", str(name),
                                     allowed="a vessel of vessels.csv"))
         elif name in rows and all(row[c.name] is not None for c in columns if c.required and not c.blank_ok):
             found.append((n, row, rows[str(name)]))

@@ -58,7 +58,7 @@ def bed_section(ctx: Context, bed, outlet: str, built: Built) -> Section:
     scale = ds.parameters["bed_resistance_scale"].value
     total = (bed.r1_pa_s_per_m3 + bed.r2_pa_s_per_m3) * scale
     ends = k == n and not ds.children(attach.name) and sum(
-        b.attach_to == attach.name and b.attach_fraction >= 1.0 for b in ds.beds) == 1
+        b.attach_fraction >= 1.0 for b in ds.beds_at(attach.name)) == 1
     r1 = min(z0, total / 2) if ends else bed.r1_pa_s_per_m3 * scale
     c = bed.c_m3_per_pa * ds.parameters["bed_compliance_scale"].value
     name = bed.name

@@ -164,7 +164,7 @@ class ArterialTree(Block):
 
     def outlet(self, step: Step, ctx: Context, vessel: str) -> str:
         terminal = step.get("terminal_node")
-        return str(terminal) if terminal and vessel in ctx.data.terminal_vessels() else f"{vessel}_out"
+        return str(terminal) if terminal and ctx.data.is_terminal(vessel) else f"{vessel}_out"
 
     def build(self, step: Step, ctx: Context) -> Built:
         ds, conv, built = ctx.data, ctx.conv, Built()
