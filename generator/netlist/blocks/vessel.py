@@ -148,6 +148,14 @@ def vessel_comments(v, whole: physics.RLC, n: int) -> list[str]:
         if v.segments != ((1.0, 1.0),) or v.r_factor != 1.0 else [])
 
 
+def tree_order(ds) -> list:
+    """The vessels breadth first from the root (``topology.csv`` may list a child before its parent)."""
+    order = [v for v in ds.vessels if v.parent is None]
+    for v in order:  # grows as it is read: one pass over the tree
+        order.extend(ds.vessel(c) for c in ds.children(v.name))
+    return order
+
+
 class ArterialTree(Block):
     """The paper model's tree (see the module's docstring)."""
 
@@ -170,7 +178,7 @@ class ArterialTree(Block):
         ds, conv, built = ctx.data, ctx.conv, Built()
         omega = compartments.womersley_omega_rad_s(ds)
         root = str(step.get("root"))
-        for v in ds.vessels:  # parents come first in the tree
+        for v in tree_order(ds):  # a parent's distance before its children's, whatever the file's row order
             parent = built.probes.get("outlet_distance_m", {}).get(v.parent, 0.0)
             built.probe("outlet_distance_m", v.name, parent + v.properties.length_m)
         for v in ds.vessels:

@@ -103,3 +103,19 @@ def test_a_stenosis_in_the_wave_tree_adds_a_young_tsai_source_behind_a_meter():
         step("arterial_tree", root="root", terminal_node="term"),
         context(Model.default().with_stenosis("r_int_carotid", 90))).sections for e in s.elements)
     assert "B_r_int_carotid_stenosis" not in paper  # the paper model keeps formula (1) alone
+
+
+def test_outlet_distances_do_not_depend_on_the_row_order_of_the_topology(tmp_path):
+    """topology.csv with its rows reversed (every child before its parent): the same distance from the
+    valve for every vessel (each was its own length alone, the parent not yet reached, before)."""
+    from generator.model import data
+    lines = (DATA / "topology.csv").read_text().splitlines()
+    (tmp_path / "topology.csv").write_text("\n".join([lines[0]] + lines[:0:-1]) + "\n")
+    reversed_model = Model(data.load(DATA, topology=tmp_path / "topology.csv"))
+    assert reversed_model.data.vessels[0].name != "asc_aorta"
+    built = {}
+    for name, model in (("file order", Model.default()), ("reversed", reversed_model)):
+        built[name] = REGISTRY["arterial_tree"].build(step("arterial_tree", root="root", terminal_node="term"),
+                                                      context(model)).probes["outlet_distance_m"]
+    assert built["reversed"] == pytest.approx(built["file order"], rel=1e-12)
+    assert built["reversed"]["r_femoral"] > 0.5  # the whole path, not the femoral's own length
