@@ -9,6 +9,10 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from generator.errors import HemospiceError
+from generator.io import scratch
+from generator.io.scratch import OWNER_FILE
+
+STAGING_PREFIX = ".run-"
 
 
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:
@@ -81,19 +85,15 @@ def locked(folder: Path):
 
 @contextmanager
 def staging(folder: Path | str, what: str = "folder"):
-    """A private staging folder inside ``folder`` (``.run-*``), removed when the block ends."""
-    import shutil
-
-    folder = Path(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=".run-", dir=folder))
-    except OSError as exc:
-        raise HemospiceError(f"cannot write to the {what} {folder}: {exc.strerror or exc}") from None
-    try:
+    """A private staging folder inside ``folder`` (``.run-*``), removed when the block ends; one
+    that a killed run left there is removed by the next (``scratch.private_folder``)."""
+    with scratch.private_folder(folder, STAGING_PREFIX, what) as stage:
         yield stage
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
+
+
+def staged_files(stage: Path) -> list[Path]:
+    """The files a staging folder holds for publishing (its owner file is not one)."""
+    return sorted(f for f in Path(stage).iterdir() if f.is_file() and f.name != OWNER_FILE)
 
 
 def move_in(stage: Path, folder: Path, stale: frozenset[str] = frozenset(), last: str | None = None) -> None:
@@ -102,7 +102,7 @@ def move_in(stage: Path, folder: Path, stale: frozenset[str] = frozenset(), last
     are removed (an earlier set's leftovers); ``last`` is moved last."""
     folder = Path(folder)
     with locked(folder):
-        new = sorted(f.name for f in stage.iterdir() if f.is_file())
+        new = [f.name for f in staged_files(stage)]
         for name in new:
             target = folder / name
             if target.is_symlink() or (target.exists() and not target.is_file()):

@@ -25,7 +25,6 @@ import platform
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -42,6 +41,7 @@ from generator.results import waveforms as results
 from generator.run import engines
 from generator.simulation import steady
 from generator.simulation.solution import simulate
+from generator.io.scratch import private_folder
 
 NAIVE_BEATS = 60
 SWEEP_POINTS = 200
@@ -105,7 +105,7 @@ def _model_args(name: str) -> list[str]:
 
 def whole_process(repeat: int) -> dict[str, float]:
     out = {}
-    with tempfile.TemporaryDirectory(prefix="hemospice-bench-") as tmp:
+    with private_folder(prefix="hemospice-bench-") as tmp:
         for name in named_models():
             out[name] = median_wall(_cli("simulate", "--no-figures", "--results", f"{tmp}/r", *_model_args(name)),
                                     repeat, Path(tmp))
@@ -117,7 +117,7 @@ def naive(repeat: int) -> dict[str, dict]:
     out = {}
     ngspice = engines.ngspice_path()
     for name, model in named_models().items():
-        with tempfile.TemporaryDirectory(prefix="hemospice-bench-") as tmp:
+        with private_folder(prefix="hemospice-bench-") as tmp:
             steps = Experiment().steps(model.default_steps_per_beat)
             circuit, layout = assemble.build(model, Experiment(NAIVE_BEATS, steps), start={},
                                              diode_library=assemble.include_path(tmp))
@@ -178,7 +178,7 @@ def sweep_throughput(repeat: int, jobs: tuple[int, ...] = (1, 2)) -> dict[int, d
     values = ",".join(f"{90 * i / (SWEEP_POINTS - 1):.4g}" for i in range(SWEEP_POINTS))
     scenario = str(resources.SCENARIO_DIR / SWEEP_SCENARIO)
     out = {}
-    with tempfile.TemporaryDirectory(prefix="hemospice-bench-") as tmp:
+    with private_folder(prefix="hemospice-bench-") as tmp:
         for n in jobs:
             wall = median_wall(_cli("sweep", scenario, "--parameter", SWEEP_PARAMETER, "--values", values,
                                     "--jobs", str(n), "--results", f"{tmp}/s"), repeat, Path(tmp))
@@ -214,7 +214,7 @@ def scale(per_vessel: tuple[int, ...] = SCALE_PER_VESSEL) -> list[dict]:
     rows = []
     ngspice = engines.ngspice_path()
     for n in per_vessel:
-        with tempfile.TemporaryDirectory(prefix="hemospice-bench-") as tmp:
+        with private_folder(prefix="hemospice-bench-") as tmp:
             deck = Path(tmp) / "deck.cir"
             gen_s, gen_mib, code = run_measured(_cli("generate", "--compartments", str(n), "--beats", "1",
                                                      "-o", str(deck)), Path(tmp))
@@ -244,7 +244,7 @@ def ladder(totals: list[int]) -> list[dict]:
     rows = []
     ngspice = engines.ngspice_path()
     for total in totals:
-        with tempfile.TemporaryDirectory(prefix="hemospice-bench-") as tmp:
+        with private_folder(prefix="hemospice-bench-") as tmp:
             deck = Path(tmp) / "ladder.cir"
             deck.write_text(ladder_deck(total))
             wall, mib, code = run_measured([ngspice, "-b", "-r", str(Path(tmp) / "l.raw"), str(deck)], Path(tmp))

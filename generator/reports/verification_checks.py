@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from generator.netlist.text import write
 from generator.results import waveforms as results
 from generator.run import engines as run
 from generator.run.engines import run_gnucap
+from generator.io.scratch import private_folder
 
 
 ANALYTIC_TOL = 1e-3  # relative to the step or initial value
@@ -47,7 +47,7 @@ class Check:
 
 
 def _run_text(text: str, name: str):
-    with tempfile.TemporaryDirectory(prefix="hemospice-verify-") as tmp:
+    with private_folder(prefix="hemospice-verify-") as tmp:
         deck = Path(tmp) / f"{name}.cir"
         deck.write_text(text)
         return run.run_cli(deck, Path(tmp), name, progress=False)

@@ -28,6 +28,7 @@ import numpy as np
 
 from generator.errors import SimulationError
 from generator.io import rawfile
+from generator.io.scratch import private_folder
 
 DEFAULT_TIMEOUT_S = 300.0
 PROGRESS_AFTER_S = 2.0
@@ -65,6 +66,24 @@ def error_lines(log: str, limit: int = 12) -> list[str]:
     return list(dict.fromkeys(out))[:limit]
 
 
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+
+
+def parent_death_signal(signum: int):
+    """Linux: a function that asks the kernel to send ``signum`` to the calling process when its
+    parent (the thread that started it) dies, SIGKILL included; None elsewhere. Looked up before a
+    fork, so the child (``preexec_fn``) only makes the one system call."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        import ctypes
+
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+    return lambda: prctl(PR_SET_PDEATHSIG, int(signum), 0, 0, 0)
+
+
 def run_cli(deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DEFAULT_TIMEOUT_S,
             progress: bool = True) -> rawfile.RawData:
     """Run ngspice in batch mode on ``deck`` (unchanged); raw and log go to ``workdir/name.*``."""
@@ -80,8 +99,12 @@ def run_cli(deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DE
         # give it the work folder then (seen with `env -i`, cron jobs and some CI runners)
         env = dict(os.environ)
         env.setdefault("HOME", str(workdir.resolve()))
+        # ngspice dies with its parent, even a killed one (Linux; elsewhere it runs its deck to the end)
+        import signal
+
         proc = subprocess.Popen([exe, "-b", "-r", str(raw), str(deck)], stdout=fh, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, cwd=workdir, env=env)
+                                stdin=subprocess.DEVNULL, cwd=workdir, env=env,
+                                preexec_fn=parent_death_signal(signal.SIGKILL))
         shown = 0
         # a thread blocks in wait(): the loop wakes the moment ngspice ends (Popen.wait with a
         # timeout polls with sleeps of up to 50 ms, a tenth of a whole run of the paper model)
@@ -223,7 +246,7 @@ def run_gnucap(deck_text: str, nodes: list[str], timeout_s: float = 300.0) -> tu
     exe = gnucap_path()
     if exe is None:
         raise SimulationError("gnucap is not installed (Debian: apt-get install gnucap)")
-    with tempfile.TemporaryDirectory(prefix="hemospice-gnucap-") as tmp:
+    with private_folder(prefix="hemospice-gnucap-") as tmp:
         text = resolve_includes(deck_text, Path(tmp)).replace(
             "\n.tran", "\n.print tran " + " ".join(f"v({n})" for n in nodes) + "\n.tran", 1)
         deck = Path(tmp) / "deck.cir"

@@ -59,7 +59,7 @@ class LocalExecutor:
                 on_done(i, func(chunks[i]))
             return
         for attempt in range(RETRIES + 1):
-            pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(todo)))
+            pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(todo)), initializer=die_with_parent)
             try:
                 futures = {pool.submit(func, chunks[i]): i for i in todo}
                 for f in as_completed(futures):
@@ -77,6 +77,53 @@ class LocalExecutor:
                 return
         raise HemospiceError(f"{len(todo)} chunk(s) lost their worker {RETRIES + 1} times; see the system log "
                              "(out of memory?)")
+
+
+WATCH_S = 0.5  # how often a worker looks whether its parent is gone (the portable fallback)
+UNWIND_S = 2.0  # then the time its SIGTERM clean-up gets before it exits regardless
+
+
+def die_with_parent() -> None:
+    """A pool worker's initializer: the worker ends when the process that started it dies, even
+    of SIGKILL, which leaves it no chance to stop its pool (a worker blocks on its task queue for
+    ever otherwise). Linux: the kernel sends it SIGTERM the moment its parent dies
+    (``prctl(PR_SET_PDEATHSIG)``, ``engines.parent_death_signal``). Every POSIX system (Linux, macOS, the BSDs): a daemon thread
+    sees ``os.getppid()`` change (an orphan is adopted by init or a subreaper) within ``WATCH_S``
+    and sends it SIGTERM. SIGTERM unwinds the worker as the command line's own handler does (its
+    ngspice killed, its private folders removed); a worker still there ``UNWIND_S`` later exits.
+    Not on Windows, where a parent's id never changes: there nothing watches."""
+    import os
+    import signal
+    import threading
+
+    from generator.run.engines import parent_death_signal
+
+    parent = os.getppid()
+    set_signal = parent_death_signal(signal.SIGTERM)
+    if set_signal is not None:
+        set_signal()
+        if os.getppid() != parent:  # the parent died before the kernel was told
+            os.kill(os.getpid(), signal.SIGTERM)
+    if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
+        signal.signal(signal.SIGTERM, _unwind)  # a spawned worker: SIGTERM must unwind, not kill outright
+    if os.name == "posix":
+        threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="hemospice-parent-watch").start()
+
+
+def _unwind(signum, frame):
+    raise SystemExit(128 + signum)
+
+
+def _watch_parent(parent: int) -> None:
+    import os
+    import signal
+    import time
+
+    while os.getppid() == parent:
+        time.sleep(WATCH_S)
+    os.kill(os.getpid(), signal.SIGTERM)
+    time.sleep(UNWIND_S)
+    os._exit(128 + signal.SIGTERM)
 
 
 def _stop(pool: ProcessPoolExecutor) -> None:

@@ -25,14 +25,14 @@ Files of a results set (docs/summary-schema.md):
 
 from __future__ import annotations
 
-import tempfile
 from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
-from generator.io.files import atomic_write_text, move_in, number, staging
+from generator.io.files import atomic_write_text, move_in, number, staged_files, staging
+from generator.io.scratch import private_folder
 from generator.model import periodic_state, units, variants
 from generator.model.model import Model
 from generator.model.options import Experiment
@@ -321,7 +321,7 @@ class Solution:
                  f"backend {s['backend']}, steps per beat {s['steps_per_beat']}",
                  *(f"model change: {c}" for c in self.model.changes),
                  f"steady state: {s['steady_state']} after {s['beats_simulated']} beats", "files (SHA-256):"]
-        lines += [f"{_sha256(f)}  {f.name}" for f in sorted(stage.iterdir()) if f.is_file() and f.name != MANIFEST]
+        lines += [f"{_sha256(f)}  {f.name}" for f in staged_files(stage) if f.name != MANIFEST]
         return "\n".join(lines) + "\n"
 
     def deck(self, folder: Path | str, beats: int = steady.FIRST_RUN_BEATS) -> str:
@@ -404,8 +404,8 @@ def simulate(model: Model, *, backend: str = "ngspice", steps_per_beat: int | No
         raise InputError([Problem("simulate", "expects a generator.Model (for example Model.default())",
                                   value=type(model).__name__)])
     steps = Experiment(steady.FIRST_RUN_BEATS, steps_per_beat).steps(model.default_steps_per_beat)
-    with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
-        ss = steady.solve(model, Path(tmp) / "work", steps, backend, timeout_s=timeout_s, progress=progress,
+    with private_folder(prefix="hemospice-", what="temporary directory") as tmp:
+        ss = steady.solve(model, tmp / "work", steps, backend, timeout_s=timeout_s, progress=progress,
                           start=start, tolerance=tolerance, max_runs=max_runs)
     summary, keep = summarise(ss, model, backend, steps)
     return Solution(model, summary, keep, ss)

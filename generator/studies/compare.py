@@ -36,6 +36,7 @@ from generator.model.model import Model
 from generator.results import metrics
 from generator.simulation.solution import Solution, metric_paths, simulate
 from generator.run import executor
+from generator.io.scratch import private_folder
 
 MAX_SWEEP_POINTS = 1000
 MAX_JOBS = executor.MAX_JOBS  # worker processes at most (each holds a Python and an ngspice)
@@ -119,15 +120,13 @@ class Comparison:
 
     def save(self, folder: Path | str, figures: bool = True, extra: dict[str, str] | None = None) -> Path:
         """comparison.csv, summary_base.json, summary_scenario.json (and comparison.png), as one unit."""
-        import tempfile
-
         folder = Path(folder)
         out = {"comparison.csv": rows_csv(self.rows).encode(),
                "summary_base.json": metrics.summary_json(self.base.summary).encode(),
                "summary_scenario.json": metrics.summary_json(self.changed.summary).encode()}
         out.update({k: v.encode() for k, v in (extra or {}).items()})
         if figures:
-            with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
+            with private_folder(prefix="hemospice-") as tmp:
                 overlay_figure(self.title, self.sites, {"base": self.base, "scenario": self.changed},
                                Path(tmp) / "comparison.png")
                 out["comparison.png"] = (Path(tmp) / "comparison.png").read_bytes()
@@ -268,10 +267,8 @@ class Sweep:
 
     def save(self, folder: Path | str, title: str = "") -> Path:
         """sweep.csv and sweep.png, as one unit."""
-        import tempfile
-
         folder = Path(folder)
-        with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
+        with private_folder(prefix="hemospice-") as tmp:
             sweep_figure(self.rows, [(p, None) for p in self.parameters], Path(tmp) / "sweep.png", title)
             publish(folder, {"sweep.csv": self.to_csv().encode(), "sweep.png": (Path(tmp) / "sweep.png").read_bytes()})
         return folder
