@@ -118,3 +118,10 @@ def add_engine_arguments(p: argparse.ArgumentParser, jobs_help: str = "worker pr
     p.add_argument("--engine", default=None, choices=("local", "dask"),
                    help="local process pool (default) or Dask distributed (a local cluster unless --scheduler)")
     p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (tcp://HOST:8786)")
+
+
+def add_overwrite_argument(p: argparse.ArgumentParser) -> None:
+    """``--overwrite``: the one way to write over what a command otherwise refuses (io/outputs.py)."""
+    p.add_argument("--overwrite", action="store_true",
+                   help="write over an input of the run, one of hemospice's own files, a file that is not this "
+                        "command's kind of output or a folder that is not a results folder (refused otherwise)")

@@ -17,6 +17,37 @@ from generator.model.model import Model
 from generator.model.options import Experiment
 
 
+# every name a hemospice command writes into a results folder (io/outputs.check_folder): a folder
+# holding only these (or its .lock) is a results folder that a command may write into again
+RESULT_NAMES = frozenset({
+    "summary.json", "waveforms.csv", "deck.cir", "ngspice.log", "MANIFEST.txt", "elements.csv",  # simulate, elements
+    "comparison.csv", "comparison.png", "summary_base.json", "summary_scenario.json", "expectations.txt",  # compare
+    "sweep.csv", "sweep.png", "cohort.parquet", "cohort.csv", "cohort.png", "parts",  # sweep, cohort
+    "indices.csv", "runs.parquet", "sensitivity.png",  # sensitivity
+    "compare", "sweep", "cohort", "sensitivity"})  # the default folders of the studies inside results/
+
+
+def model_inputs(model: Model, *given: Path | None) -> list[Path]:
+    """What a run reads: every data file of the model (its periodic-state folder too), and the files given."""
+    return [Path(f) for f in model.data.files.values()] + [Path(g) for g in given if g is not None]
+
+
+def guard_file(args: argparse.Namespace, out: Path, mark: str, kind: str, reads: list[Path]) -> None:
+    from generator.io import outputs
+
+    outputs.check_file(out, mark, kind, reads, overwrite=getattr(args, "overwrite", False))
+    outputs.check_writable(Path(out).parent, "folder")
+
+
+def guard_results(args: argparse.Namespace, out: Path, reads: list[Path]) -> None:
+    """Before any work: ``out`` is no input, no repository folder and no foreign folder, and can be written."""
+    from generator.io import outputs
+    from generator.simulation.solution import RESULT_FILES
+
+    outputs.check_folder(out, RESULT_NAMES | RESULT_FILES, reads, overwrite=getattr(args, "overwrite", False))
+    outputs.check_writable(out)
+
+
 def default_netlist_path(convention: str) -> Path:
     return NETLIST_DIR / f"hemospice_{convention}.cir"
 
@@ -32,6 +63,9 @@ def cmd_generate(args: argparse.Namespace) -> int:
     model = model_from_args(args)
     experiment = Experiment(args.beats, args.steps_per_beat)
     out = args.output or default_netlist_path(netlist_name(model))
+    from generator.io.outputs import NETLIST_MARK
+
+    guard_file(args, out, NETLIST_MARK, "a netlist", model_inputs(model, args.vessels, args.topology))
     atomic_write_text(out, netlist_text(model, experiment, out))
     print(f"wrote {out}")
     return Exit.DONE
@@ -46,6 +80,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from generator.simulation.solution import key_table, simulate
 
     model = model_from_args(args)
+    guard_results(args, args.results, model_inputs(model))
     sol = simulate(model, backend=args.backend, steps_per_beat=args.steps_per_beat, timeout_s=args.timeout,
                    progress=True)
     sol.save(args.results, figures=not args.no_figures)
@@ -144,6 +179,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     # the Jacobian's columns on the executor; one worker: all in this process, as before
     ex = executor.executor(args.engine, args.jobs, args.scheduler) if (args.engine or args.scheduler or args.jobs > 1) \
         else None
+    # --write writes into the data files: that is asked for in so many words (no guard)
     if args.model not in calibrate.CALIBRATIONS:
         raise InputError([Problem("option --model", "no calibration for this model", value=args.model,
                                   allowed=", ".join(calibrate.CALIBRATIONS))])
@@ -154,14 +190,19 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from generator.model.data import load
     from generator.reports import validate
 
-    validate.main(load(args.data), args.output, with_figures=not args.no_figures)
+    data = load(args.data)
+    guard_file(args, args.output, validate.TITLE, "a validation report", [Path(f) for f in data.files.values()])
+    validate.main(data, args.output, with_figures=not args.no_figures)
     print(f"wrote {args.output}" + ("" if args.no_figures else f" and figures in {args.output.parent / validate.FIGURE_FOLDER}"))
     return Exit.DONE
 
 
 def cmd_netlists(args: argparse.Namespace) -> int:
+    from generator.io.outputs import NETLIST_MARK
     from generator.reports import committed
 
+    for name in committed.NAMED:
+        guard_file(args, committed.netlist_path(name, args.output_dir), NETLIST_MARK, "a netlist", [])
     for path in committed.refresh(netlist_dir=args.output_dir):
         print(f"wrote {path}")
     return Exit.DONE
@@ -174,6 +215,7 @@ def cmd_cohort(args: argparse.Namespace) -> int:
     ex = executor.executor(args.engine, args.jobs, args.scheduler)
     c = cohort.load(args.cohort)
     out = args.results or Path("results") / "cohort" / Path(args.cohort).stem
+    guard_results(args, out, [args.cohort])
     result = cohort.run(c, out, ex, fmt=args.format, figures=not args.no_figures, progress=True)
     unsteady = sum(1 for r in result.failures if r["error"] == cohort.UNSTEADY)
     print(f"{len(result.rows)} subjects in {result.elapsed_s:.1f} s on the {result.engine} engine; "
@@ -192,6 +234,7 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
     ex = executor.executor(args.engine, args.jobs, args.scheduler)
     study = sensitivity.load(args.study)
     out = args.results or Path("results") / "sensitivity" / Path(args.study).stem
+    guard_results(args, out, [args.study])
     result = sensitivity.run(study, out, ex, figures=not args.no_figures, progress=True)
     print(result.table(), end="")
     for o, c in result.convergence.items():
@@ -205,6 +248,7 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
 def cmd_gallery(args: argparse.Namespace) -> int:
     from generator.reports import gallery
 
+    guard_file(args, args.output, gallery.TITLE, "a gallery report", [])
     _, failed = gallery.main(args.output)
     print(f"wrote {args.output}")
     for f in failed:
@@ -215,6 +259,7 @@ def cmd_gallery(args: argparse.Namespace) -> int:
 def cmd_physiology(args: argparse.Namespace) -> int:
     from generator.reports import physiology
 
+    guard_file(args, args.output, physiology.TITLE, "a physiology report", [])
     physiology.main(args.output, with_figures=not args.no_figures)
     print(f"wrote {args.output}" + ("" if args.no_figures else f" and figures in {args.output.parent / physiology.FIGURE_FOLDER}"))
     return Exit.DONE
@@ -224,8 +269,10 @@ def cmd_verify(args: argparse.Namespace) -> int:
     from generator.model.data import load
     from generator.reports import verification
 
+    data = load(args.data)
+    guard_file(args, args.output, verification.TITLE, "a verification report", [Path(f) for f in data.files.values()])
     figures = args.output.parent / verification.FIGURE_FOLDER
-    text = verification.report(load(args.data), with_model_study=not args.quick, figure_dir=figures)
+    text = verification.report(data, with_model_study=not args.quick, figure_dir=figures)
     atomic_write_text(args.output, text + "\n")
     print(f"wrote {args.output} and figures in {figures}")
     return Exit.DONE
@@ -239,6 +286,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     sc = scenario.load(args.scenario, model.data)
     out = args.results or RESULTS_DIR / "compare" / (Path(args.scenario).stem
                                                      + "".join("_" + w for w in model.variant.command_words()[1:]))
+    guard_results(args, out, model_inputs(model, args.scenario))
     result, checks = compare.compare_scenario(model, sc, out, figures=not args.no_figures)
     print(sc.name)
     print(result.table())
@@ -261,8 +309,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     ex = executor.executor(args.engine, args.jobs, args.scheduler) if (args.engine or args.scheduler) else None
     model = model_from_args(args)
-    result, sc = compare.sweep_scenario(model, args.scenario, params, args.jobs, ex=ex)
     out = args.results or RESULTS_DIR / "sweep" / Path(args.scenario).stem
+    guard_results(args, out, model_inputs(model, args.scenario))
+    result, sc = compare.sweep_scenario(model, args.scenario, params, args.jobs, ex=ex)
     result.save(out, sc.name)
     print(f"{len(result.rows)} points in {result.elapsed_s:.1f} s on {args.jobs} worker(s); {len(result.failed)} failed")
     for r in result.failed:
@@ -276,6 +325,7 @@ def cmd_elements(args: argparse.Namespace) -> int:
 
     model = model_from_args(args)
     out = args.output or RESULTS_DIR / "elements.csv"
+    guard_file(args, out, ",".join(compartments.ELEMENT_COLUMNS), "an element table", model_inputs(model, args.vessels, args.topology))
     atomic_write_text(out, compartments.element_table_csv(model))
     print(f"wrote {out} ({model.convention} convention, {len(compartments.element_rows(model))} compartments)")
     return Exit.DONE

@@ -8,8 +8,8 @@ from pathlib import Path
 from generator import resources
 from generator._version import __version__
 from generator.cli.arguments import (
-    add_engine_arguments, add_experiment_arguments, add_model_arguments, add_steps_argument, DOCS_DIR, number_list,
-    positive_float, RESULTS_DIR,
+    add_engine_arguments, add_experiment_arguments, add_model_arguments, add_overwrite_argument, add_steps_argument,
+    DOCS_DIR, number_list, positive_float, RESULTS_DIR,
 )
 from generator.cli.commands import (
     cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_gallery, cmd_generate, cmd_netlists, cmd_physiology,
@@ -37,6 +37,7 @@ def _model_commands(sub) -> None:
     p = sub.add_parser("elements", help="write the element table (R, L, C of every compartment)")
     add_model_arguments(p)
     p.add_argument("-o", "--output", type=Path, help="output CSV (default: results/elements.csv)")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_elements)
 
     p = sub.add_parser("generate", help="write the SPICE netlist of the model")
@@ -45,6 +46,7 @@ def _model_commands(sub) -> None:
     p.add_argument("-o", "--output", type=Path,
                    help="netlist path (default: netlists/hemospice_<convention>.cir, or "
                         "netlists/hemospice_physiological.cir)")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_generate)
 
     p = sub.add_parser("cohort", help="a virtual cohort: subjects drawn from a cohort file, simulated, one table")
@@ -53,6 +55,7 @@ def _model_commands(sub) -> None:
     add_engine_arguments(p)
     p.add_argument("--format", default="parquet", choices=("parquet", "csv"), help="the table's format")
     p.add_argument("--no-figures", action="store_true", help="skip cohort.png")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_cohort)
 
     p = sub.add_parser("sensitivity", help="global sensitivity (SALib: Sobol or Morris) of outputs to parameters")
@@ -60,11 +63,13 @@ def _model_commands(sub) -> None:
     p.add_argument("--results", type=Path, default=None, help="output folder (default: results/sensitivity/<file>)")
     add_engine_arguments(p)
     p.add_argument("--no-figures", action="store_true", help="skip sensitivity.png")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_sensitivity)
 
     p = sub.add_parser("netlists", help="store each named model's periodic steady state (data/periodic_state/) "
                                         "and write the committed netlists, which start from it")
     p.add_argument("--output-dir", type=Path, default=None, help="folder of the netlists (default: netlists/)")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_netlists)
 
     p = sub.add_parser("simulate", help="simulate the model to periodic steady state; write results/")
@@ -76,6 +81,7 @@ def _model_commands(sub) -> None:
     p.add_argument("--timeout", type=positive_float, default=engines.DEFAULT_TIMEOUT_S,
                    help="seconds allowed per simulator run (default: %(default)s)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_simulate)
 
 
@@ -94,22 +100,26 @@ def _study_and_report_commands(sub) -> None:
     p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "validation.md")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("gallery", help="write docs/gallery.md: every scenario on both models, beside published figures")
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "gallery.md")
     p.add_argument("--check", action="store_true", help="exit 1 when an expected direction is not met")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_gallery)
 
     p = sub.add_parser("physiology", help="write docs/physiology.md: the physiological model against physiology")
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "physiology.md")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_physiology)
 
     p = sub.add_parser("verify", help="write docs/verification.md: analytic, conservation, impedance, gnucap")
     p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "verification.md")
     p.add_argument("--quick", action="store_true", help="skip the default-model compartment study")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_verify)
 
 
@@ -122,6 +132,7 @@ def _comparison_and_results_commands(sub) -> None:
     p.add_argument("--no-figures", action="store_true", help="skip the figure")
     p.add_argument("--check", action="store_true", help="exit 1 when an expected direction is not met")
     p.add_argument("--model", default="paper", choices=MODELS, help="the base model (default: %(default)s)")
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("sweep", help="run a scenario over a grid of one or two parameters, in parallel")
@@ -133,6 +144,7 @@ def _comparison_and_results_commands(sub) -> None:
     p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
     p.add_argument("--results", type=Path, help="output folder (default: results/sweep/<scenario>)")
     add_engine_arguments(p)
+    add_overwrite_argument(p)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("summarise", help="print the key numbers of a results folder")

@@ -30,6 +30,7 @@ from typing import Iterable, Mapping, Sequence
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io.files import atomic_write_text, publish
+from generator.io.outputs import check_writable
 from generator.io.ranges import count_range
 from generator.model import scenario
 from generator.model.model import Model
@@ -165,6 +166,8 @@ def compare_scenario(model: Model, sc: scenario.Scenario, out_dir: Path | None =
     check_expectation_paths(sc, base)
     changed = scenario.apply(base, sc)
     sites = check_sites(base, sc.sites)
+    if out_dir is not None:
+        check_writable(out_dir)  # before either run, not after both
     if base_solution is None or base_solution.model != base:
         base_solution = simulate(base)
     result = Comparison(base_solution, simulate(changed, start=base_solution.final_state), sites, sc.name)
