@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+import time
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -23,7 +24,8 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> None:
         raise HemospiceError(f"cannot write {path}: it exists and is not a plain file")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        remove_abandoned_temporaries(path)
+        fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(path) + scratch.owner_tag(), suffix=".tmp", dir=path.parent)
     except OSError as exc:
         raise HemospiceError(f"cannot write {path}: {exc.strerror or exc}") from None
     try:
@@ -41,6 +43,30 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> None:
         if isinstance(exc, OSError):
             raise HemospiceError(f"cannot write {path}: {exc.strerror or exc}") from None
         raise
+
+
+def _temporary_prefix(path: Path) -> str:
+    return f".{path.name}."
+
+
+def remove_abandoned_temporaries(path: Path) -> list[Path]:
+    """The temporary files of writes of ``path`` that a killed process left (``.NAME.<pid>-<host>.*.tmp``:
+    this host, that process gone, older than ``scratch.GRACE_S``), removed; returns them. Temporary
+    files without our tag (of a hemospice before it), of a live process or another host are left."""
+    prefix, removed = _temporary_prefix(path), []
+    try:
+        entries = [e for e in os.scandir(path.parent) if e.name.startswith(prefix) and e.name.endswith(".tmp")]
+    except OSError:
+        return []
+    for e in entries:
+        try:
+            if e.is_file(follow_symlinks=False) and scratch.abandoned_tag(e.name[len(prefix):]) \
+                    and time.time() - e.stat(follow_symlinks=False).st_mtime >= scratch.GRACE_S:
+                os.unlink(e.path)
+                removed.append(Path(e.path))
+        except OSError:
+            pass
+    return removed
 
 
 def _umask() -> int:

@@ -121,6 +121,24 @@ def _abandoned(fd: int, grace_s: float, fcntl) -> bool:
     return True
 
 
+def _host_tag() -> str:
+    import hashlib
+
+    return hashlib.sha256(socket.gethostname().encode()).hexdigest()[:8]
+
+
+def owner_tag() -> str:
+    """``<pid>-<host>.``: what a temporary file's name says of its writer (``files.atomic_write_bytes``)."""
+    return f"{os.getpid()}-{_host_tag()}."
+
+
+def abandoned_tag(rest: str) -> bool:
+    """Whether a name that goes on with ``owner_tag`` names a process of this host that is gone."""
+    tag = rest.split(".", 1)[0]
+    pid, _, host = tag.partition("-")
+    return pid.isdigit() and host == _host_tag() and not _alive(int(pid))
+
+
 def _alive(pid: int) -> bool:
     if pid <= 0:
         return True  # not a process of ours: never claim it is gone

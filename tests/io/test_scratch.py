@@ -88,3 +88,25 @@ def test_a_folder_that_cannot_be_made_is_our_error(tmp_path):
     with pytest.raises(HemospiceError, match=r"cannot write to the temporary directory .*file/sub"):
         with scratch.private_folder(tmp_path / "file" / "sub", what="temporary directory"):
             pass
+
+
+def test_a_killed_writers_temporary_file_is_removed_by_the_next_write(tmp_path):
+    from generator.io import files
+
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    dead = int(gone.stdout)
+    host = scratch.owner_tag().split("-", 1)[1]
+    left = tmp_path / f".deck.cir.{dead}-{host}abcd1234.tmp"  # a write killed between mkstemp and rename
+    live = tmp_path / f".deck.cir.{scratch.owner_tag()}efgh5678.tmp"  # this process's: alive
+    other = tmp_path / f".deck.cir.{dead}-00000000.abcd1234.tmp"  # another host's
+    old = tmp_path / ".deck.cir.k2j3h4g5.tmp"  # untagged: not provably ours
+    young = tmp_path / f".deck.cir.{dead}-{host}young123.tmp"
+    for f in (left, live, other, old, young):
+        f.write_text("half")
+    for f in (left, live, other, old):
+        t = time.time() - 3600
+        os.utime(f, (t, t))
+    files.atomic_write_text(tmp_path / "deck.cir", "* hemospice\n")
+    assert not left.exists()
+    assert all(f.exists() for f in (live, other, old, young))
+    assert (tmp_path / "deck.cir").read_text() == "* hemospice\n"
