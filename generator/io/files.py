@@ -24,7 +24,7 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> None:
         raise HemospiceError(f"cannot write {path}: it exists and is not a plain file")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        remove_abandoned_temporaries(path)
+        remove_abandoned_temporaries(path.parent)
         fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(path) + scratch.owner_tag(), suffix=".tmp", dir=path.parent)
     except OSError as exc:
         raise HemospiceError(f"cannot write {path}: {exc.strerror or exc}") from None
@@ -49,18 +49,27 @@ def _temporary_prefix(path: Path) -> str:
     return f".{path.name}."
 
 
-def remove_abandoned_temporaries(path: Path) -> list[Path]:
-    """The temporary files of writes of ``path`` that a killed process left (``.NAME.<pid>-<host>.*.tmp``:
-    this host, that process gone, older than ``scratch.GRACE_S``), removed; returns them. Temporary
-    files without our tag (of a hemospice before it), of a live process or another host are left."""
-    prefix, removed = _temporary_prefix(path), []
+_SWEPT: set[str] = set()  # folders whose abandoned temporary files this process has looked for
+
+
+def remove_abandoned_temporaries(folder: Path) -> list[Path]:
+    """The temporary files that writers killed between writing and renaming left in ``folder``
+    (``.NAME.<pid>-<host>.XXXX.tmp``: this host, that process gone, older than ``scratch.GRACE_S``),
+    removed, once a process and folder; returns them. Temporary files without our tag (of a
+    hemospice before it), of a live process or of another host are left."""
+    key = os.path.abspath(folder)
+    if key in _SWEPT:
+        return []
+    _SWEPT.add(key)
+    removed = []
     try:
-        entries = [e for e in os.scandir(path.parent) if e.name.startswith(prefix) and e.name.endswith(".tmp")]
+        entries = [e for e in os.scandir(folder) if e.name.startswith(".") and e.name.endswith(".tmp")]
     except OSError:
         return []
     for e in entries:
+        tag = e.name[:-len(".tmp")].rsplit(".", 2)  # [".NAME", "<pid>-<host>", "XXXX"]
         try:
-            if e.is_file(follow_symlinks=False) and scratch.abandoned_tag(e.name[len(prefix):]) \
+            if len(tag) == 3 and e.is_file(follow_symlinks=False) and scratch.abandoned_tag(tag[1]) \
                     and time.time() - e.stat(follow_symlinks=False).st_mtime >= scratch.GRACE_S:
                 os.unlink(e.path)
                 removed.append(Path(e.path))
