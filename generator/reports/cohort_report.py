@@ -49,7 +49,11 @@ class Cluster:
             port = s.getsockname()[1]
         self.address = f"tcp://127.0.0.1:{port}"
         dask = str(Path(sys.executable).parent / "dask")
-        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "start_new_session": True}
+        from generator.run.engines import parent_death_signal
+
+        # its own session (a Ctrl-C reaches it through close()), but gone with this process (Linux), even killed
+        quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "start_new_session": True,
+                 "preexec_fn": parent_death_signal(signal.SIGTERM)}
         self.procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                         "--no-dashboard"], **quiet)]
         self.procs += [subprocess.Popen([dask, "worker", self.address, "--nworkers", "1", "--nthreads", "1",

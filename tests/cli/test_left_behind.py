@@ -118,3 +118,25 @@ def test_the_next_run_removes_what_a_killed_simulate_left(tmp_path):
         assert not [p for p in work + staged if p.exists()]  # the killed runs' folders: gone
         assert live_stage.is_dir() and live_work.is_dir() and (out / ".run-not-ours").is_dir()
     assert (out / "summary.json").is_file()
+
+
+def test_a_child_started_with_the_parent_death_signal_dies_with_its_parent(tmp_path):
+    """The mechanism behind ngspice's and the report's Dask processes (engines.parent_death_signal)."""
+    from generator.run import engines
+
+    if engines.parent_death_signal(signal.SIGTERM) is None:
+        pytest.skip("Linux only")
+    parent = subprocess.Popen([sys.executable, "-c",
+                               "import signal, subprocess, sys, time\n"
+                               "from generator.run.engines import parent_death_signal\n"
+                               "c = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(600)'],"
+                               " preexec_fn=parent_death_signal(signal.SIGTERM))\n"
+                               "print(c.pid, flush=True)\ntime.sleep(600)\n"],
+                              cwd=ROOT, env=dict(os.environ, PYTHONPATH=str(ROOT)), stdout=subprocess.PIPE, text=True)
+    child = int(parent.stdout.readline())
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    gone = _wait_for(lambda: not _running(child), 5)
+    if not gone:
+        os.kill(child, signal.SIGKILL)
+    assert gone
