@@ -154,3 +154,11 @@ def test_an_unwritable_results_folder_is_found_before_anything_runs(tmp_path, ca
 def test_the_writability_probe_leaves_nothing(tmp_path):
     outputs.check_writable(tmp_path / "a" / "b")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_installed_packages_own_files_are_protected(monkeypatch, tmp_path):
+    monkeypatch.setattr(resources, "CHECKOUT", None)  # as after pip install: the package folder is its own
+    assert outputs.repository_part(resources.PACKAGE_DIR / "__init__.py") == "the installed package"
+    assert outputs.repository_part(tmp_path / "deck.cir") is None
+    with pytest.raises(HemospiceError, match=r"it is one of hemospice's own files \(the installed package\)"):
+        outputs.check_file(resources.PACKAGE_DIR / "__init__.py", outputs.NETLIST_MARK, "a netlist")
