@@ -16,6 +16,7 @@ only code here is the common interface and the clean stop on Ctrl-C or a signal.
 
 from __future__ import annotations
 
+import os
 import re
 import sys
 from contextlib import contextmanager
@@ -59,7 +60,8 @@ class LocalExecutor:
                 on_done(i, func(chunks[i]))
             return
         for attempt in range(RETRIES + 1):
-            pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(todo)), initializer=die_with_parent)
+            pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(todo)), initializer=die_with_parent,
+                                       initargs=(os.getpid(),))
             try:
                 futures = {pool.submit(func, chunks[i]): i for i in todo}
                 for f in as_completed(futures):
@@ -83,16 +85,16 @@ WATCH_S = 0.5  # how often a worker looks whether its parent is gone (the portab
 UNWIND_S = 2.0  # then the time its SIGTERM clean-up gets before it exits regardless
 
 
-def die_with_parent() -> None:
-    """A pool worker's initializer: the worker ends when the process that started it dies, even
-    of SIGKILL, which leaves it no chance to stop its pool (a worker blocks on its task queue for
-    ever otherwise). Linux: the kernel sends it SIGTERM the moment its parent dies
-    (``prctl(PR_SET_PDEATHSIG)``, ``engines.parent_death_signal``). Every POSIX system (Linux, macOS, the BSDs): a daemon thread
+def die_with_parent(creator: int) -> None:
+    """A pool worker's initializer: the worker ends when the process that started it (``creator``,
+    its pid) dies, even of SIGKILL, which leaves it no chance to stop its pool (a worker blocks on
+    its task queue for ever otherwise). Linux: the kernel sends it SIGTERM the moment its parent
+    dies (``prctl(PR_SET_PDEATHSIG)``, ``engines.parent_death_signal``); a creator already gone
+    when the worker starts is seen too. Every POSIX system (Linux, macOS, the BSDs): a daemon thread
     sees ``os.getppid()`` change (an orphan is adopted by init or a subreaper) within ``WATCH_S``
     and sends it SIGTERM. SIGTERM unwinds the worker as the command line's own handler does (its
     ngspice killed, its private folders removed); a worker still there ``UNWIND_S`` later exits.
     Not on Windows, where a parent's id never changes: there nothing watches."""
-    import os
     import signal
     import threading
 
@@ -102,8 +104,12 @@ def die_with_parent() -> None:
     set_signal = parent_death_signal(signal.SIGTERM)
     if set_signal is not None:
         set_signal()
-        if os.getppid() != parent:  # the parent died before the kernel was told
-            os.kill(os.getpid(), signal.SIGTERM)
+    try:
+        os.kill(creator, 0)
+    except ProcessLookupError:  # it died before the kernel was told (or the watch began)
+        os.kill(os.getpid(), signal.SIGTERM)
+    except OSError:
+        pass
     if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
         signal.signal(signal.SIGTERM, _unwind)  # a spawned worker: SIGTERM must unwind, not kill outright
     if os.name == "posix":
@@ -115,7 +121,6 @@ def _unwind(signum, frame):
 
 
 def _watch_parent(parent: int) -> None:
-    import os
     import signal
     import time
 
