@@ -115,10 +115,10 @@ def check_folder(folder: Path | str, names: Iterable[str], reads: Iterable[Path 
     an existing folder that is not empty and not a hemospice results folder (``names``: every name
     hemospice writes into results folders)."""
     folder = Path(folder)
-    if overwrite or not (folder.exists() or folder.is_symlink()):
+    if (folder.exists() or folder.is_symlink()) and not folder.is_dir():  # --overwrite does not make it one
+        raise HemospiceError(f"cannot write to the results folder {folder}: it exists and is not a folder")
+    if overwrite or not folder.exists():
         return
-    if not folder.is_dir():
-        raise HemospiceError(f"refusing to write into {folder}: it exists and is not a folder; {ASK}")
     inputs = input_files(reads)
     why = _over_input_or_source(folder, inputs)
     held = sorted(str(f) for f in folder.iterdir() if _identity(f) in inputs)

@@ -113,7 +113,9 @@ def test_results_never_go_into_a_folder_that_is_not_a_results_folder(tmp_path, d
                       'distribution = "uniform"\nlow = 1.0\nhigh = 1.2\nsource = "a test"\n')
     _refused_folder(capsys, ["cohort", cohort, "--results", tmp_path], tmp_path,
                     f"it holds an input of this run ({cohort})")
-    _refused_folder(capsys, ["simulate", "--results", cohort], cohort, "it exists and is not a folder")
+    for overwrite in ([], ["--overwrite"]):
+        assert cli.main(["simulate", "--results", str(cohort)] + overwrite) == cli.Exit.BAD_INPUT
+        assert f"cannot write to the results folder {cohort}: it exists and is not a folder" in capsys.readouterr().err
     assert sorted(p.name for p in mine.iterdir()) == ["summary.json", "thesis.tex"]
 
 

@@ -325,7 +325,7 @@ def test_reused_parts_must_hold_their_own_subjects_and_errors_say_why(tmp_path, 
     # a results path that is a file: our message, exit 2
     (tmp_path / "file").write_text("x")
     assert cli.main(["cohort", str(f), "--results", str(tmp_path / "file"), "--jobs", "1", "--no-figures"]) == 2
-    assert f"refusing to write into {tmp_path / 'file'}: it exists and is not a folder" in capsys.readouterr().err
+    assert f"cannot write to the results folder {tmp_path / 'file'}: it exists and is not a folder" in capsys.readouterr().err
     # a failed subject keeps its drawn input and says why (the problem, not the InputError's header)
     row = cohort.run_chunk(("paper", [{"subject": 0, "heart_rate_hz": 100.0}]))[0]
     assert row["heart_rate_hz"] == 100.0 and "heart rate" in row["error"] and "out of range" in row["error"], row
