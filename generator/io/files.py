@@ -5,10 +5,15 @@ from __future__ import annotations
 
 import os
 import tempfile
+import time
 from contextlib import contextmanager
 from pathlib import Path
 
 from generator.errors import HemospiceError
+from generator.io import scratch
+from generator.io.scratch import OWNER_FILE
+
+STAGING_PREFIX = ".run-"
 
 
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:
@@ -19,7 +24,8 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> None:
         raise HemospiceError(f"cannot write {path}: it exists and is not a plain file")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        remove_abandoned_temporaries(path.parent)
+        fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(path) + scratch.owner_tag(), suffix=".tmp", dir=path.parent)
     except OSError as exc:
         raise HemospiceError(f"cannot write {path}: {exc.strerror or exc}") from None
     try:
@@ -37,6 +43,39 @@ def atomic_write_bytes(path: Path | str, data: bytes) -> None:
         if isinstance(exc, OSError):
             raise HemospiceError(f"cannot write {path}: {exc.strerror or exc}") from None
         raise
+
+
+def _temporary_prefix(path: Path) -> str:
+    return f".{path.name}."
+
+
+_SWEPT: set[str] = set()  # folders whose abandoned temporary files this process has looked for
+
+
+def remove_abandoned_temporaries(folder: Path) -> list[Path]:
+    """The temporary files that writers killed between writing and renaming left in ``folder``
+    (``.NAME.<pid>-<host>.XXXX.tmp``: this host, that process gone, older than ``scratch.GRACE_S``),
+    removed, once a process and folder; returns them. Temporary files without our tag (of a
+    hemospice before it), of a live process or of another host are left."""
+    key = os.path.abspath(folder)
+    if key in _SWEPT:
+        return []
+    _SWEPT.add(key)
+    removed = []
+    try:
+        entries = [e for e in os.scandir(folder) if e.name.startswith(".") and e.name.endswith(".tmp")]
+    except OSError:
+        return []
+    for e in entries:
+        tag = e.name[:-len(".tmp")].rsplit(".", 2)  # [".NAME", "<pid>-<host>", "XXXX"]
+        try:
+            if len(tag) == 3 and e.is_file(follow_symlinks=False) and scratch.abandoned_tag(tag[1]) \
+                    and time.time() - e.stat(follow_symlinks=False).st_mtime >= scratch.GRACE_S:
+                os.unlink(e.path)
+                removed.append(Path(e.path))
+        except OSError:
+            pass
+    return removed
 
 
 def _umask() -> int:
@@ -81,19 +120,15 @@ def locked(folder: Path):
 
 @contextmanager
 def staging(folder: Path | str, what: str = "folder"):
-    """A private staging folder inside ``folder`` (``.run-*``), removed when the block ends."""
-    import shutil
-
-    folder = Path(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=".run-", dir=folder))
-    except OSError as exc:
-        raise HemospiceError(f"cannot write to the {what} {folder}: {exc.strerror or exc}") from None
-    try:
+    """A private staging folder inside ``folder`` (``.run-*``), removed when the block ends; one
+    that a killed run left there is removed by the next (``scratch.private_folder``)."""
+    with scratch.private_folder(folder, STAGING_PREFIX, what) as stage:
         yield stage
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
+
+
+def staged_files(stage: Path) -> list[Path]:
+    """The files a staging folder holds for publishing (its owner file is not one)."""
+    return sorted(f for f in Path(stage).iterdir() if f.is_file() and f.name != OWNER_FILE)
 
 
 def move_in(stage: Path, folder: Path, stale: frozenset[str] = frozenset(), last: str | None = None) -> None:
@@ -102,7 +137,7 @@ def move_in(stage: Path, folder: Path, stale: frozenset[str] = frozenset(), last
     are removed (an earlier set's leftovers); ``last`` is moved last."""
     folder = Path(folder)
     with locked(folder):
-        new = sorted(f.name for f in stage.iterdir() if f.is_file())
+        new = [f.name for f in staged_files(stage)]
         for name in new:
             target = folder / name
             if target.is_symlink() or (target.exists() and not target.is_file()):

@@ -33,6 +33,7 @@ from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io import tomlfile
 from generator.io.files import atomic_write_text, publish
 from generator.io.numbers import shown
+from generator.io.outputs import check_writable
 from generator.io.ranges import count_range
 from generator.model import checks, provenance, scenario
 from generator.model.model import PARAMETER_FORMS, Model
@@ -40,6 +41,7 @@ from generator.results import metrics
 from generator.simulation import plausibility
 from generator.simulation.solution import Solution, metric_paths, simulate
 from generator.run import executor
+from generator.io.scratch import private_folder
 
 MAX_SWEEP_POINTS = 1000
 MAX_JOBS = executor.MAX_JOBS  # worker processes at most (each holds a Python and an ngspice)
@@ -160,8 +162,6 @@ class Comparison:
     def save(self, folder: Path | str, figures: bool = True, extra: dict[str, str] | None = None) -> Path:
         """comparison.csv, summary_base.json, summary_scenario.json (and comparison.png), as one unit;
         refused, nothing written, when either solution was changed after it was computed."""
-        import tempfile
-
         folder = Path(folder)
         self.base.check_unchanged()
         self.changed.check_unchanged()
@@ -171,7 +171,7 @@ class Comparison:
                "provenance.json": provenance.text(self.fingerprint).encode()}
         out.update({k: v.encode() for k, v in (extra or {}).items()})
         if figures:
-            with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
+            with private_folder(prefix="hemospice-") as tmp:
                 overlay_figure(self.title, self.sites, {"base": self.base, "scenario": self.changed},
                                Path(tmp) / "comparison.png")
                 out["comparison.png"] = (Path(tmp) / "comparison.png").read_bytes()
@@ -205,6 +205,8 @@ def compare_scenario(model: Model, sc: scenario.Scenario, out_dir: Path | None =
     check_expectation_paths(sc, base)
     changed = scenario.apply(base, sc)
     sites = check_sites(base, sc.sites)
+    if out_dir is not None:
+        check_writable(out_dir)  # before either run, not after both
     if base_solution is None or base_solution.model != base:
         base_solution = simulate(base)
     result = Comparison(base_solution, simulate(changed, start=base_solution.final_state), sites, sc.name)
@@ -308,10 +310,8 @@ class Sweep:
 
     def save(self, folder: Path | str, title: str = "") -> Path:
         """sweep.csv and sweep.png, as one unit."""
-        import tempfile
-
         folder = Path(folder)
-        with tempfile.TemporaryDirectory(prefix="hemospice-") as tmp:
+        with private_folder(prefix="hemospice-") as tmp:
             sweep_figure(self.rows, [(p, None) for p in self.parameters], Path(tmp) / "sweep.png", title)
             prov = dict(provenance.shared(list(self.fingerprints)), parameters=list(self.parameters))
             publish(folder, {"sweep.csv": self.to_csv().encode(), "sweep.png": (Path(tmp) / "sweep.png").read_bytes(),
