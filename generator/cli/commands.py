@@ -71,28 +71,11 @@ def _target_bands(summary: dict) -> dict[str, tuple[float, float]]:
     return {b.name: (b.low, b.high) for b in physiological_targets.load_targets(path)}
 
 
-def _load_summary(results_dir: Path) -> dict:
-    from generator.simulation.solution import check_manifest
-
-    path = results_dir / "summary.json"
-    if not path.exists():
-        raise HemospiceError(f"no {path}: run 'hemospice simulate' first")
-    check_manifest(results_dir)
-    try:
-        summary = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise HemospiceError(f"no {path}: run 'hemospice simulate' first") from None
-    except (OSError, ValueError) as exc:
-        raise HemospiceError(f"cannot read {path}: {exc}") from None
-    if not isinstance(summary, dict):
-        raise HemospiceError(f"{path} is not a hemospice summary (not a JSON object)")
-    return summary
-
-
 def cmd_summarise(args: argparse.Namespace) -> int:
+    from generator.simulation import results_set
     from generator.simulation.solution import key_table
 
-    summary = _load_summary(args.results)
+    summary = results_set.load(args.results).summary()
     try:
         table = key_table(summary, _target_bands(summary))  # also for --json: a summary that lacks its key numbers is refused
         print(json.dumps(summary, indent=2, sort_keys=True) if args.json else table)
@@ -105,17 +88,11 @@ def cmd_summarise(args: argparse.Namespace) -> int:
 def cmd_plot(args: argparse.Namespace) -> int:
     from generator.netlist import assemble
     from generator.results import plots
-    from generator.results.waveforms import Waveforms
+    from generator.simulation import results_set
 
-    summary = _load_summary(args.results)
-    path = args.results / "waveforms.csv"
-    try:
-        w = Waveforms.from_csv(path.read_text())
-    except FileNotFoundError:
-        raise HemospiceError(f"no {path}: run 'hemospice simulate' first") from None
-    except (ValueError, IndexError, UnicodeDecodeError) as exc:
-        raise HemospiceError(f"{path} is not a complete hemospice waveform file ({exc}); "
-                             "run 'hemospice simulate' again") from None
+    # every file verified against MANIFEST.txt before use, but the figures plot draws again
+    rs = results_set.load(args.results, redrawn=frozenset(plots.FIGURES + plots.PHYSIOLOGY_FIGURES))
+    summary, w = rs.summary(), rs.waveforms()
     try:
         args.model = summary.get("model", variants.DEFAULT.name)
         model = model_from_args(args, convention=summary["convention"], compartments=summary["compartments"],
@@ -126,10 +103,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
                              "run 'hemospice simulate' again") from None
     _, layout = assemble.build(model, state={})
     try:
-        plots.write_figures(w, layout, summary, model.data, args.results)
-        from generator.simulation.solution import rewrite_manifest
-
-        rewrite_manifest(args.results)
+        # the figures listed beside the verified files; the manifest never vouches for a file plot did not write
+        results_set.add_figures(rs, lambda stage: plots.write_figures(w, layout, summary, model.data, stage))
     except (KeyError, TypeError, ValueError, IndexError) as exc:
         raise HemospiceError(f"the results in {args.results} do not fit together (summary.json and waveforms.csv "
                              f"from different runs, or edited): {type(exc).__name__}: {exc}") from None

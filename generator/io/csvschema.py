@@ -20,6 +20,7 @@ from typing import Sequence
 
 from generator.errors import Problem, suggest
 from generator.io.ranges import Range
+from generator.io import reading
 
 MAX_FILE_BYTES = 5_000_000
 # Names become SPICE identifiers: a documented, SPICE-safe alphabet (docs/input-checks.md).
@@ -91,21 +92,11 @@ def parse_cell(col: Column, text: str, file: str, row: int, problems: list[Probl
 def read_table(path: Path, columns: Sequence[Column], problems: list[Problem]) -> Table:
     """Read a CSV file against a schema; problems are appended, never raised here."""
     file = str(path)
-    try:  # the size and kind first: /dev/zero, a FIFO or a huge file is never read whole
-        if not path.is_file():
-            kind = "a folder" if path.is_dir() else "missing" if not path.exists() else "not a regular file"
-            problems.append(Problem(file, f"cannot read the file: {kind}"))
-            return Table(file, [])
-        if path.stat().st_size > MAX_FILE_BYTES:
-            problems.append(Problem(file, f"file larger than {MAX_FILE_BYTES} bytes"))
-            return Table(file, [])
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_FILE_BYTES + 1)
-    except OSError as exc:
-        problems.append(Problem(file, f"cannot read the file: {exc.strerror or exc}"))
-        return Table(file, [])
-    if len(raw) > MAX_FILE_BYTES:
-        problems.append(Problem(file, f"file larger than {MAX_FILE_BYTES} bytes"))
+    try:  # the size and kind first: /dev/zero, a FIFO or a huge file is never read whole (generator/io/reading.py)
+        raw = reading.read_bytes(path, MAX_FILE_BYTES)
+    except reading.NotReadable as exc:
+        reason = exc.reason
+        problems.append(Problem(file, reason if reason.startswith("file larger") else f"cannot read the file: {reason}"))
         return Table(file, [])
     try:
         text = raw.decode("utf-8-sig")

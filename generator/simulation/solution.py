@@ -353,37 +353,6 @@ class Solution:
         return folder
 
 
-def check_manifest(folder: Path, names: tuple[str, ...] = ("summary.json", "waveforms.csv")) -> None:
-    """Refuse a results folder whose files no longer match its MANIFEST.txt (edited after the run)."""
-    manifest = Path(folder) / MANIFEST
-    if not manifest.is_file():
-        raise HemospiceError(f"{folder} holds no {MANIFEST}: not a results set written by 'hemospice simulate' "
-                             "(or one from before hemospice 0.2 wrote manifests); run 'hemospice simulate' again")
-    listed = {}
-    for line in manifest.read_text(errors="replace").split("files (SHA-256):\n", 1)[-1].splitlines():
-        parts = line.split()
-        if len(parts) == 2:
-            listed[parts[1]] = parts[0]
-    for name in names:
-        path = Path(folder) / name
-        if name not in listed:
-            raise HemospiceError(f"{manifest} does not list {name}: not a complete results set; "
-                                 "run 'hemospice simulate' again")
-        if path.is_file() and _sha256(path) != listed[name]:
-            raise HemospiceError(f"{path} was changed after the run that wrote it (its SHA-256 is not the one in "
-                                 f"{manifest}): run 'hemospice simulate' again")
-
-
-def rewrite_manifest(folder: Path) -> None:
-    """After ``plot`` redraws the figures: the manifest lists the files as they are now."""
-    manifest = Path(folder) / MANIFEST
-    if not manifest.is_file():
-        return
-    head = manifest.read_text(errors="replace").split("files (SHA-256):\n", 1)[0]
-    files = sorted(f for f in Path(folder).iterdir() if f.is_file() and f.name in RESULT_FILES and f.name != MANIFEST)
-    atomic_write_text(manifest, head + "files (SHA-256):\n" + "".join(f"{_sha256(f)}  {f.name}\n" for f in files))
-
-
 def _sha256(path: Path) -> str:
     import hashlib
 

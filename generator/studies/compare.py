@@ -23,12 +23,12 @@ import itertools
 import math
 import sys
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
+from generator.io import tomlfile
 from generator.io.files import atomic_write_text, publish
 from generator.io.ranges import count_range
 from generator.model import scenario
@@ -360,8 +360,7 @@ def sweep_scenario(model: Model, sc_path: Path, params: list[tuple[str, list[flo
     if len({p for p, _ in params}) != len(params):
         raise InputError([Problem("option --parameter2", "the two sweep parameters are the same", value=params[0][0])])
     sc = scenario.load(sc_path, model.data)
-    text = Path(sc_path).read_text(encoding="utf-8")
-    raw = tomllib.loads(text)
+    text, raw = tomlfile.read(sc_path, "scenario", scenario.MAX_SCENARIO_BYTES)  # as load read it: a regular file only
     points = []
     for combo in _grid(dict(params)):
         r = raw

@@ -1,0 +1,165 @@
+"""Reading a results folder back (``summarise``, ``plot``): the set is verified against its
+MANIFEST.txt before anything of it is used, and the manifest is never rewritten over files the
+reader did not write.
+
+- ``verify``: every file the manifest lists must be there, a regular file (``generator.io.reading``:
+  no FIFO, device, folder or socket is opened; a link only to a regular file) within its cap
+  (``MAX_BYTES``), with the SHA-256 the manifest gives; ``summary.json``, ``waveforms.csv`` and
+  ``deck.cir`` (``REQUIRED``) must be listed. Its answer holds the bytes it checked: the caller parses
+  those, not the file read a second time.
+- ``ResultsSet.summary``: summary.json parsed with at most ``reading.MAX_JSON_DEPTH`` levels of
+  nesting and no NaN or infinite number (each named by its key path).
+- ``add_figures``: the figures ``plot`` draws are published with a manifest that lists them beside the
+  other files by the hashes ``verify`` found (the folder verified again just before): a file changed
+  after the run is never vouched for.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from generator.errors import HemospiceError
+from generator.io import reading
+from generator.io.files import move_in, staging
+from generator.results.waveforms import Waveforms
+from generator.simulation.solution import MANIFEST, RESULT_FILES
+
+FILE_LIST = "files (SHA-256):\n"
+REQUIRED = ("summary.json", "waveforms.csv", "deck.cir")
+MAX_MANIFEST_BYTES = 64_000
+# summary.json is 18-34 kB, waveforms.csv 0.5-70 MB for the default settings
+MAX_BYTES = {"summary.json": 5_000_000}
+MAX_OTHER_BYTES = 1_000_000_000
+AGAIN = "run 'hemospice simulate' again"
+
+
+@dataclass(frozen=True)
+class Manifest:
+    path: Path
+    head: str  # the lines before the file list, kept as the run wrote them
+    listed: dict[str, str]  # file name -> SHA-256
+
+    def text(self, listed: dict[str, str]) -> str:
+        return self.head + FILE_LIST + "".join(f"{listed[n]}  {n}\n" for n in sorted(listed))
+
+
+def read_manifest(folder: Path) -> Manifest:
+    """The manifest of a results folder: a file list of known names, each with a SHA-256."""
+    path = folder / MANIFEST
+    try:
+        text = reading.read_text(path, MAX_MANIFEST_BYTES)
+    except reading.NotReadable as exc:
+        if exc.reason == "missing":
+            raise HemospiceError(f"{folder} holds no {MANIFEST}: not a results set written by 'hemospice simulate' "
+                                 "(or one from before hemospice 0.2 wrote manifests); run 'hemospice simulate' "
+                                 "again") from None
+        raise HemospiceError(f"cannot read {path}: {exc.reason}; {AGAIN}") from None
+    if FILE_LIST not in text:
+        raise HemospiceError(f"{path} is not a hemospice manifest (no line 'files (SHA-256):'); {AGAIN}")
+    head, body = text.split(FILE_LIST, 1)
+    listed: dict[str, str] = {}
+    for number, line in enumerate(body.splitlines(), head.count("\n") + 2):
+        match = re.fullmatch(r"([0-9a-f]{64})  ([a-z_]+\.[a-z]+)", line)
+        if not match or match[2] not in RESULT_FILES or match[2] == MANIFEST or match[2] in listed:
+            raise HemospiceError(f"{path}, line {number}: not a file of a hemospice results set with its SHA-256 "
+                                 f"(value {line[:120]!r}); {AGAIN}")
+        listed[match[2]] = match[1]
+    return Manifest(path, head, listed)
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def verify(folder: Path | str, required: tuple[str, ...] = REQUIRED,
+           skip: frozenset[str] = frozenset()) -> tuple[Manifest, dict[str, bytes]]:
+    """(manifest, the verified content of every file it lists but those in ``skip``, which the caller
+    replaces): refused, naming the file, if one is missing, unreadable (not a regular file, too
+    large) or changed after the run."""
+    folder = Path(folder)
+    manifest = read_manifest(folder)
+    for name in required:
+        if name not in manifest.listed:
+            raise HemospiceError(f"{manifest.path} does not list {name}: not a complete results set; {AGAIN}")
+    contents = {}
+    for name, digest in sorted(manifest.listed.items()):
+        if name in skip:
+            continue
+        path = folder / name
+        try:
+            data = reading.read_bytes(path, MAX_BYTES.get(name, MAX_OTHER_BYTES))
+        except reading.NotReadable as exc:
+            if exc.reason == "missing":
+                raise HemospiceError(f"{path} is missing: the results set lacks a file its {MANIFEST} lists; "
+                                     f"{AGAIN}") from None
+            raise HemospiceError(f"cannot read {path}: {exc.reason}; {AGAIN}") from None
+        if sha256(data) != digest:
+            raise HemospiceError(f"{path} was changed after the run that wrote it (its SHA-256 is not the one in "
+                                 f"{manifest.path}): {AGAIN}")
+        contents[name] = data
+    return manifest, contents
+
+
+@dataclass(frozen=True)
+class ResultsSet:
+    """A verified results set: its folder, manifest and the content of the files it lists."""
+
+    folder: Path
+    manifest: Manifest
+    contents: dict[str, bytes]
+
+    def text(self, name: str) -> str:
+        try:
+            return self.contents[name].decode("utf-8")
+        except UnicodeDecodeError as exc:  # only if a manifest was forged to match
+            raise HemospiceError(f"{self.folder / name} is not UTF-8 text (byte {exc.start}); {AGAIN}") from None
+
+    def summary(self) -> dict:
+        path = self.folder / "summary.json"
+        summary = reading.load_json(self.text("summary.json"), str(path))
+        if not isinstance(summary, dict):
+            raise HemospiceError(f"{path} is not a hemospice summary (not a JSON object)")
+        return summary
+
+    def waveforms(self) -> Waveforms:
+        path = self.folder / "waveforms.csv"
+        try:
+            return Waveforms.from_csv(self.text("waveforms.csv"))
+        except (ValueError, IndexError) as exc:
+            raise HemospiceError(f"{path} is not a complete hemospice waveform file ({exc}); {AGAIN}") from None
+        except HemospiceError as exc:
+            raise HemospiceError(f"{path}: {exc}; {AGAIN}") from None
+
+
+def load(folder: Path | str, redrawn: frozenset[str] = frozenset()) -> ResultsSet:
+    """The verified results set in ``folder`` (``verify``); the figures in ``redrawn`` (``plot``
+    draws them again) are not read: ``add_figures`` replaces them."""
+    folder = Path(folder)
+    if not os.path.lexists(folder / "summary.json") and not os.path.lexists(folder / MANIFEST):
+        raise HemospiceError(f"no {folder / 'summary.json'}: run 'hemospice simulate' first")
+    return ResultsSet(folder, *verify(folder, skip=frozenset(redrawn) - set(REQUIRED)))
+
+
+def add_figures(rs: ResultsSet, draw: Callable[[Path], object]) -> list[str]:
+    """``draw(stage)`` writes figures into a staging folder; they are published into the set's
+    folder with a manifest listing them beside the files ``verify`` vouched for (by those hashes).
+    Every listed file that was not drawn (a figure ``load`` skipped included) is verified again
+    before anything moves: a file changed since is refused."""
+    with staging(rs.folder, "results folder") as stage:
+        draw(stage)
+        drawn = {f.name: f.read_bytes() for f in sorted(stage.iterdir()) if f.is_file()}
+        own = set(REQUIRED) | {"ngspice.log", MANIFEST}
+        if set(drawn) - RESULT_FILES or set(drawn) & own:
+            raise RuntimeError(f"figures may not be named {sorted(set(drawn) - RESULT_FILES | set(drawn) & own)}")
+        manifest, _ = verify(rs.folder, skip=frozenset(drawn))
+        if manifest != rs.manifest:
+            raise HemospiceError(f"{manifest.path} changed while the figures were drawn; {AGAIN}")
+        listed = {**rs.manifest.listed, **{name: sha256(data) for name, data in drawn.items()}}
+        (stage / MANIFEST).write_text(rs.manifest.text(listed))
+        move_in(stage, rs.folder, last=MANIFEST)
+    return sorted(drawn)
