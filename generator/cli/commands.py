@@ -93,14 +93,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
     # every file verified against MANIFEST.txt before use, but the figures plot draws again
     rs = results_set.load(args.results, redrawn=frozenset(plots.FIGURES + plots.PHYSIOLOGY_FIGURES))
     summary, w = rs.summary(), rs.waveforms()
-    try:
-        args.model = summary.get("model", variants.DEFAULT.name)
-        model = model_from_args(args, convention=summary["convention"], compartments=summary["compartments"],
-                                compartments_for=summary["compartments_for"],
-                                valve_set=summary["valve_set"])
-    except (KeyError, TypeError, AttributeError) as exc:
-        raise HemospiceError(f"{args.results / 'summary.json'} lacks the model it was made with ({exc}); "
-                             "run 'hemospice simulate' again") from None
+    options = rs.model_options()  # each of its type, or refused by its key
+    args.model = options.pop("model", variants.DEFAULT.name)
+    model = model_from_args(args, **options)
     _, layout = assemble.build(model, state={})
     try:
         # the figures listed beside the verified files; the manifest never vouches for a file plot did not write

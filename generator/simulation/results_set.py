@@ -126,6 +126,25 @@ class ResultsSet:
             raise HemospiceError(f"{path} is not a hemospice summary (not a JSON object)")
         return summary
 
+    def model_options(self) -> dict:
+        """What summary.json records of the model (``model``, ``convention``, ``valve_set``, ``compartments``,
+        ``compartments_for``), each of its type or refused by its key: the options ``plot`` builds the model of."""
+        summary, path = self.summary(), self.folder / "summary.json"
+        kinds = {"model": str, "convention": str, "valve_set": str, "compartments": int, "compartments_for": dict}
+        options = {}
+        for key, kind in kinds.items():
+            if key not in summary:
+                if key == "model":  # written since the physiological model: earlier sets are the paper's
+                    continue
+                raise HemospiceError(f"{path} lacks '{key}', of the model it was made with; {AGAIN}")
+            value = summary[key]
+            pairs = value.items() if isinstance(value, dict) else ()
+            if (not isinstance(value, kind) or isinstance(value, bool)
+                    or any(not isinstance(v, str) or not isinstance(n, int) or isinstance(n, bool) for v, n in pairs)):
+                raise HemospiceError(f"{path}: '{key}' is not the model's {key} (value {str(value)[:80]!r}); {AGAIN}")
+            options[key] = value
+        return options
+
     def waveforms(self) -> Waveforms:
         path = self.folder / "waveforms.csv"
         try:

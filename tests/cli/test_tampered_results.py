@@ -125,3 +125,20 @@ def test_a_summary_larger_than_its_cap_is_not_read(tmp_path, capsys):
     folder = hand_made(tmp_path / "r", text)
     assert cli.main(["summarise", "--results", str(folder)]) == 2
     assert f"cannot read {folder / 'summary.json'}: file larger than 5000000 bytes" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("key,value", [("compartments_for", "x"), ("compartments_for", {"asc_aorta": "2"}),
+                                       ("compartments", True), ("compartments", "3"), ("convention", 5),
+                                       ("valve_set", None), ("model", ["paper"])])
+def test_plot_refuses_a_model_option_of_the_wrong_type_by_its_key(tmp_path, capsys, key, value):
+    options = {"compartments": 1, "compartments_for": {}, "valve_set": "default", "model": "paper", key: value}
+    folder = hand_made(tmp_path / "r", json.dumps({**SUMMARY, **options}))
+    assert cli.main(["plot", "--results", str(folder)]) == 2  # compartments_for "x": exit 3, a ValueError in Options
+    assert f"hemospice: error: {folder / 'summary.json'}: '{key}' is not the model's {key} (value " \
+        in capsys.readouterr().err
+
+
+def test_plot_names_a_model_option_the_summary_lacks(tmp_path, capsys):
+    folder = hand_made(tmp_path / "r")
+    assert cli.main(["plot", "--results", str(folder)]) == 2
+    assert f"{folder / 'summary.json'} lacks 'valve_set', of the model it was made with" in capsys.readouterr().err
