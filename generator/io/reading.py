@@ -60,6 +60,11 @@ def _missing(path: Path) -> str:
 def read_bytes(path: Path | str, max_bytes: int) -> bytes:
     """The content of ``path`` if it is a regular file (or a link to one) of at most ``max_bytes``
     bytes; otherwise ``NotReadable`` saying why (missing, a folder, a FIFO, a device, too large)."""
+    return b"".join(chunks(path, max_bytes))
+
+
+def chunks(path: Path | str, max_bytes: int, size: int = 1 << 20):
+    """``read_bytes`` a piece at a time (a hash of a large file without holding it whole)."""
     path = Path(path)
     try:
         before = os.stat(path)
@@ -83,20 +88,20 @@ def read_bytes(path: Path | str, max_bytes: int) -> bytes:
         if not stat.S_ISREG(now.st_mode) or (now.st_dev, now.st_ino) != (before.st_dev, before.st_ino):
             raise NotReadable(path, _kind(now.st_mode) if not stat.S_ISREG(now.st_mode)
                               else "replaced by another file while it was opened")
-        chunks, size = [], 0
-        while size <= max_bytes:
-            chunk = os.read(fd, min(1 << 20, max_bytes + 1 - size))
+        total = 0
+        while True:
+            try:
+                chunk = os.read(fd, min(size, max_bytes + 1 - total))
+            except OSError as exc:
+                raise NotReadable(path, exc.strerror or str(exc)) from None
             if not chunk:
-                break
-            chunks.append(chunk)
-            size += len(chunk)
-    except OSError as exc:
-        raise NotReadable(path, exc.strerror or str(exc)) from None
+                return
+            total += len(chunk)
+            if total > max_bytes:  # it grew while it was read
+                raise NotReadable(path, f"file larger than {max_bytes} bytes")
+            yield chunk
     finally:
         os.close(fd)
-    if size > max_bytes:
-        raise NotReadable(path, f"file larger than {max_bytes} bytes")
-    return b"".join(chunks)
 
 
 def read_text(path: Path | str, max_bytes: int, encoding: str = "utf-8") -> str:

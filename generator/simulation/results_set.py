@@ -4,9 +4,10 @@ reader did not write.
 
 - ``verify``: every file the manifest lists must be there, a regular file (``generator.io.reading``:
   no FIFO, device, folder or socket is opened; a link only to a regular file) within its cap
-  (``MAX_BYTES``), with the SHA-256 the manifest gives; ``summary.json``, ``waveforms.csv`` and
-  ``deck.cir`` (``REQUIRED``) must be listed. Its answer holds the bytes it checked: the caller parses
-  those, not the file read a second time.
+  (``MAX_BYTES``: summary.json 5 MB, waveforms.csv 200 MB, any other 1 GB), with the SHA-256 the
+  manifest gives; ``summary.json``, ``waveforms.csv`` and ``deck.cir`` (``REQUIRED``) must be listed.
+  Its answer holds the bytes of the two files it checked that are parsed: the caller parses those,
+  not the file read a second time.
 - ``ResultsSet.summary``: summary.json parsed with at most ``reading.MAX_JSON_DEPTH`` levels of
   nesting and no NaN or infinite number (each named by its key path).
 - ``add_figures``: the figures ``plot`` draws are published with a manifest that lists them beside the
@@ -32,8 +33,10 @@ from generator.simulation.solution import MANIFEST, RESULT_FILES
 FILE_LIST = "files (SHA-256):\n"
 REQUIRED = ("summary.json", "waveforms.csv", "deck.cir")
 MAX_MANIFEST_BYTES = 64_000
-# summary.json is 18-34 kB, waveforms.csv 0.5-70 MB for the default settings
-MAX_BYTES = {"summary.json": 5_000_000}
+# summary.json is 18-34 kB and waveforms.csv 0.5-70 MB at the default settings; both are read whole (the
+# waveforms take about 12 times their size in memory); every other file is only hashed, a piece at a time
+MAX_BYTES = {"summary.json": 5_000_000, "waveforms.csv": 200_000_000}
+PARSED = frozenset(MAX_BYTES)
 MAX_OTHER_BYTES = 1_000_000_000
 AGAIN = "run 'hemospice simulate' again"
 
@@ -78,9 +81,10 @@ def sha256(data: bytes) -> str:
 
 def verify(folder: Path | str, required: tuple[str, ...] = REQUIRED,
            skip: frozenset[str] = frozenset()) -> tuple[Manifest, dict[str, bytes]]:
-    """(manifest, the verified content of every file it lists but those in ``skip``, which the caller
-    replaces): refused, naming the file, if one is missing, unreadable (not a regular file, too
-    large) or changed after the run."""
+    """(manifest, the verified content of summary.json and waveforms.csv): every file the manifest
+    lists but those in ``skip`` (the caller replaces them) is checked, the others hashed a piece at a
+    time; refused, naming the file, if one is missing, unreadable (not a regular file, too large) or
+    changed after the run."""
     folder = Path(folder)
     manifest = read_manifest(folder)
     for name in required:
@@ -91,17 +95,22 @@ def verify(folder: Path | str, required: tuple[str, ...] = REQUIRED,
         if name in skip:
             continue
         path = folder / name
+        digest_now, pieces = hashlib.sha256(), []
         try:
-            data = reading.read_bytes(path, MAX_BYTES.get(name, MAX_OTHER_BYTES))
+            for chunk in reading.chunks(path, MAX_BYTES.get(name, MAX_OTHER_BYTES)):
+                digest_now.update(chunk)
+                if name in PARSED:  # kept: parsed as verified, never read a second time
+                    pieces.append(chunk)
         except reading.NotReadable as exc:
             if exc.reason == "missing":
                 raise HemospiceError(f"{path} is missing: the results set lacks a file its {MANIFEST} lists; "
                                      f"{AGAIN}") from None
             raise HemospiceError(f"cannot read {path}: {exc.reason}; {AGAIN}") from None
-        if sha256(data) != digest:
+        if digest_now.hexdigest() != digest:
             raise HemospiceError(f"{path} was changed after the run that wrote it (its SHA-256 is not the one in "
                                  f"{manifest.path}): {AGAIN}")
-        contents[name] = data
+        if name in PARSED:
+            contents[name] = b"".join(pieces)
     return manifest, contents
 
 

@@ -142,3 +142,13 @@ def test_plot_names_a_model_option_the_summary_lacks(tmp_path, capsys):
     folder = hand_made(tmp_path / "r")
     assert cli.main(["plot", "--results", str(folder)]) == 2
     assert f"{folder / 'summary.json'} lacks 'valve_set', of the model it was made with" in capsys.readouterr().err
+
+
+def test_the_waveforms_are_read_only_within_their_cap(tmp_path, capsys, monkeypatch):
+    from generator.simulation import results_set
+
+    assert results_set.MAX_BYTES == {"summary.json": 5_000_000, "waveforms.csv": 200_000_000}
+    monkeypatch.setitem(results_set.MAX_BYTES, "waveforms.csv", 20)  # the hand-made file has 35 bytes
+    folder = hand_made(tmp_path / "r")
+    assert cli.main(["plot", "--results", str(folder)]) == 2
+    assert f"cannot read {folder / 'waveforms.csv'}: file larger than 20 bytes" in capsys.readouterr().err
