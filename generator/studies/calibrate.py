@@ -36,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from generator.io import reading
+from generator.io.csvschema import MAX_FILE_BYTES
 from generator.io.files import atomic_write_text, number
 from generator.model import units
 from generator.model.data import DataSet, load, load_targets
@@ -196,7 +198,7 @@ def write(ds: DataSet, theta: dict[str, float], data_dir: Path) -> list[Path]:
     written = []
     # blocks.csv: update the fitted rows
     path = data_dir / "blocks.csv"
-    rows = list(csv.DictReader(io.StringIO(path.read_text())))
+    rows = list(csv.DictReader(io.StringIO(reading.read_text(path, MAX_FILE_BYTES))))
     fitted = {"capillaries": "R and C", "veins_1": "R (and C by the venous ratio)",
               "veins_2": "R (and C by the venous ratio)", "pulm_arteries": "R", "pulm_capillaries": "R",
               "pulm_veins": "R"}
@@ -210,7 +212,7 @@ def write(ds: DataSet, theta: dict[str, float], data_dir: Path) -> list[Path]:
     written.append(_write_csv(path, rows))
     # model.csv: stressed volume
     path = data_dir / "model.csv"
-    rows = list(csv.DictReader(io.StringIO(path.read_text())))
+    rows = list(csv.DictReader(io.StringIO(reading.read_text(path, MAX_FILE_BYTES))))
     for row in rows:
         if row["parameter"] == "stressed_volume":
             row["value"] = number(round(theta["stressed_volume"], 3))
@@ -218,7 +220,7 @@ def write(ds: DataSet, theta: dict[str, float], data_dir: Path) -> list[Path]:
     written.append(_write_csv(path, rows))
     # ventricle_sources.csv: rescaled beats
     path = data_dir / "ventricle_sources.csv"
-    rows = list(csv.DictReader(io.StringIO(path.read_text())))
+    rows = list(csv.DictReader(io.StringIO(reading.read_text(path, MAX_FILE_BYTES))))
     index = {"left": 0, "right": 0}
     for row in rows:
         chamber = row["chamber"]

@@ -32,6 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from generator.errors import HemospiceError
+from generator.io import reading
+from generator.io.csvschema import MAX_FILE_BYTES
 from generator.io.files import atomic_write_text, number
 from generator.model import units
 from generator.model.data import DataSet, row_wave_speed, load
@@ -222,7 +224,7 @@ def fit(ds: DataSet, bands, rounds: int = SHARE_ROUNDS, max_evaluations: int = M
 # --- writing the fitted data set into data/physiological/ -------------------------------------
 
 def _rows(path: Path) -> list[dict]:
-    return list(csv.DictReader(io.StringIO(path.read_text())))
+    return list(csv.DictReader(io.StringIO(reading.read_text(path, MAX_FILE_BYTES))))
 
 
 def _fitted(source: str, what: str = "") -> str:

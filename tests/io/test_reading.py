@@ -145,3 +145,26 @@ def test_a_non_finite_number_in_json_is_refused_by_its_key(text, key, value):
 def test_json_that_is_not_json_is_our_error():
     with pytest.raises(HemospiceError, match=r"^s.json is not valid JSON \(Expecting"):
         reading.load_json("{", "s.json")
+
+
+def test_calibrate_write_reads_the_data_files_only_if_regular(data_copy):
+    """calibrate --write reads the data files again to write them: a FIFO there now is our error, not a wait."""
+    from generator.model import data
+    from generator.studies import calibrate
+
+    ds = data.load(data_copy)
+    (data_copy / "model.csv").unlink()
+    os.mkfifo(data_copy / "model.csv")
+    out = {}
+
+    def go():
+        try:
+            calibrate.write(ds, calibrate.current(ds), data_copy)
+        except Exception as exc:  # noqa: BLE001 (handed to the test)
+            out["error"] = exc
+
+    t = threading.Thread(target=go, daemon=True)
+    t.start()
+    t.join(20)
+    assert not t.is_alive(), "calibrate.write waited on a FIFO"
+    assert str(out["error"]) == f"cannot read {data_copy / 'model.csv'}: not a regular file (a FIFO, a named pipe)"
