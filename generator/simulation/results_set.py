@@ -33,7 +33,7 @@ from generator.simulation.solution import MANIFEST, RESULT_FILES
 FILE_LIST = "files (SHA-256):\n"
 REQUIRED = ("summary.json", "waveforms.csv", "deck.cir")
 MAX_MANIFEST_BYTES = 64_000
-# summary.json is 18-34 kB and waveforms.csv 0.5-70 MB at the default settings; both are read whole (the
+# summary.json is 16-34 kB and waveforms.csv up to 21 MB at the default steps a beat; both are read whole (the
 # waveforms take about 12 times their size in memory); every other file is only hashed, a piece at a time
 MAX_BYTES = {"summary.json": 5_000_000, "waveforms.csv": 200_000_000}
 PARSED = frozenset(MAX_BYTES)
