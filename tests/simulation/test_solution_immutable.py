@@ -15,7 +15,7 @@ from generator.io.rawfile import RawData
 from generator.model.options import Experiment
 from generator.netlist import assemble
 from generator.netlist.circuit import GROUND
-from generator.simulation import solution, steady
+from generator.simulation import results_set, solution, steady
 
 READ_ONLY = r"read-only|immutable"
 EDITED = "changed after it was computed"
@@ -80,7 +80,7 @@ def test_an_unedited_solution_saves_and_its_summary_is_what_was_computed(sol, tm
     sol.save(tmp_path / "run", figures=False)
     written = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert written["aorta_mean_mmhg"] == pytest.approx(sol.summary["aorta_mean_mmhg"], rel=1e-6)
-    solution.check_manifest(tmp_path / "run")
+    results_set.verify(tmp_path / "run")  # every listed file is what its manifest says
 
 
 @pytest.mark.parametrize("edit", ["summary value", "nested summary value", "summary replaced", "waveform array",
