@@ -26,7 +26,7 @@ from typing import Callable
 
 from generator.errors import HemospiceError
 from generator.io import reading
-from generator.io.files import move_in, staging
+from generator.io.files import move_in, staged_files, staging
 from generator.results.waveforms import Waveforms
 from generator.simulation.solution import MANIFEST, RESULT_FILES
 
@@ -180,7 +180,7 @@ def add_figures(rs: ResultsSet, draw: Callable[[Path], object]) -> list[str]:
     before anything moves: a file changed since is refused."""
     with staging(rs.folder, "results folder") as stage:
         draw(stage)
-        drawn = {f.name: f.read_bytes() for f in sorted(stage.iterdir()) if f.is_file()}
+        drawn = {f.name: f.read_bytes() for f in staged_files(stage)}  # the stage's owner file is not drawn
         own = set(REQUIRED) | {"ngspice.log", MANIFEST}
         if set(drawn) - RESULT_FILES or set(drawn) & own:
             raise RuntimeError(f"figures may not be named {sorted(set(drawn) - RESULT_FILES | set(drawn) & own)}")
