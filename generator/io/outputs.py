@@ -134,8 +134,9 @@ def check_folder(folder: Path | str, names: Iterable[str], reads: Iterable[Path 
 
 
 def _ours_hidden(name: str) -> bool:
-    """The hidden names hemospice leaves in a results folder: its lock, staging folders, temporary files."""
-    return name == ".lock" or name.startswith(".run-") or (name.startswith(".") and name.endswith(".tmp"))
+    """The hidden names hemospice leaves in a results folder: its lock, staging folders, temporary files,
+    the writability probe of a run killed within ``check_writable``."""
+    return name == ".lock" or name.startswith((".run-", ".probe-")) or (name.startswith(".") and name.endswith(".tmp"))
 
 
 def check_writable(folder: Path | str, what: str = "results folder") -> None:

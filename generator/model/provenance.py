@@ -133,9 +133,20 @@ def start_kind(start: Mapping[str, float] | None) -> str:
     return "given state " + content_sha256(sorted(start.items()))[:16] if start else "mean-flow state"
 
 
+def written(node: Any) -> Any:
+    """A fingerprint as it is stored: the data files' paths left out (they name the checkout, not the
+    content: the same inputs in another folder give the same bytes); messages name ``file``."""
+    if isinstance(node, Mapping):
+        return {k: written(v) for k, v in node.items() if k != "path"}
+    if isinstance(node, (list, tuple)):
+        return [written(x) for x in node]
+    return node
+
+
 def text(fp: Mapping) -> str:
-    """A fingerprint as the text of provenance.json (sorted keys: the same fingerprint, the same bytes)."""
-    return json.dumps(fp, indent=1, sort_keys=True) + "\n"
+    """A fingerprint as the text of provenance.json (sorted keys, no paths: the same fingerprint, the
+    same bytes, wherever the data folder lies)."""
+    return json.dumps(written(fp), indent=1, sort_keys=True) + "\n"
 
 
 def shared(fps: list[Mapping | None]) -> dict:

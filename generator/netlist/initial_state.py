@@ -29,6 +29,8 @@ elements the stored state lacks (other compartment counts).
 
 from __future__ import annotations
 
+from typing import Mapping
+
 import numpy as np
 
 from generator.model import heart
@@ -274,7 +276,11 @@ def start_state(ds, circuit: Circuit, layout, conv: units.Convention,
     return match_volume(ds, circuit, layout, conv, state), how
 
 
-def stored_volume_ml(circuit: Circuit, conv: units.Convention, v0_ml: float = 0.0) -> float:
-    """Blood volume held by all capacitors at the initial conditions, in ml, less ``v0_ml``
-    (the elastance ventricles' unstressed volumes, held by their volume capacitors)."""
-    return conv.volume_ml(sum(e.value * (e.ic or 0.0) for e in circuit.elements() if e.kind == "C")) - v0_ml
+def stored_volume_ml(circuit: Circuit, conv: units.Convention, v0_ml: float = 0.0,
+                     state: Mapping[str, float] | None = None) -> float:
+    """Blood volume held by all capacitors at the initial conditions (or at ``state``: the voltage
+    across each capacitor by element name, e.g. a run's final state), in ml, less ``v0_ml`` (the
+    elastance ventricles' unstressed volumes, held by their volume capacitors)."""
+    def v(e) -> float:
+        return (e.ic or 0.0) if state is None else float(state[e.name])
+    return conv.volume_ml(sum(e.value * v(e) for e in circuit.elements() if e.kind == "C")) - v0_ml

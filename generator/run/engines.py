@@ -29,6 +29,7 @@ import numpy as np
 
 from generator.errors import InputError, Problem, SimulationError
 from generator.io import rawfile
+from generator.io.numbers import NotANumber, real_number, shown
 from generator.io.ranges import Range
 from generator.netlist.text import include_target
 from generator.io.scratch import private_folder
@@ -51,16 +52,18 @@ _BENIGN = re.compile(r"^\s*(Note:|Warning: .*(?:ngspice\.tmp|spinit))", re.I)
 
 
 def check_timeout(timeout_s: float) -> float:
-    """``timeout_s`` if it is a number of seconds in TIMEOUT_RANGE; InputError otherwise."""
+    """``timeout_s`` as a float if it is a number of seconds (the API's one rule, ``io.numbers``) in
+    TIMEOUT_RANGE; InputError otherwise."""
+    allowed = f"{TIMEOUT_RANGE.text()} (TIMEOUT_RANGE in generator/run/engines.py)"
     try:
-        ok = isinstance(timeout_s, (int, float)) and not isinstance(timeout_s, bool) \
-            and math.isfinite(timeout_s) and TIMEOUT_RANGE.contains(timeout_s)
-    except OverflowError:  # an int too large for a float
-        ok = False
-    if not ok:
-        raise InputError([Problem("option --timeout", "timeout out of range", value=str(timeout_s),
-                                  allowed=f"{TIMEOUT_RANGE.text()} (TIMEOUT_RANGE in generator/run/engines.py)")])
-    return float(timeout_s)
+        x = real_number(timeout_s)
+    except NotANumber as exc:
+        raise InputError([Problem("option --timeout", f"timeout {exc.reason}", value=shown(timeout_s),
+                                  allowed=allowed)]) from None
+    if not TIMEOUT_RANGE.contains(x):
+        raise InputError([Problem("option --timeout", "timeout out of range", value=shown(timeout_s),
+                                  allowed=allowed)])
+    return x
 
 
 def ngspice_path() -> str:

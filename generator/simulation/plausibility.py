@@ -12,6 +12,14 @@ holding -5 900 ml. Each check below has a bound with its reason; every bound is 
                            the great veins collapse rather than hold a lower transmural pressure.
                            The PWL ventricles' driving-source nodes and the elastance ventricles'
                            volume nodes (a voltage that is a volume) are no blood pressures: left out.
+    lowest_pressure_mmhg   the same lowest pressure <= MAX_LOWEST_PRESSURE_MMHG (30 mmHg): somewhere
+                           in an intact circulation (the ventricles in early diastole, the atria)
+                           the pressure falls to a few mmHg each beat (a normal right atrium holds
+                           2-6 mmHg); even where the diastolic pressures equalise, in tamponade or
+                           decompensated heart failure, they stay near 15-25 mmHg. A loop overfilled
+                           to above 30 mmHg everywhere (the paper model with a stressed volume of
+                           9 000 ml, inside the parameter's range: 42.7 mmHg at its lowest) is no
+                           circulation a body keeps.
     <group>_volume_ml      the smallest stressed volume that a capacitor group (systemic_arterial,
                            systemic_venous, pulmonary, heart: the capacitors to ground of the
                            group) holds over the beat >= 0 ml. The groups share the stressed volume
@@ -28,9 +36,12 @@ holding -5 900 ml. Each check below has a bound with its reason; every bound is 
     bed_mass_balance       |aortic valve mean flow - sum of the beds' mean inflows| / aortic mean flow
                            <= MASS_BALANCE_REL: what the heart ejects reaches the beds (the beds:
                            per-bed meters where the model has them, else the terminal vessels' inflows).
-    stressed_volume        |volume the loop holds - the model's stressed volume| / the model's
-                           stressed volume <= STRESSED_VOLUME_REL: the closed loop conserves the volume
-                           it was started with, and it is started with the model's.
+    stressed_volume        |volume the loop holds at the end of the last beat (every capacitor's
+                           charge in the run's final state) - the model's stressed volume| / the
+                           model's stressed volume <= STRESSED_VOLUME_REL: the loop is started with
+                           the model's volume (initial_state.match_volume) and a closed loop keeps it;
+                           a path to ground that is not a capacitor (a leak) or an integration that
+                           loses charge shows here.
     steady_state           the steady criterion's largest measure as a fraction of its tolerance
                            (``steady``: beat-to-beat pressure, stroke volume, valve balance) <= 1.
 
@@ -58,6 +69,7 @@ from generator.results.waveforms import Waveforms
 from generator.simulation import steady
 
 MIN_PRESSURE_MMHG = -5.0  # ventricular diastolic suction; no vessel or chamber goes lower (module docstring)
+MAX_LOWEST_PRESSURE_MMHG = 30.0  # the lowest pressure of the loop stays below: filling pressures (docstring)
 MIN_VOLUME_ML = 0.0  # no compartment group or chamber holds less than no blood
 MASS_BALANCE_REL = steady.STROKE_TOL  # the steady criterion's stroke tolerance (module docstring)
 STRESSED_VOLUME_REL = steady.STROKE_TOL  # the loop's volume against the model's, as relative as the valves'
@@ -120,6 +132,12 @@ def pressure_check(beat: Waveforms, circuit: Circuit, layout: Layout) -> Check:
     return Check("min_pressure_mmhg", _finite(low), "at least", MIN_PRESSURE_MMHG, "mmHg", node)
 
 
+def pressure_checks(beat: Waveforms, circuit: Circuit, layout: Layout) -> list[Check]:
+    """The lowest pressure of the loop: not below the suction bound, not above the filling bound."""
+    low = pressure_check(beat, circuit, layout)
+    return [low, Check("lowest_pressure_mmhg", low.value, "at most", MAX_LOWEST_PRESSURE_MMHG, "mmHg", low.where)]
+
+
 def volume_checks(beat: Waveforms, circuit: Circuit, layout: Layout) -> list[Check]:
     """The smallest volume each capacitor group holds over the beat (capacitors to ground), and each
     elastance ventricle's smallest volume."""
@@ -163,16 +181,17 @@ def _ratio(measure: float, tolerance: float) -> float:
 
 
 def judge(beat: Waveforms, circuit: Circuit, layout: Layout, summary: dict, stressed_volume_ml: float,
-          periodicity: steady.Periodicity) -> list[Check]:
+          periodicity: steady.Periodicity, held_ml: float) -> list[Check]:
     """Every check of the module docstring on the last beat of a solution; ``summary``: its
-    metrics so far (the valves' balance, the loop's stored volume)."""
-    held = summary["stressed_volume_ml"]
+    metrics so far (the valves' balance); ``held_ml``: the volume the loop holds at the end of the
+    last beat (``initial_state.stored_volume_ml`` of the final state)."""
+    held = held_ml
     per = periodicity
     ratios = {"beat-to-beat pressure": _ratio(per.max_beat_change_mmhg, steady.PRESSURE_TOL_MMHG),
               "stroke volume": _ratio(per.max_stroke_change, steady.STROKE_TOL),
               "valve flow balance": _ratio(per.flow_imbalance, steady.STROKE_TOL)}
     worst = max(ratios, key=lambda k: ratios[k])
-    return [pressure_check(beat, circuit, layout), *volume_checks(beat, circuit, layout),
+    return [*pressure_checks(beat, circuit, layout), *volume_checks(beat, circuit, layout),
             *balance_checks(beat, layout, summary),
             Check("stressed_volume", _finite(abs(held - stressed_volume_ml) / stressed_volume_ml), "at most",
                   STRESSED_VOLUME_REL, "", f"the loop holds {held:.6g} ml, the model's {stressed_volume_ml:.6g} ml"),

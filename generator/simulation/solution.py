@@ -105,8 +105,9 @@ def summarise(ss: steady.SteadyState, model: Model, backend: str,
         "capacitance": metrics.capacitance_totals(circuit, layout),
         "steady_state_history": ss.history,
     }
+    held_ml = stored_volume_ml(circuit, conv, sum(layout.ventricle_v0_ml.values()), state=ss.final_state)
     summary["plausibility"] = plausibility.entry(plausibility.judge(
-        beat, circuit, layout, summary, model.data.parameters["stressed_volume"].value, per))
+        beat, circuit, layout, summary, model.data.parameters["stressed_volume"].value, per, held_ml))
     return summary, keep
 
 
@@ -131,7 +132,8 @@ def _synthetic_summary(model: Model) -> dict:
     columns = [t] + [2.0 + np.sin(2 * np.pi * t / T + 0.1 * k) for k in range(len(names) - 1)]
     raw = RawData("synthetic", [n.lower() for n in names], np.column_stack(columns))
     ss = steady.SteadyState(circuit, layout, raw, KEEP_BEATS, KEEP_BEATS, 1,
-                            steady.Periodicity(0.0, "", 0.0, "", 0.0))
+                            steady.Periodicity(0.0, "", 0.0, "", 0.0),
+                            final_state={e.name: e.ic or 0.0 for e in circuit.elements() if e.kind in "CL"})
     summary, _ = summarise(ss, model, "synthetic", steps)
     return summary
 
@@ -214,10 +216,11 @@ class Solution:
             object.__setattr__(self, "digest", self.content_digest())
 
     def content_digest(self) -> str:
-        """The SHA-256 (``io.frozen.digest``) of what a results set is written from: the model's options
-        and changes, the summary, the kept beats' arrays, the final state and the simulator's log."""
-        m = self.model
-        return sha256_of(((m.variant.name, m.options, m.changes, m.valve_series_r, m.valve_leak_r), self.summary,
+        """The SHA-256 (``io.frozen.digest``) of what a results set is written from: the model's options,
+        changes and data (by content), the summary, the kept beats' arrays, the final state and the simulator's log."""
+        m = self.model  # its data by content too: a model swapped for one of other data is another solution
+        return sha256_of(((m.variant.name, m.options, m.changes, m.valve_series_r, m.valve_leak_r,
+                           provenance.content_sha256(m.data)), self.summary,
                        self.beats.time_s, self.beats.series, self.steady.final_state, self.steady.log))
 
     def check_unchanged(self) -> None:

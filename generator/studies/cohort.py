@@ -60,6 +60,7 @@ import numpy as np
 
 from generator.errors import HemospiceError, InputError, Problem
 from generator.io.files import publish
+from generator.model import provenance
 from generator.model.model import Model
 from generator.simulation.solution import simulate
 from generator.run import executor as executors
@@ -294,7 +295,7 @@ def provenance_json(base: Model, c: Cohort, subjects: list[dict]) -> str:
     study = cohort_parts.study_fingerprint(base, c.text, c.seed, c.chunk_subjects, COHORT_METRICS)
     parts = [cohort_parts.part_fingerprint(study, subjects[i: i + c.chunk_subjects])
              for i in range(0, len(subjects), c.chunk_subjects)]
-    return json.dumps({"study": study, "parts": parts}, indent=1, sort_keys=True) + "\n"
+    return provenance.text({"study": study, "parts": parts})
 
 
 def figure(result: CohortResult) -> bytes:

@@ -23,11 +23,13 @@ from pathlib import Path
 
 from generator.errors import HemospiceError, InputError, Problem
 from generator.io.files import atomic_write_bytes, atomic_write_text
+from generator.io import reading
 from generator.model import provenance
 from generator.model.model import Model
 
 STAMP = "COHORT"
 META_KEY = b"hemospice.fingerprint"
+MAX_STAMP_BYTES = 1_000_000  # a stamp is a few kB (the study fingerprint)
 
 
 def study_fingerprint(base: Model, source_text: str, seed: int | None, chunk_subjects: int,
@@ -70,7 +72,8 @@ def parquet_bytes(rows: list[dict], fingerprint: dict | None = None) -> bytes:
     table = pa.Table.from_pylist(rows)
     if fingerprint is not None:
         table = table.replace_schema_metadata({**(table.schema.metadata or {}),
-                                               META_KEY: json.dumps(fingerprint, sort_keys=True).encode()})
+                                               META_KEY: json.dumps(provenance.written(fingerprint),
+                                                                     sort_keys=True).encode()})
     buf = io.BytesIO()
     pq.write_table(table, buf)
     return buf.getvalue()
@@ -83,8 +86,8 @@ def read_part(path: Path) -> tuple[list[dict], dict | None]:
     table = pq.read_table(path)
     raw = (table.schema.metadata or {}).get(META_KEY)
     try:
-        fp = json.loads(raw) if raw is not None else None
-    except ValueError:
+        fp = reading.load_json(raw.decode("utf-8"), f"{path} (its metadata)") if raw is not None else None
+    except (HemospiceError, UnicodeDecodeError):
         fp = None
     return table.to_pylist(), fp
 
@@ -99,13 +102,12 @@ class Parts:
             raise HemospiceError(f"{stamp} is not a file: remove it")
         if stamp.exists():
             self._check_stamp(stamp)
-        atomic_write_text(stamp, json.dumps(study, indent=1, sort_keys=True) + "\n")
+        atomic_write_text(stamp, provenance.text(study))
 
     def _check_stamp(self, stamp: Path) -> None:
-        text = stamp.read_text(errors="replace")
-        try:
-            stored = json.loads(text)
-        except ValueError:
+        try:  # capped, a regular file only, nesting bounded: anything else is no stamp of ours
+            stored = reading.load_json(reading.read_text(stamp, MAX_STAMP_BYTES), str(stamp))
+        except HemospiceError:
             stored = None
         diffs = (provenance.differences(stored, self.study) if isinstance(stored, dict) else
                  ["its parts carry no fingerprint (written by an earlier hemospice)"])

@@ -90,7 +90,7 @@ def test_a_tiny_timeout_stops_ngspice_at_once(timeout_s, tmp_path):
     assert time.monotonic() - start < timeout_s + 0.2  # the kill included; before: at least 0.25 s
 
 
-@pytest.mark.parametrize("timeout_s", [0, -1.0, 86_401, 1e300, 10**400, float("inf"), float("nan"), "10", True, None])
+@pytest.mark.parametrize("timeout_s", [0, -1.0, 86_401, 1e300])
 def test_a_timeout_out_of_range_is_refused_before_anything_runs(timeout_s, tmp_path):
     with pytest.raises(InputError) as info:
         engines.run_cli(tmp_path / "missing.cir", tmp_path, timeout_s=timeout_s)
@@ -99,3 +99,25 @@ def test_a_timeout_out_of_range_is_refused_before_anything_runs(timeout_s, tmp_p
                                "(TIMEOUT_RANGE in generator/run/engines.py)")
     with pytest.raises(InputError, match="option --timeout: timeout out of range"):
         engines.run_pyspice(tmp_path / "missing.cir", timeout_s=timeout_s)
+
+
+@pytest.mark.parametrize("timeout_s, reason", [(10**400, "not a finite number"), (float("inf"), "not a finite number"),
+                                               (float("nan"), "not a finite number"), ("10", "not a real number"),
+                                               (True, "not a real number"), (None, "not a real number")])
+def test_a_timeout_that_is_no_number_is_refused_saying_why(timeout_s, reason, tmp_path):
+    for run in (lambda: engines.run_cli(tmp_path / "missing.cir", tmp_path, timeout_s=timeout_s),
+                lambda: engines.run_pyspice(tmp_path / "missing.cir", timeout_s=timeout_s)):
+        with pytest.raises(InputError, match=f"option --timeout: timeout {reason}"):
+            run()
+
+
+def test_a_timeout_follows_the_api_number_rule():
+    """NumPy scalars and 0-d arrays, Fraction and Decimal are numbers as for every with_* value (they were
+    refused as 'out of range (value '100')')."""
+    import decimal
+    import fractions
+
+    import numpy as np
+    for value in (100, 100.0, np.int64(100), np.float32(100), np.array(100.0), fractions.Fraction(100),
+                  decimal.Decimal("100")):
+        assert engines.check_timeout(value) == 100.0 and type(engines.check_timeout(value)) is float

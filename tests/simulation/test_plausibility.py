@@ -16,7 +16,7 @@ from generator.simulation.solution import metric_paths, simulate
 from simulators import require_ngspice
 
 FAST = 200  # steps per beat: the paper model's numbers move little, the checks' verdicts not at all
-CHECKS = {"min_pressure_mmhg", "systemic_arterial_volume_ml", "systemic_venous_volume_ml", "pulmonary_volume_ml",
+CHECKS = {"min_pressure_mmhg", "lowest_pressure_mmhg", "systemic_arterial_volume_ml", "systemic_venous_volume_ml", "pulmonary_volume_ml",
           "heart_volume_ml", "heart_mass_balance", "bed_mass_balance", "stressed_volume", "steady_state"}
 
 
@@ -55,6 +55,7 @@ def test_a_failed_check_is_named_with_its_value_bound_and_place():
      {"min_pressure_mmhg", "pulmonary_volume_ml", "heart_volume_ml"}),
     ("every vessel 50 cm2 x 200 cm", lambda m: _every_vessel(m, area_cm2=50, length_cm=200),
      {"min_pressure_mmhg", "systemic_venous_volume_ml", "pulmonary_volume_ml", "heart_volume_ml"}),
+    ("stressed volume 9000 ml", lambda m: m.with_stressed_volume(9000), {"lowest_pressure_mmhg"}),
 ])
 def test_absurd_circuits_are_no_circulation(label, make, expected):
     """Each of the issue's three: a left atrium of -98 mmHg, 109 / 52 mmHg from 1 ml, 360 l of arteries."""
@@ -64,6 +65,30 @@ def test_absurd_circuits_are_no_circulation(label, make, expected):
     assert expected <= failed(s), failed(s)
     low = s["plausibility"]["checks"]["min_pressure_mmhg"]
     assert low["bound"] == -5.0 and low["rule"] == "at least" and low["where"]
+    high = s["plausibility"]["checks"]["lowest_pressure_mmhg"]  # the same lowest pressure, from above
+    assert high["value"] == low["value"] and high["bound"] == 30.0 and high["rule"] == "at most"
+
+
+@pytest.mark.simulator
+def test_the_loop_volume_is_measured_at_the_end_of_the_run_not_taken_from_its_start(monkeypatch):
+    """The check compared the volume of the initial conditions, set to the stressed volume by
+    match_volume, with the stressed volume: it could not fail. Now the final state's charges: a run
+    whose final state lost 10 % of a capacitor group's charge fails it."""
+    require_ngspice()
+    from generator.netlist import initial_state
+    from generator.simulation import solution
+
+    s = simulate(Model.default(), steps_per_beat=FAST).summary["plausibility"]["checks"]["stressed_volume"]
+    assert s["passed"] and 0 < s["value"] < 1e-6  # measured: the integration's own round-off, not an identity
+    real = initial_state.stored_volume_ml
+
+    def leaky(circuit, conv, v0_ml=0.0, state=None):
+        held = real(circuit, conv, v0_ml, state)
+        return held if state is None else 0.9 * held
+    monkeypatch.setattr(solution, "stored_volume_ml", leaky)
+    s = simulate(Model.default(), steps_per_beat=FAST).summary
+    check = s["plausibility"]["checks"]["stressed_volume"]
+    assert not check["passed"] and check["value"] == pytest.approx(0.1, rel=1e-6) and not s["plausibility"]["plausible"]
 
 
 def _block_in_data(model, block, **si):

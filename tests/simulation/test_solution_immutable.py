@@ -84,7 +84,7 @@ def test_an_unedited_solution_saves_and_its_summary_is_what_was_computed(sol, tm
 
 
 @pytest.mark.parametrize("edit", ["summary value", "nested summary value", "summary replaced", "waveform array",
-                                  "final state", "model changed"])
+                                  "final state", "model changed", "model data swapped"])
 def test_an_edited_solution_is_not_saved(edit, tmp_path):
     sol = synthetic(hs.Model.default())
     if edit == "summary value":  # behind the read-only view
@@ -99,8 +99,14 @@ def test_an_edited_solution_is_not_saved(edit, tmp_path):
         a[0] += 10.0
     elif edit == "final state":
         dict.__setitem__(sol.steady.final_state, next(iter(sol.steady.final_state)), 7.0)
-    else:
+    elif edit == "model changed":
         sol = dataclasses.replace(sol, model=sol.model.with_heart_rate(1.5))
+    else:  # other data, no change note: its deck is not the one that made the summary (it was saved)
+        m = sol.model
+        r = m.data.blocks["arterioles"]
+        blocks = {**m.data.blocks, "arterioles": dataclasses.replace(r, r_pa_s_per_m3=3 * r.r_pa_s_per_m3)}
+        sol = dataclasses.replace(sol, model=hs.Model(dataclasses.replace(m.data, blocks=blocks), m.options))
+        assert sol.model.changes == () and sol.model.data != m.data
     with pytest.raises(HemospiceError, match=EDITED):
         sol.save(tmp_path / "run", figures=False)
     assert not (tmp_path / "run").exists() or not any((tmp_path / "run").iterdir())  # nothing written

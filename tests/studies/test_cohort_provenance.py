@@ -120,6 +120,24 @@ def test_a_stamp_of_another_seed_or_of_an_earlier_hemospice_is_refused_by_name(t
     (parts / "COHORT").write_text("0123456789abcdef\n")  # the stamp of hemospice before fingerprints
     with pytest.raises(InputError, match=r"its parts carry no fingerprint \(written by an earlier hemospice\)"):
         cohort_parts.Parts(parts, seven)
+    (parts / "COHORT").write_text("[" * 100_000)  # nested past any parser: a RecursionError, exit 3, before
+    with pytest.raises(InputError, match=r"its parts carry no fingerprint"):
+        cohort_parts.Parts(parts, seven)
+
+
+def test_a_stored_fingerprint_names_no_folder(tmp_path):
+    """provenance.json and the cohort stamp held each data file's absolute path: the same inputs in two
+    checkouts gave two texts. Now the same bytes; a difference still names the file."""
+    texts = []
+    for name in ("one", "two"):
+        shutil.copytree(ROOT / "data", tmp_path / name)
+        texts.append(provenance.text(Model.load(tmp_path / name).fingerprint(backend="ngspice")))
+    assert texts[0] == texts[1] and str(tmp_path) not in texts[0] and '"file": "blocks.csv"' in texts[0]
+    stored = json.loads(texts[0])
+    (tmp_path / "two" / "blocks.csv").write_text((tmp_path / "two" / "blocks.csv").read_text() + "\n")
+    now = Model.load(tmp_path / "two").fingerprint(backend="ngspice")
+    assert any(d.startswith("data file ") and d.endswith("blocks.csv changed") for d in
+               provenance.differences(stored, now))
 
 
 def test_the_progress_line_counts_unsteady_subjects_apart_as_the_summary_does(monkeypatch, capsys):
