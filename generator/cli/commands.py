@@ -201,13 +201,15 @@ def cmd_cohort(args: argparse.Namespace) -> int:
     for line in result.recomputed:  # parts found in the folder that were not this study's
         print(f"hemospice: {line}", file=sys.stderr)
     unsteady = sum(1 for r in result.failures if r["error"] == cohort.UNSTEADY)
+    implausible = sum(1 for r in result.failures if cohort.is_no_circulation(r))
     print(f"{len(result.rows)} subjects in {result.elapsed_s:.1f} s on the {result.engine} engine; "
-          f"{len(result.failures) - unsteady} failed, {unsteady} without a periodic steady state (their last beat kept)")
+          f"{len(result.failures) - unsteady - implausible} failed, {unsteady} without a periodic steady state "
+          f"(their last beat kept), {implausible} no circulation (summary.json 'plausibility'; error column)")
     print(f"results in {out}: cohort.{args.format}" + ("" if args.no_figures else ", cohort.png") + ", provenance.json, parts/")
-    # 1: a subject failed; 4 (as simulate): every subject ran, some without a periodic steady state
-    if any(r["error"] != cohort.UNSTEADY for r in result.failures):
+    # 1: a subject failed; 5 and 4 (as simulate): every subject ran, some no circulation or not steady
+    if len(result.failures) > unsteady + implausible:
         return Exit.CHECK_FAILED
-    return Exit.NOT_STEADY if result.failures else Exit.DONE
+    return Exit.IMPLAUSIBLE if implausible else Exit.NOT_STEADY if unsteady else Exit.DONE
 
 
 def cmd_sensitivity(args: argparse.Namespace) -> int:

@@ -230,15 +230,18 @@ def map_items(ex: Executor, func: Callable[[Any], Any], items: Sequence[Any]) ->
     return out
 
 
-def progress_line(done: int, failed: int, total: int, elapsed_s: float, unsteady: int | None = None) -> str:
-    """done / failed / remaining and the time left at the rate so far; ``unsteady`` (counted apart from
-    ``failed``, as the study's summary line counts them): those that ran without a periodic steady state."""
+def progress_line(done: int, failed: int, total: int, elapsed_s: float, unsteady: int | None = None,
+                  implausible: int | None = None) -> str:
+    """done / failed / remaining and the time left at the rate so far; ``unsteady`` and ``implausible``
+    (counted apart from ``failed``, as the study's summary line counts them): those that ran without a
+    periodic steady state, and those that are no circulation."""
     rate = done / elapsed_s if elapsed_s > 0 and done else 0.0
     left = (total - done) / rate if rate else float("nan")
     eta = f"{left:.0f} s left" if left == left else "time left unknown"
     width = 30
     bar = "#" * int(width * done / max(total, 1))
-    counts = f"{failed} failed" + (f", {unsteady} unsteady" if unsteady is not None else "")
+    counts = f"{failed} failed" + (f", {unsteady} unsteady" if unsteady is not None else "") + (
+        f", {implausible} no circulation" if implausible is not None else "")
     return f"\r[{bar:<{width}}] {done}/{total} done, {counts}, {total - done} remaining, {eta}"
 
 

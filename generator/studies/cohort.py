@@ -62,6 +62,7 @@ from generator.errors import HemospiceError, InputError, Problem
 from generator.io.files import publish
 from generator.model import provenance
 from generator.model.model import Model
+from generator.simulation import plausibility
 from generator.simulation.solution import simulate
 from generator.run import executor as executors
 from generator.studies import cohort_parts
@@ -73,6 +74,7 @@ from generator.studies.cohort_file import (  # noqa: F401 (the cohort file's rea
 
 
 UNSTEADY = "no periodic steady state"  # the metrics are those of the last beat simulated
+NO_CIRCULATION = "no circulation"  # the start of the error of a subject that fails a plausibility check
 # what each subject's row reports (key paths of summary.json)
 COHORT_METRICS = ("aorta_systolic_mmhg", "aorta_diastolic_mmhg", "aorta_mean_mmhg", "vessels.asc_aorta.pulse_mmhg",
                   "aortic_root_systolic_mmhg", "aortic_root_pulse_mmhg",
@@ -145,10 +147,14 @@ def run_chunk(task: tuple) -> list[dict]:
                     row[k] = float("nan") if v is None else float(v)
             row["steady_state"] = bool(summary["steady_state"])
             row["max_beat_change_mmhg"] = float(summary["max_beat_change_mmhg"])
-            row["error"] = "" if summary["steady_state"] else UNSTEADY
+            implausible = plausibility.failures(summary)  # as simulate judges it: no circulation before unsteady
+            row["plausible"] = not implausible
+            row["error"] = (f"{NO_CIRCULATION}: {'; '.join(implausible)}"[:300] if implausible else
+                            "" if summary["steady_state"] else UNSTEADY)
         except HemospiceError as exc:
             row.update({k: float("nan") for k in metrics if k not in s})
             row["steady_state"] = False
+            row["plausible"] = False
             row["max_beat_change_mmhg"] = float("nan")
             problems = getattr(exc, "problems", None)
             row["error"] = (str(problems[0]) if problems else str(exc).splitlines()[0])[:300]
@@ -191,7 +197,7 @@ def run_subjects(model: Model | str, subjects: list[dict], chunk_subjects: int, 
         if recomputed is not None:
             recomputed.extend(store.recomputed)
     start = time.perf_counter()
-    count = {"finished": sum(len(rows) for rows in done.values()), "failed": 0, "unsteady": 0}
+    count = {"finished": sum(len(rows) for rows in done.values()), "failed": 0, "unsteady": 0, "implausible": 0}
     for rows in done.values():
         _count(count, rows)
 
@@ -204,7 +210,8 @@ def run_subjects(model: Model | str, subjects: list[dict], chunk_subjects: int, 
         count["finished"] += len(rows)
         _count(count, rows)
         executors.show(executors.progress_line(count["finished"], count["failed"], len(subjects),
-                                               time.perf_counter() - start, unsteady=count["unsteady"]), progress)
+                                               time.perf_counter() - start, unsteady=count["unsteady"],
+                                               implausible=count["implausible"]), progress)
 
     todo = [i for i in range(len(chunks)) if i not in done]
     try:
@@ -224,12 +231,19 @@ def run_subjects(model: Model | str, subjects: list[dict], chunk_subjects: int, 
 
 
 def _count(count: dict, rows: list[dict]) -> None:
-    """Failed and unsteady subjects counted apart, as the summary line counts them."""
+    """Failed, unsteady and implausible subjects counted apart, as the summary line counts them."""
     for r in rows:
         if r["error"] == UNSTEADY:
             count["unsteady"] += 1
+        elif is_no_circulation(r):
+            count["implausible"] += 1
         elif r["error"]:
             count["failed"] += 1
+
+
+def is_no_circulation(row: dict) -> bool:
+    """A subject that ran but is no circulation (``generator.simulation.plausibility``)."""
+    return str(row.get("error", "")).startswith(NO_CIRCULATION + ":")
 
 
 @dataclass

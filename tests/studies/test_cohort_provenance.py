@@ -150,4 +150,33 @@ def test_the_progress_line_counts_unsteady_subjects_apart_as_the_summary_does(mo
                                metrics=("aorta_mean_mmhg",))
     assert [r["error"] for r in rows] == [cohort.UNSTEADY] * 3
     err = capsys.readouterr().err
-    assert "3/3 done, 0 failed, 3 unsteady, 0 remaining" in err, err
+    assert "3/3 done, 0 failed, 3 unsteady, 0 no circulation, 0 remaining" in err, err
+
+
+def test_a_subject_that_is_no_circulation_is_marked_counted_and_exits_5(monkeypatch, capsys, tmp_path):
+    """Cohort subjects were judged for the steady state only: one that is no circulation went into the
+    table (and a Sobol index) unmarked. Now its row says so (plausible false, error 'no circulation: ...'),
+    the progress and summary lines count it, and the command exits 5 as simulate does."""
+    from generator.simulation import plausibility
+
+    low = plausibility.Check("min_pressure_mmhg", -98.0, "at least", -5.0, "mmHg", "left_atrium")
+    steady = plausibility.Check("steady_state", 0.1, "at most", 1.0, "of its tolerance")
+
+    class NoCirculation:
+        summary = {"steady_state": True, "max_beat_change_mmhg": 0.01, "plausibility": plausibility.entry([low, steady])}
+    for path in cohort.COHORT_METRICS:  # every metric a cohort keeps, 90
+        node, *parents = NoCirculation.summary, *path.split(".")[:-1]
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[path.split(".")[-1]] = 90.0
+
+    monkeypatch.setattr(cohort, "simulate", lambda m: NoCirculation())
+    subjects = [{"subject": i, "heart_rate_hz": 1.2} for i in range(2)]
+    rows = cohort.run_subjects("paper", subjects, 1, "x", None, executor.LocalExecutor(1), progress=True,
+                               metrics=("aorta_mean_mmhg",))
+    assert [r["plausible"] for r in rows] == [False, False]
+    assert rows[0]["error"] == f"no circulation: {low.text()}" and cohort.is_no_circulation(rows[0])
+    assert "2/2 done, 0 failed, 0 unsteady, 2 no circulation, 0 remaining" in capsys.readouterr().err
+    assert cli.main(["cohort", str(tiny(tmp_path)), "--results", str(tmp_path / "out")]) == 5
+    assert "0 failed, 0 without a periodic steady state (their last beat kept), 2 no circulation" in \
+        capsys.readouterr().out
