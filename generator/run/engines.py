@@ -219,6 +219,25 @@ def resolve_includes(deck_text: str, folder: Path) -> str:
 # interpreter (exit 139, once 134 "realloc: can't allocate"). Every use of it, loading and
 # initialisation included, holds this lock: threads of one process run PySpice one at a time.
 _PYSPICE_LOCK = threading.Lock()
+# a process forked while another of its threads held the lock inherits libngspice mid-run and a lock
+# no thread of it will release: its runs are refused at once, saying why (not after the whole timeout)
+_FORKED_MID_RUN = False
+
+
+def _before_fork() -> None:
+    global _LOCKED_AT_FORK
+    _LOCKED_AT_FORK = _PYSPICE_LOCK.locked()
+
+
+def _after_fork_in_child() -> None:
+    global _PYSPICE_LOCK, _FORKED_MID_RUN
+    _FORKED_MID_RUN = _FORKED_MID_RUN or _LOCKED_AT_FORK
+    _PYSPICE_LOCK = threading.Lock()
+
+
+_LOCKED_AT_FORK = False
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(before=_before_fork, after_in_child=_after_fork_in_child)
 
 
 def run_pyspice(deck: Path, timeout_s: float = DEFAULT_TIMEOUT_S) -> rawfile.RawData:
@@ -226,6 +245,10 @@ def run_pyspice(deck: Path, timeout_s: float = DEFAULT_TIMEOUT_S) -> rawfile.Raw
     serialising: a run waits for another thread's (``_PYSPICE_LOCK``) up to ``timeout_s``; the run
     itself cannot be stopped (libngspice runs inside this process)."""
     timeout_s = check_timeout(timeout_s)
+    if _FORKED_MID_RUN:
+        raise SimulationError("the PySpice backend cannot run in this process: it was forked while another "
+                              "thread ran libngspice, whose state it inherited mid-run (use the ngspice backend "
+                              "in forked processes, or start them with multiprocessing's 'spawn')")
     deck_text = resolve_includes(deck.read_text(encoding="utf-8"), deck.parent)
     if not _PYSPICE_LOCK.acquire(timeout=timeout_s):
         raise SimulationError(f"the PySpice backend waited {timeout_s:g} s for another thread's run to end: "

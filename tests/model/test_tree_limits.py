@@ -106,3 +106,33 @@ def test_only_the_first_misspelt_names_get_a_suggestion(tmp_path):
     assert msg.count("unknown parent vessel") == 299
     assert msg.count("unknown parent vessel (did you mean 'x") == MAX_SUGGESTIONS
     assert "row 38, column 'parent': unknown parent vessel (did you mean 'x0'?) (value 'x0_')" in msg
+
+
+@pytest.mark.parametrize("points", [1000, 1001])
+def test_a_ventricle_beat_has_a_point_limit(points, tmp_path):
+    """98 000 beat points (under the file caps) made every beat as many simulator steps: a run of
+    100 steps a beat went past 120 s. At most MAX_BEAT_POINTS a beat; the limit itself loads."""
+    import shutil
+
+    from generator.model.tables.circulation import MAX_BEAT_POINTS
+    assert MAX_BEAT_POINTS == 1000
+    folder = tmp_path / "data"
+    shutil.copytree(data.DATA_DIR, folder)
+    with open(data.DATA_DIR / "ventricle_sources.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    right = [r for r in rows if r["chamber"] == "right"]
+    p0 = rows[0]["pressure_mmhg"]
+    left = [{"chamber": "left", "t_fraction": repr(k / (points - 1)), "pressure_mmhg": p0 if k in (0, points - 1)
+             else "10", "source": "a test"} for k in range(points)]
+    with open(folder / "ventricle_sources.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(left + right)
+    if points <= MAX_BEAT_POINTS:
+        assert len(data.load(folder).beats["left"].t_fraction) == points
+        return
+    with pytest.raises(InputError) as exc:
+        data.load(folder)
+    assert (f"{folder / 'ventricle_sources.csv'}, row 1001, column 't_fraction': too many points in the left beat: "
+            "each is a breakpoint the simulator steps to in every beat (value '1001 points'); allowed: at most 1000 "
+            "a beat (MAX_BEAT_POINTS in generator/model/tables/circulation.py)") in str(exc.value)

@@ -74,6 +74,40 @@ def test_a_pyspice_run_waits_for_another_threads_and_says_so_when_its_time_is_up
                                "for parallel runs)")
 
 
+def test_a_process_forked_during_a_pyspice_run_is_told_why_it_cannot_run_one(tmp_path):
+    """A child forked while another thread held the lock inherited it held: its run waited its whole
+    timeout, then blamed 'another thread's run' (there is none in the child) and advised processes."""
+    deck = tmp_path / "deck.cir"
+    deck.write_text("* x\n.end\n")
+    released = threading.Event()
+    holder = threading.Thread(target=lambda: (engines._PYSPICE_LOCK.acquire(), released.wait(10),
+                                              engines._PYSPICE_LOCK.release()))
+    holder.start()
+    read, write = os.pipe()
+    try:
+        while not engines._PYSPICE_LOCK.locked():
+            time.sleep(0.001)
+        pid = os.fork()
+        if pid == 0:  # the child: one run, its message into the pipe
+            try:
+                start = time.monotonic()
+                engines.run_pyspice(deck, timeout_s=5)
+                message = "ran"
+            except SimulationError as exc:
+                message = f"{time.monotonic() - start:.3f} {exc}"
+            os.write(write, message.encode())
+            os._exit(0)
+        os.close(write)
+        os.waitpid(pid, 0)
+        took, said = os.read(read, 4096).decode().split(" ", 1)
+    finally:
+        released.set()
+        holder.join()
+    assert float(took) < 1.0 and said.startswith("the PySpice backend cannot run in this process: it was forked "
+                                                 "while another thread ran libngspice")
+    assert not engines._FORKED_MID_RUN  # the parent itself is not concerned
+
+
 SLOW_DECK = "* long\nV1 a 0 SIN(0 1 1k)\nR1 a b 1k\nC1 b 0 1u\n.tran 1n 10 0 1n\n.end\n"
 
 

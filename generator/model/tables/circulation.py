@@ -90,6 +90,10 @@ MODEL_PARAMETERS = variants.PAPER.parameters
 VENTRICLE_BLOCKS = ("left_ventricle", "right_ventricle")  # their R column is not used
 BLOCK_GROUPS = ("systemic_arterial", "systemic_venous", "pulmonary", "heart")
 CHAMBERS = ("left", "right")
+# points of one ventricle's beat: each is a breakpoint the simulator steps to in every beat, whatever
+# the steps per beat (98 000 rows, under the file caps, kept a run of 100 steps a beat going past 120 s);
+# the committed template has 15 a beat
+MAX_BEAT_POINTS = 1_000
 VALVES = ("aortic", "mitral", "tricuspid", "pulmonary")
 VALVE_MODELS = ("SD41", "SD41_EWB", "D120NQ045", "D120NQ_EWB", "QSCH5545", "VALVE_IDEAL")
 
@@ -226,6 +230,12 @@ def load_beats(path: Path, problems: list[Problem]) -> dict[str, Beat]:
         if not pts:
             if not any(p.file == table.path for p in problems):
                 problems.append(Problem(table.path, f"no points for the {chamber} ventricle", column="chamber"))
+            continue
+        if len(pts) > MAX_BEAT_POINTS:
+            problems.append(Problem(table.path, f"too many points in the {chamber} beat: each is a breakpoint the "
+                                    "simulator steps to in every beat", pts[MAX_BEAT_POINTS][2], "t_fraction",
+                                    f"{len(pts)} points", allowed=f"at most {MAX_BEAT_POINTS} a beat (MAX_BEAT_POINTS "
+                                    "in generator/model/tables/circulation.py)"))
             continue
         bad = False
         for (t0, _, _), (t1, _, n1) in zip(pts, pts[1:]):
