@@ -20,6 +20,13 @@ holding -5 900 ml. Each check below has a bound with its reason; every bound is 
                            to above 30 mmHg everywhere (the paper model with a stressed volume of
                            9 000 ml, inside the parameter's range: 42.7 mmHg at its lowest) is no
                            circulation a body keeps.
+    max_pressure_mmhg      the highest pressure of any chamber or vessel node over the beat
+                           <= MAX_PRESSURE_MMHG (300 mmHg): resting systolic pressures stay below
+                           about 250-300 mmHg even in a hypertensive crisis; the higher peaks recorded
+                           (about 480 mmHg in maximal lifts, MacDougall et al., J Appl Physiol 1985)
+                           come with a Valsalva strain, which no model here simulates. The
+                           physiological model with a stressed volume of 4 000 ml (inside the
+                           parameter's range) reached 369 mmHg in its aorta.
     <group>_volume_ml      the smallest stressed volume that a capacitor group (systemic_arterial,
                            systemic_venous, pulmonary, heart: the capacitors to ground of the
                            group) holds over the beat >= 0 ml. The groups share the stressed volume
@@ -70,6 +77,7 @@ from generator.simulation import steady
 
 MIN_PRESSURE_MMHG = -5.0  # ventricular diastolic suction; no vessel or chamber goes lower (module docstring)
 MAX_LOWEST_PRESSURE_MMHG = 30.0  # the lowest pressure of the loop stays below: filling pressures (docstring)
+MAX_PRESSURE_MMHG = 300.0  # the highest pressure of the loop stays below: resting systolic pressures (docstring)
 MIN_VOLUME_ML = 0.0  # no compartment group or chamber holds less than no blood
 MASS_BALANCE_REL = steady.STROKE_TOL  # the steady criterion's stroke tolerance (module docstring)
 STRESSED_VOLUME_REL = steady.STROKE_TOL  # the loop's volume against the model's, as relative as the valves'
@@ -135,7 +143,11 @@ def pressure_check(beat: Waveforms, circuit: Circuit, layout: Layout) -> Check:
 def pressure_checks(beat: Waveforms, circuit: Circuit, layout: Layout) -> list[Check]:
     """The lowest pressure of the loop: not below the suction bound, not above the filling bound."""
     low = pressure_check(beat, circuit, layout)
-    return [low, Check("lowest_pressure_mmhg", low.value, "at most", MAX_LOWEST_PRESSURE_MMHG, "mmHg", low.where)]
+    skip = not_pressures(circuit, layout)
+    high, node = max((float(np.max(v)), k[len("pressure:"):]) for k, v in beat.series.items()
+                     if k.startswith("pressure:") and k[len("pressure:"):] not in skip)
+    return [low, Check("lowest_pressure_mmhg", low.value, "at most", MAX_LOWEST_PRESSURE_MMHG, "mmHg", low.where),
+            Check("max_pressure_mmhg", _finite(high), "at most", MAX_PRESSURE_MMHG, "mmHg", node)]
 
 
 def volume_checks(beat: Waveforms, circuit: Circuit, layout: Layout) -> list[Check]:

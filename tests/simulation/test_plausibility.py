@@ -16,7 +16,7 @@ from generator.simulation.solution import metric_paths, simulate
 from simulators import require_ngspice
 
 FAST = 200  # steps per beat: the paper model's numbers move little, the checks' verdicts not at all
-CHECKS = {"min_pressure_mmhg", "lowest_pressure_mmhg", "systemic_arterial_volume_ml", "systemic_venous_volume_ml", "pulmonary_volume_ml",
+CHECKS = {"min_pressure_mmhg", "lowest_pressure_mmhg", "max_pressure_mmhg", "systemic_arterial_volume_ml", "systemic_venous_volume_ml", "pulmonary_volume_ml",
           "heart_volume_ml", "heart_mass_balance", "bed_mass_balance", "stressed_volume", "steady_state"}
 
 
@@ -67,6 +67,16 @@ def test_absurd_circuits_are_no_circulation(label, make, expected):
     assert low["bound"] == -5.0 and low["rule"] == "at least" and low["where"]
     high = s["plausibility"]["checks"]["lowest_pressure_mmhg"]  # the same lowest pressure, from above
     assert high["value"] == low["value"] and high["bound"] == 30.0 and high["rule"] == "at most"
+
+
+@pytest.mark.simulator
+def test_an_overfilled_physiological_model_is_no_circulation():
+    """A stressed volume of 4 000 ml (inside its range): an aorta at 369 mmHg was 'circulation: yes'."""
+    require_ngspice()
+    s = simulate(Model.physiological().with_stressed_volume(4000)).summary
+    high = s["plausibility"]["checks"]["max_pressure_mmhg"]
+    assert not high["passed"] and high["value"] > 300 and high["bound"] == 300.0 and high["where"]
+    assert s["plausibility"]["plausible"] is False
 
 
 @pytest.mark.simulator
