@@ -13,6 +13,7 @@ import sys
 from generator.cli.commands import default_netlist_path, netlist_text  # noqa: F401 (used by tests and scripts)
 from generator.cli.exits import Exit
 from generator.cli.parser import build_parser
+from generator.cli.system_errors import GuardedStdout, StdoutFailed, path_message, silence, stdout_message
 from generator.errors import HemospiceError
 
 
@@ -38,8 +39,24 @@ def main(argv: list[str] | None = None) -> int:
 
     args = build_parser().parse_args(argv)
     old = {s: signal.signal(s, _terminate) for s in (signal.SIGTERM, signal.SIGHUP)}
+    stdout, sys.stdout = sys.stdout, GuardedStdout(sys.stdout)
     try:
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # a full or closed standard output is found here, not in Python's last flush
+        return code
+    except StdoutFailed as exc:  # closed by its reader (| head): a quiet stop; full (> /dev/full): exit 2
+        silence(stdout)
+        message = stdout_message(exc.error)
+        if message is None:
+            return Exit.OUTPUT_CLOSED
+        print(f"hemospice: error: {message}", file=sys.stderr)
+        return Exit.BAD_INPUT
+    except OSError as exc:  # the system refuses a path the user gave (system_errors.py); else a bug
+        message = path_message(exc)
+        if message is None:
+            return _bug(exc)
+        print(f"hemospice: error: {message}", file=sys.stderr)
+        return Exit.BAD_INPUT
     except HemospiceError as exc:
         print(f"hemospice: error: {exc}", file=sys.stderr)
         return Exit.BAD_INPUT
@@ -50,16 +67,22 @@ def main(argv: list[str] | None = None) -> int:
         print(f"hemospice: stopped by signal {exc.signum}; earlier results are unchanged", file=sys.stderr)
         return Exit.SIGNAL_BASE + exc.signum
     except Exception as exc:  # anything else is a bug: one line, and the traceback kept
-        import tempfile
-        import traceback
-
-        fd, log = tempfile.mkstemp(prefix="hemospice-crash-", suffix=".log")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(" ".join(sys.argv) + "\n" + traceback.format_exc())
-        print(f"hemospice: internal error (a bug, please report it): {type(exc).__name__}: {exc}; "
-              f"traceback kept in {log}", file=sys.stderr)
-        return Exit.BUG
+        return _bug(exc)
     finally:
+        sys.stdout = stdout
         for s, handler in old.items():
             signal.signal(s, handler)
+
+
+def _bug(exc: BaseException) -> int:
+    """One line naming the bug, and its traceback kept in a file."""
+    import tempfile
+    import traceback
+
+    fd, log = tempfile.mkstemp(prefix="hemospice-crash-", suffix=".log")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(" ".join(sys.argv) + "\n" + traceback.format_exc())
+    print(f"hemospice: internal error (a bug, please report it): {type(exc).__name__}: {exc}; "
+          f"traceback kept in {log}", file=sys.stderr)
+    return Exit.BUG
 

@@ -10,6 +10,7 @@ class Exit(enum.IntEnum):
 
     DONE = 0
     CHECK_FAILED = 1  # compare/gallery --check with an unmet direction, failed sweep points or cohort subjects
+    OUTPUT_CLOSED = 1  # standard output closed by its reader (| head): a quiet stop (cli/system_errors.py)
     BAD_INPUT = 2  # bad input or a simulator failure: one message naming file, row, column, value, range
     BUG = 3  # an internal error: one line, and the path of the kept traceback
     NOT_STEADY = 4  # simulate (or some cohort subjects) did not reach the periodic steady state
