@@ -9,14 +9,17 @@ number here. ``inf``, ``nan`` and a decimal too large for a float are refused as
 
 A value of the API (``Model.with_*``, a scenario's or cohort's TOML value) is a real number when it is
 an int, a float, a NumPy integer or floating scalar or 0-d array, a ``Fraction`` or a ``Decimal``:
-converted to float once, here. A bool, text, None, a complex number or any container is refused,
-whatever it would convert to. TOML numbers follow TOML's own grammar (``tomllib``: no other digits than
+converted to float once, here. A bool, text, None, a complex number, a NumPy timedelta64 or any
+container is refused, whatever it would convert to, and so is a value whose own ``float()`` raises
+(whatever it raises, MemoryError and RecursionError too: "not a real number (its float() raised
+KeyError)"). TOML numbers follow TOML's own grammar (``tomllib``: no other digits than
 ASCII; ``1_000`` is TOML's digit separator), and a TOML string is never read as a number.
 """
 
 from __future__ import annotations
 
 import decimal
+import fractions
 import math
 import numbers
 import re
@@ -29,6 +32,8 @@ INTEGER = re.compile(r"[+-]?[0-9]+")
 NON_FINITE = {"inf", "+inf", "-inf", "infinity", "+infinity", "-infinity", "nan", "+nan", "-nan"}
 DECIMAL_RULE = "an ASCII decimal number (12, -0.5, 1.5e-3)"
 MAX_DIGITS = 4300  # Python's own limit of int() on text (sys.get_int_max_str_digits)
+EXACT_REAL = (int, float, fractions.Fraction, decimal.Decimal)  # whose float() failing means not finite
+NOT_REAL = (np.timedelta64,)  # a NumPy integer subclass that is a duration, not a number
 
 
 class NotANumber(ValueError):
@@ -79,12 +84,16 @@ def real_number(value: object) -> float:
         if value.ndim != 0 or value.dtype.kind not in "iuf":
             raise NotANumber(f"not a real number (an array of shape {value.shape}, dtype {value.dtype})")
         value = value[()]
-    if not isinstance(value, (numbers.Real, decimal.Decimal)):
+    if not isinstance(value, (numbers.Real, decimal.Decimal)) or isinstance(value, NOT_REAL):
         raise NotANumber(f"not a real number ({kind_of(value)})")
     try:
         x = float(value)
-    except (ValueError, OverflowError, ArithmeticError, TypeError):  # a signalling NaN, 10**400, Fraction(10**400)
-        raise NotANumber("not a finite number") from None
+    except Exception as exc:  # noqa: BLE001 (any exception of a value's own __float__ is the value's fault)
+        if type(value) in EXACT_REAL or isinstance(value, np.number):  # a signalling NaN, 10**400, Fraction(10**400)
+            raise NotANumber("not a finite number") from None
+        raise NotANumber(f"not a real number (its float() raised {type(exc).__name__})") from None
+    if type(x) is not float:  # __float__ of a subclass may return a float subclass: kept out of the model
+        x = float.__float__(x)
     if not math.isfinite(x):
         raise NotANumber("not a finite number")
     return x
@@ -95,9 +104,13 @@ def whole_number(value: object) -> int:
     however whole: a count is written as one); NotANumber otherwise."""
     if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iu":
         value = value[()]
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or isinstance(value, NOT_REAL):
         raise NotANumber(f"not a whole number ({kind_of(value)})")
-    return int(value)
+    try:
+        n = int(value)
+    except Exception as exc:  # noqa: BLE001 (any exception of a value's own __int__ is the value's fault)
+        raise NotANumber(f"not a whole number (its int() raised {type(exc).__name__})") from None
+    return int.__index__(n) if type(n) is not int else n
 
 
 def shown(value: object, limit: int = 60) -> str:

@@ -3,6 +3,7 @@ and the API's one rule for a number it is given."""
 
 import decimal
 import fractions
+import numbers as abc_numbers
 
 import numpy as np
 import pytest
@@ -95,6 +96,65 @@ def test_real_numbers_of_python_and_numpy_are_numbers(value, expected):
 def test_other_values_are_refused_with_the_reason(value, reason):
     with pytest.raises(numbers.NotANumber) as e:
         numbers.real_number(value)
+    assert e.value.reason == reason
+
+
+class _RaisingFloat(float):
+    def __float__(self):
+        raise RuntimeError("boom")
+
+
+class _RaisingInt(int):
+    def __float__(self):
+        raise ValueError("no")
+
+    def __int__(self):
+        raise ValueError("no")
+
+
+class _Registered:
+    def __init__(self, raised=None, returned=None):
+        self.raised, self.returned = raised, returned
+
+    def __float__(self):
+        if self.raised is not None:
+            raise self.raised
+        return self.returned
+
+    __int__ = __float__
+
+
+class _RaisingDecimal(decimal.Decimal):
+    def __float__(self):
+        raise MemoryError()
+
+
+abc_numbers.Real.register(_Registered)
+abc_numbers.Integral.register(_Registered)
+
+
+@pytest.mark.parametrize("value,reason", [
+    (_RaisingFloat(1.0), "not a real number (its float() raised RuntimeError)"),
+    (_Registered(KeyError("k")), "not a real number (its float() raised KeyError)"),
+    (_Registered(RecursionError()), "not a real number (its float() raised RecursionError)"),
+    (_RaisingDecimal("1"), "not a real number (its float() raised MemoryError)"),
+    (_RaisingInt(1), "not a real number (its float() raised ValueError)"),
+    (_Registered(returned="12"), "not a real number (its float() raised TypeError)"),
+    (np.timedelta64(1, "s"), "not a real number (a timedelta64)")])
+def test_a_value_whose_conversion_raises_is_not_a_real_number(value, reason):
+    with pytest.raises(numbers.NotANumber) as e:
+        numbers.real_number(value)
+    assert e.value.reason == reason
+
+
+@pytest.mark.parametrize("value,reason", [
+    (_RaisingInt(1), "not a whole number (its int() raised ValueError)"),
+    (_Registered(KeyError("k")), "not a whole number (its int() raised KeyError)"),
+    (_Registered(returned="12"), "not a whole number (its int() raised TypeError)"),
+    (np.timedelta64(3, "s"), "not a whole number (a timedelta64)")])
+def test_a_count_whose_conversion_raises_is_not_a_whole_number(value, reason):
+    with pytest.raises(numbers.NotANumber) as e:
+        numbers.whole_number(value)
     assert e.value.reason == reason
 
 

@@ -1,7 +1,7 @@
 """The Python API fuzzed as the command line is: arbitrary Python values (None, bools, ints of any size,
 floats with nan and inf, text, bytes, lists, dicts, Fraction, Decimal, complex, NumPy scalars and arrays,
-plain objects) into every argument of every ``Model.with_*`` method. Each call gives a new Model or our
-InputError (a HemospiceError), never another exception. Deterministic (derandomised, no example
+plain objects, hostile ones whose own float() raises or returns a str, timedelta64) into every argument
+of every ``Model.with_*`` method. Each call gives a new Model or our InputError (a HemospiceError), never another exception. Deterministic (derandomised, no example
 database); a small budget in the normal run, a larger one marked ``slow``."""
 
 import decimal
@@ -27,6 +27,30 @@ def model(name: str) -> hs.Model:
     return MODELS[name]
 
 
+def hostile(base: type, raised: BaseException | None = None, returned: object = None, register: bool = False):
+    """An instance of a subclass of ``base`` (a float, int or Decimal subclass, or a plain object registered as a
+    numbers.Real when ``register``) whose ``__float__`` and ``__int__`` raise ``raised`` or return ``returned``."""
+    import numbers
+
+    def conversion(self):
+        if raised is not None:
+            raise raised
+        return returned
+
+    cls = type(f"Hostile{base.__name__.title()}", (base,), {"__float__": conversion, "__int__": conversion,
+                                                              "__index__": conversion})
+    if register:
+        numbers.Real.register(cls)
+        numbers.Integral.register(cls)
+    return cls() if base is object else cls(1)
+
+
+HOSTILE = [hostile(float, RuntimeError("boom")), hostile(object, KeyError("k"), register=True),
+           hostile(object, RecursionError(), register=True), hostile(decimal.Decimal, MemoryError()),
+           hostile(int, ValueError("no")), hostile(object, returned="12", register=True),
+           hostile(float, returned="1.5"), hostile(object, ZeroDivisionError(), register=True),
+           np.timedelta64(1, "s"), np.timedelta64(2, "D"), np.datetime64("2020-01-01")]
+
 numpy_values = st.one_of(
     st.floats(width=32).map(np.float32), st.floats().map(np.float64), st.integers(-2 ** 63, 2 ** 63 - 1).map(np.int64),
     st.booleans().map(np.bool_),
@@ -39,7 +63,8 @@ anything = st.one_of(
     st.fractions(), st.decimals(), st.complex_numbers(max_magnitude=1e6), numpy_values,
     st.lists(st.one_of(st.integers(), st.floats(), st.text(max_size=4)), max_size=3),
     st.dictionaries(st.text(max_size=4), st.integers(), max_size=2),
-    st.sampled_from([object(), Ellipsis, int, range(3), frozenset({1}), (2.0,), bytearray(b"2"), slice(1)]))
+    st.sampled_from([object(), Ellipsis, int, range(3), frozenset({1}), (2.0,), bytearray(b"2"), slice(1)]),
+    st.sampled_from(HOSTILE))
 
 
 def one_of_or_anything(*valid):
@@ -126,3 +151,14 @@ def test_the_listed_values_into_each_method(method, args, value):
     """The issue's cases on every one-number method: a Model or our error (raw ValueError and
     TypeError before)."""
     check_call(model("paper"), (method, args + (value,), {}))
+
+
+@pytest.mark.parametrize("value", HOSTILE)
+@pytest.mark.parametrize("method,args", [("with_heart_rate", ()), ("with_stiffening", ()),
+                                         ("with_stressed_volume", ()), ("with_stenosis", ("r_femoral",))])
+def test_a_value_whose_own_conversion_raises_is_our_error(method, args, value):
+    """A hostile __float__ (RuntimeError, KeyError, RecursionError, MemoryError, a str returned) escaped raw
+    before; a timedelta64 was taken for a number."""
+    with pytest.raises(hs.InputError) as e:
+        getattr(model("paper"), method)(*args, value)
+    assert "not a real number" in str(e.value) and "not a finite number" not in str(e.value)
