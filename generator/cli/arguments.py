@@ -26,10 +26,10 @@ DOCS_DIR = _BASE / "docs"
 
 
 def whole(text: str) -> int:
-    """A whole number written in ASCII digits (``io.numbers``: not 1_0, ١٠ or １０); its range is the
-    library's to check."""
+    """A whole number written in ASCII digits (``io.numbers``: not 1_0, ١٠ or １０, and no blanks around it);
+    its range is the library's to check, and its message shows the number as written (``WrittenInt``: -0)."""
     try:
-        return numbers.integer_number(text.strip())
+        return numbers.WrittenInt(text)
     except numbers.NotANumber:
         raise argparse.ArgumentTypeError(f"expected a whole number in ASCII digits, got {text!r}") from None
 
@@ -39,7 +39,7 @@ def compartments_for_pair(text: str) -> tuple[str, int]:
     if not sep:
         raise argparse.ArgumentTypeError(f"expected VESSEL=N, got {text!r}")
     try:
-        return vessel.strip(), numbers.integer_number(n.strip())
+        return vessel.strip(), numbers.WrittenInt(n)
     except numbers.NotANumber:
         raise argparse.ArgumentTypeError(f"N must be a whole number in ASCII digits in {text!r}") from None
 
@@ -94,13 +94,13 @@ def add_steps_argument(p) -> None:
 def positive_int(text: str) -> int:
     n = whole(text)
     if n < 1:
-        raise argparse.ArgumentTypeError(f"must be 1 or more, got {n}")
+        raise argparse.ArgumentTypeError(f"must be 1 or more, got {text!r}")
     return n
 
 
 def positive_float(text: str) -> float:
     try:
-        x = numbers.decimal_number(text.strip())
+        x = numbers.decimal_number(text)  # blanks around it are not part of a number
     except numbers.NotANumber as exc:
         if exc.reason == "not a finite number":
             raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}") from None

@@ -147,7 +147,7 @@ def read_table(path: Path, columns: Sequence[Column], problems: list[Problem], m
         if len(record) != len(header):
             problems.append(Problem(file, f"has {len(record)} cells, the header has {len(header)}", row=n))
             continue
-        row: dict[str, object] = {"_row": n}
+        row: dict[str, object] = {"_row": n, "_text": {h: record[i].strip() for h, i in index.items()}}
         for col in columns:
             if col.name in index:
                 row[col.name] = parse_cell(col, record[index[col.name]], file, n, problems)
@@ -155,6 +155,13 @@ def read_table(path: Path, columns: Sequence[Column], problems: list[Problem], m
                 row[col.name] = None
         rows.append(row)
     return Table(file, rows)
+
+
+def cell_text(row: dict[str, object], column: str) -> str:
+    """The cell of ``column`` in ``row`` as the file wrote it (``1e-320``, not the float's ``9.99989e-321``):
+    what a message about it shows."""
+    text = row.get("_text", {}).get(column)  # type: ignore[union-attr]
+    return text if text is not None else numbers.shown(row.get(column))  # a row made by code, not read
 
 
 def check_name(table: Table, column: str, problems: list[Problem], blank_ok: bool = False) -> None:

@@ -5,7 +5,9 @@ Text (a CSV cell, a command-line argument, a sweep path's index) is a number onl
 ASCII decimal: an optional sign, digits with an optional fraction, an optional exponent (``12``,
 ``-0.5``, ``.5``, ``1.5e-3``). Python's ``int()`` and ``float()`` accept more (``1_0`` as 10,
 Arabic-Indic ``٣`` and full-width ``１`` digits, blanks around, ``inf``, ``nan``); none of that is a
-number here. ``inf``, ``nan`` and a decimal too large for a float are refused as "not a finite number".
+number here (a CSV cell is stripped as a cell; an argument is not: ``--beats ' 5'`` is refused). ``inf``,
+``nan`` and a decimal too large for a float are refused as "not a finite number". A message shows a
+number as written (``WrittenInt``: ``-0``, not ``0``; a cell's text, not its float).
 
 A value of the API (``Model.with_*``, a scenario's or cohort's TOML value) is a real number when it is
 an int, a float, a NumPy integer or floating scalar or 0-d array, a ``Fraction`` or a ``Decimal``:
@@ -67,6 +69,20 @@ def integer_number(text: str) -> int:
     return int(text)
 
 
+class WrittenInt(int):
+    """An int that remembers the text it was read from (``written``: ``-0``, ``+100``, ``007``), so that a
+    message about it shows it as given (``shown``). It converts (``int()``, ``whole_number``) to a plain int,
+    and prints (``str``, ``format``) as one: nothing but a message sees the text."""
+
+    def __new__(cls, written: str):
+        self = super().__new__(cls, integer_number(written))
+        self.written = written
+        return self
+
+    def __reduce__(self):
+        return (WrittenInt, (self.written,))
+
+
 def kind_of(value: object) -> str:
     """What a value is, as a message says it: ``a str``, ``a list``, ``None``."""
     if value is None:
@@ -117,7 +133,9 @@ def shown(value: object, limit: int = 60) -> str:
     """``value`` as a message shows it: as given (a float by ``repr``, a container by ``reprlib``, so that
     neither a deep nor a long one costs more than its first items), cut to ``limit`` characters."""
     try:
-        if isinstance(value, float):
+        if isinstance(value, WrittenInt):
+            text = value.written
+        elif isinstance(value, float):
             text = repr(float(value))
         elif isinstance(value, (str, numbers.Number, decimal.Decimal, np.generic, np.ndarray)):
             text = str(value)

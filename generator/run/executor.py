@@ -25,6 +25,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Callable, Protocol, Sequence
 
 from generator.errors import HemospiceError, InputError, Problem
+from generator.io.numbers import shown
 from generator.io.ranges import count_range
 
 MAX_JOBS = 64
@@ -40,7 +41,7 @@ class Executor(Protocol):
 
 def check_jobs(jobs: int) -> int:
     if isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= MAX_JOBS:
-        raise InputError([Problem("option --jobs", "worker count out of range", value=str(jobs),
+        raise InputError([Problem("option --jobs", "worker count out of range", value=shown(jobs),
                                   allowed=count_range(1, MAX_JOBS).text())])
     return jobs
 

@@ -326,7 +326,7 @@ def run_points(points: list[tuple[tuple[float, ...], "Model | str"]], parameters
     model could not be made, on ``ex`` (default: ``jobs`` local worker processes)."""
     workers = count_range(1, MAX_JOBS)
     if isinstance(jobs, bool) or not isinstance(jobs, int) or not workers.contains(jobs):
-        raise InputError([Problem("option --jobs", "worker count out of range", value=str(jobs),
+        raise InputError([Problem("option --jobs", "worker count out of range", value=shown(jobs),
                                   allowed=f"{workers.text()} (MAX_JOBS in generator/studies/compare.py)")])
     start = time.perf_counter()
     outcome: dict[int, dict] = {i: {"summary": None, "error": m} for i, (_, m) in enumerate(points)

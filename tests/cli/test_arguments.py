@@ -14,7 +14,7 @@ def test_jobs_and_values_checked_by_the_command_line(capsys):
             cli.main(argv)
         assert e.value.code == 2
     err = capsys.readouterr().err
-    assert "must be 1 or more, got 0" in err and "must be a positive finite number, got 'nan'" in err
+    assert "must be 1 or more, got '0'" in err and "must be a positive finite number, got 'nan'" in err
 
 
 def test_parameter2_needs_values2(capsys):

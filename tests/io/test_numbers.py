@@ -99,6 +99,54 @@ def test_other_values_are_refused_with_the_reason(value, reason):
     assert e.value.reason == reason
 
 
+@pytest.mark.parametrize("option", ["--steps-per-beat", "--beats", "--compartments", "--timeout"])
+@pytest.mark.parametrize("text", [" 100", "100 ", "\t5", " 5 "])
+def test_blanks_around_a_number_argument_are_refused(tmp_path, capsys, option, text):
+    command = "simulate" if option == "--timeout" else "generate"
+    out = str(tmp_path / "unused")  # nothing is written there: argparse refuses first
+    with pytest.raises(SystemExit) as e:
+        cli.main([command, f"{option}={text}", "-o" if command == "generate" else "--results", out])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert f"argument {option}: expected " in err and f"got {text!r}" in err
+
+
+def test_blanks_around_a_compartments_for_count_are_refused(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["generate", "--compartments-for", "r_femoral= 2", "-o", str(tmp_path / "unused")])
+    assert "N must be a whole number in ASCII digits in 'r_femoral= 2'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--steps-per-beat", "-0"], "option --steps-per-beat: steps_per_beat out of range (value '-0')"),
+    (["--beats", "+00"], "option --beats: beats out of range (value '+00')"),
+    (["--compartments", "-0"], "option --compartments: compartment count out of range (value '-0')"),
+    (["--compartments-for", "r_femoral=+0"], "option --compartments-for r_femoral: compartment count out of range "
+                                             "(value '+0')")])
+def test_an_argument_out_of_range_is_shown_as_written(tmp_path, capsys, argv, message):
+    assert cli.main(["generate", *argv, "-o", str(tmp_path / "x.cir")]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_written_int_is_an_int_everywhere_but_in_a_message():
+    import pickle
+
+    n = numbers.WrittenInt("+007")
+    assert n == 7 and str(n) == "7" and f"{n}" == "7" and f"{n:03d}" == "007" and repr(n) == "7"
+    assert numbers.shown(n) == "+007" and type(numbers.whole_number(n)) is int
+    assert pickle.loads(pickle.dumps(n)).written == "+007"
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("initial_flow,100,", "initial_flow,1e-320,",
+     "model.csv, row 3, column 'value': 'initial_flow' out of range (value '1e-320' ml/s)"),
+    ("initial_flow,100,", "initial_flow,0.50000000000000000001,",
+     "'initial_flow' out of range (value '0.50000000000000000001' ml/s)")])
+def test_a_cell_out_of_range_is_shown_as_written(data_copy, old, new, message):
+    edit(data_copy / "model.csv", old, new)
+    assert message in load_problems(data_copy)
+
+
 class _RaisingFloat(float):
     def __float__(self):
         raise RuntimeError("boom")

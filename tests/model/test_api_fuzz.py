@@ -1,8 +1,9 @@
 """The Python API fuzzed as the command line is: arbitrary Python values (None, bools, ints of any size,
 floats with nan and inf, text, bytes, lists, dicts, Fraction, Decimal, complex, NumPy scalars and arrays,
 plain objects, hostile ones whose own float() raises or returns a str, timedelta64) into every argument
-of every ``Model.with_*`` method. Each call gives a new Model or our InputError (a HemospiceError), never another exception. Deterministic (derandomised, no example
-database); a small budget in the normal run, a larger one marked ``slow``."""
+of every ``Model.with_*`` method. Each call gives a new Model or our InputError (a HemospiceError), never
+another exception. Deterministic (derandomised, no example database); a small budget in the normal run,
+a larger one marked ``slow``."""
 
 import decimal
 import fractions

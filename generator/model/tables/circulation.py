@@ -10,7 +10,7 @@ from pathlib import Path
 from generator.errors import Problem, suggest
 from generator.io.frozen import FrozenDict
 from generator.io.ranges import Range, closed_range
-from generator.io.csvschema import Column, Table, check_name, read_table, unique
+from generator.io.csvschema import Column, Table, cell_text, check_name, read_table, unique
 from generator.model import units, variants
 
 
@@ -112,7 +112,7 @@ def parameter_value(table: Table, row: dict, spec: Range, problems: list[Problem
         return None
     value = float(row["value"])
     if not spec.contains(value):
-        problems.append(Problem(table.path, f"'{name}' out of range", n, "value", f"{value:g}", spec.unit,
+        problems.append(Problem(table.path, f"'{name}' out of range", n, "value", cell_text(row, "value"), spec.unit,
                                 spec.text()))
         return None
     return value

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from generator.errors import Problem, Suggestions
-from generator.io.csvschema import Column, check_name, read_table, unique
+from generator.io.csvschema import Column, cell_text, check_name, read_table, unique
 from generator.io.ranges import count_range
 from generator.model import physics, units
 
@@ -101,7 +101,7 @@ def load_vessels(path: Path, problems: list[Problem]) -> tuple[dict[str, VesselR
             expected = math.sqrt(area / math.pi)
             if abs(radius - expected) > RADIUS_TOLERANCE * expected:
                 problems.append(Problem(
-                    table.path, "radius inconsistent with the area", n, "radius_cm", f"{radius:g}",
+                    table.path, "radius inconsistent with the area", n, "radius_cm", cell_text(row, "radius_cm"),
                     "cm", f"sqrt(area_cm2/pi) = {expected:.6g} cm within {RADIUS_TOLERANCE:.0%}"))
                 continue
         needed = ("vessel", "area_cm2", "length_cm", "thickness_cm", "radius_cm", "youngs_modulus_mpa",
@@ -250,7 +250,7 @@ def apply_geometry(path: Path, rows: dict[str, VesselRow], problems: list[Proble
     for n, row, r in found:
         a_in, a_out = float(row["area_in_cm2"]), float(row["area_out_cm2"])
         if not 1 / MAX_TAPER <= a_out / a_in <= MAX_TAPER:
-            problems.append(Problem(table.path, "taper too steep for one vessel", n, "area_out_cm2", f"{a_out:g}", "cm2",
+            problems.append(Problem(table.path, "taper too steep for one vessel", n, "area_out_cm2", cell_text(row, "area_out_cm2"), "cm2",
                                     f"{a_in / MAX_TAPER:g} to {a_in * MAX_TAPER:g} cm2 ({MAX_TAPER:g} times the "
                                     "inlet's area or its inverse)"))
             continue
@@ -281,7 +281,7 @@ def apply_wave_speeds(path: Path, rows: dict[str, VesselRow], speed_of, problems
         lo, hi = e_col.minimum * units.PA_PER_MPA, e_col.maximum * units.PA_PER_MPA
         if not lo <= modulus <= hi:
             problems.append(Problem(table.path, "the wave speed needs a Young's modulus outside the vessel table's range",
-                                    n, "wave_speed_m_s", f"{c:g}", "m/s",
+                                    n, "wave_speed_m_s", cell_text(row, "wave_speed_m_s"), "m/s",
                                     f"a modulus of {lo / units.PA_PER_MPA:g} to {hi / units.PA_PER_MPA:g} MPa "
                                     f"(this one: {modulus / units.PA_PER_MPA:.4g} MPa)"))
             continue
