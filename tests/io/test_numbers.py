@@ -3,6 +3,7 @@ and the API's one rule for a number it is given."""
 
 import decimal
 import fractions
+import numbers as abc_numbers
 
 import numpy as np
 import pytest
@@ -95,6 +96,113 @@ def test_real_numbers_of_python_and_numpy_are_numbers(value, expected):
 def test_other_values_are_refused_with_the_reason(value, reason):
     with pytest.raises(numbers.NotANumber) as e:
         numbers.real_number(value)
+    assert e.value.reason == reason
+
+
+@pytest.mark.parametrize("option", ["--steps-per-beat", "--beats", "--compartments", "--timeout"])
+@pytest.mark.parametrize("text", [" 100", "100 ", "\t5", " 5 "])
+def test_blanks_around_a_number_argument_are_refused(tmp_path, capsys, option, text):
+    command = "simulate" if option == "--timeout" else "generate"
+    out = str(tmp_path / "unused")  # nothing is written there: argparse refuses first
+    with pytest.raises(SystemExit) as e:
+        cli.main([command, f"{option}={text}", "-o" if command == "generate" else "--results", out])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert f"argument {option}: expected " in err and f"got {text!r}" in err
+
+
+def test_blanks_around_a_compartments_for_count_are_refused(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        cli.main(["generate", "--compartments-for", "r_femoral= 2", "-o", str(tmp_path / "unused")])
+    assert "N must be a whole number in ASCII digits in 'r_femoral= 2'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--steps-per-beat", "-0"], "option --steps-per-beat: steps_per_beat out of range (value '-0')"),
+    (["--beats", "+00"], "option --beats: beats out of range (value '+00')"),
+    (["--compartments", "-0"], "option --compartments: compartment count out of range (value '-0')"),
+    (["--compartments-for", "r_femoral=+0"], "option --compartments-for r_femoral: compartment count out of range "
+                                             "(value '+0')")])
+def test_an_argument_out_of_range_is_shown_as_written(tmp_path, capsys, argv, message):
+    assert cli.main(["generate", *argv, "-o", str(tmp_path / "x.cir")]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_written_int_is_an_int_everywhere_but_in_a_message():
+    import pickle
+
+    n = numbers.WrittenInt("+007")
+    assert n == 7 and str(n) == "7" and f"{n}" == "7" and f"{n:03d}" == "007" and repr(n) == "7"
+    assert numbers.shown(n) == "+007" and type(numbers.whole_number(n)) is int
+    assert pickle.loads(pickle.dumps(n)).written == "+007"
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("initial_flow,100,", "initial_flow,1e-320,",
+     "model.csv, row 3, column 'value': 'initial_flow' out of range (value '1e-320' ml/s)"),
+    ("initial_flow,100,", "initial_flow,0.50000000000000000001,",
+     "'initial_flow' out of range (value '0.50000000000000000001' ml/s)")])
+def test_a_cell_out_of_range_is_shown_as_written(data_copy, old, new, message):
+    edit(data_copy / "model.csv", old, new)
+    assert message in load_problems(data_copy)
+
+
+class _RaisingFloat(float):
+    def __float__(self):
+        raise RuntimeError("boom")
+
+
+class _RaisingInt(int):
+    def __float__(self):
+        raise ValueError("no")
+
+    def __int__(self):
+        raise ValueError("no")
+
+
+class _Registered:
+    def __init__(self, raised=None, returned=None):
+        self.raised, self.returned = raised, returned
+
+    def __float__(self):
+        if self.raised is not None:
+            raise self.raised
+        return self.returned
+
+    __int__ = __float__
+
+
+class _RaisingDecimal(decimal.Decimal):
+    def __float__(self):
+        raise MemoryError()
+
+
+abc_numbers.Real.register(_Registered)
+abc_numbers.Integral.register(_Registered)
+
+
+@pytest.mark.parametrize("value,reason", [
+    (_RaisingFloat(1.0), "not a real number (its float() raised RuntimeError)"),
+    (_Registered(KeyError("k")), "not a real number (its float() raised KeyError)"),
+    (_Registered(RecursionError()), "not a real number (its float() raised RecursionError)"),
+    (_RaisingDecimal("1"), "not a real number (its float() raised MemoryError)"),
+    (_RaisingInt(1), "not a real number (its float() raised ValueError)"),
+    (_Registered(returned="12"), "not a real number (its float() raised TypeError)"),
+    (np.timedelta64(1, "s"), "not a real number (a timedelta64)")])
+def test_a_value_whose_conversion_raises_is_not_a_real_number(value, reason):
+    with pytest.raises(numbers.NotANumber) as e:
+        numbers.real_number(value)
+    assert e.value.reason == reason
+
+
+@pytest.mark.parametrize("value,reason", [
+    (_RaisingInt(1), "not a whole number (its int() raised ValueError)"),
+    (_Registered(KeyError("k")), "not a whole number (its int() raised KeyError)"),
+    (_Registered(returned="12"), "not a whole number (its int() raised TypeError)"),
+    (np.timedelta64(3, "s"), "not a whole number (a timedelta64)")])
+def test_a_count_whose_conversion_raises_is_not_a_whole_number(value, reason):
+    with pytest.raises(numbers.NotANumber) as e:
+        numbers.whole_number(value)
     assert e.value.reason == reason
 
 
