@@ -32,10 +32,19 @@ def model_inputs(model: Model, *given: Path | None) -> list[Path]:
     return [Path(f) for f in model.data.files.values()] + [Path(g) for g in given if g is not None]
 
 
+def read_by_pattern(args: argparse.Namespace) -> dict:
+    """The folders read by pattern (``data.read_by_pattern``) of the command's data folder and of data/."""
+    from generator.model import data
+
+    given = getattr(args, "data", None)
+    return {**data.read_by_pattern(), **(data.read_by_pattern(given) if given is not None else {})}
+
+
 def guard_file(args: argparse.Namespace, out: Path, mark: str, kind: str, reads: list[Path]) -> None:
     from generator.io import outputs
 
     outputs.check_file(out, mark, kind, reads, overwrite=getattr(args, "overwrite", False))
+    outputs.check_not_read_by_pattern(out, read_by_pattern(args))
     outputs.check_writable(Path(out).parent, "folder")
 
 
@@ -45,6 +54,7 @@ def guard_results(args: argparse.Namespace, out: Path, reads: list[Path]) -> Non
     from generator.simulation.solution import RESULT_FILES
 
     outputs.check_folder(out, RESULT_NAMES | RESULT_FILES, reads, overwrite=getattr(args, "overwrite", False))
+    outputs.check_not_read_by_pattern(out, read_by_pattern(args), results_folder=True)
     outputs.check_writable(out)
 
 

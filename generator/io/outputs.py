@@ -18,16 +18,24 @@ folder over
 
 ``overwrite=True`` (the commands' ``--overwrite``) is the request in so many words: it lifts 1-3;
 a device, a FIFO or a link is still never replaced (``files.atomic_write_bytes``).
+
+4. ``check_not_read_by_pattern``: never, ``--overwrite`` or not, a file into a folder whose files the
+   model reads by their presence (``data.read_by_pattern``: a data folder's ``periodic_state/``, an
+   overlay), when its name matches what is read there, nor a results folder that is such a folder. Rule 1
+   guards the inputs that exist; a new file there would become an input of every later run (its
+   ``*.csv`` read as a stored state: every command on the data folder refused it), which no request to
+   write over something can mean; a file of another name (``x.cir``) is not read and not refused.
 ``check_writable`` makes sure a folder can be written before a long run, and leaves nothing.
 Paths named here only: nothing in this module reads a model.
 """
 
 from __future__ import annotations
 
+import fnmatch
 import os
 import tempfile
 from pathlib import Path
-from typing import Iterable
+from typing import Iterable, Mapping
 
 from generator import resources
 from generator.errors import HemospiceError
@@ -99,6 +107,27 @@ def check_file(path: Path | str, mark: str, kind: str, reads: Iterable[Path | st
         why = f"it exists and is not {kind} hemospice wrote (its first line does not start with {mark!r})"
     if why is not None:
         raise HemospiceError(f"refusing to write {path}: {why}; {ASK}")
+
+
+def _same_place(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and os.path.samefile(a, b))
+    except (OSError, RuntimeError, ValueError):
+        return False
+
+
+def check_not_read_by_pattern(out: Path | str, folders: Mapping[Path, tuple[str, str]],
+                              results_folder: bool = False) -> None:
+    """Refuse (rule 4, ``--overwrite`` or not) to write the file ``out`` into one of ``folders`` (folder ->
+    (the pattern of the names read there, what the folder is)) when its name matches, or the results
+    folder ``out`` (``results_folder``) when it is one of them."""
+    out = Path(out)
+    place = out if results_folder else out.parent
+    for folder, (pattern, what) in folders.items():
+        if _same_place(place, Path(folder)) and (results_folder or fnmatch.fnmatchcase(out.name, pattern)):
+            raise HemospiceError(f"refusing to write {'into ' if results_folder else ''}{out}: {folder} is {what}; "
+                                 f"a file written there ({pattern}) would become an input of every later run on the "
+                                 "data folder (--overwrite does not lift this); give another path")
 
 
 def _first_line(path: Path) -> str:

@@ -208,3 +208,22 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
                    valve_sets, {k: str(v) for k, v in files.items()},
                    variant, inertance, viscous_loss, walls, beds, elastance, groups,
                    states, tuple((k, provenance.sha256_of(v)) for k, v in sorted(files.items())))
+
+
+def read_by_pattern(data_dir: Path | str = DATA_DIR) -> dict[Path, str]:
+    """The folders of a data folder whose files a model reads by their presence, not by a name it was
+    given (folder -> which files and why): its periodic-state folder (every ``*.csv`` in it is a stored
+    state), each model's overlay (a ``*.csv`` there named as a data file replaces the data folder's) and
+    the overlay's own periodic-state folder (read in place of the data folder's once it exists). A file
+    written there becomes an input of the next run on the data folder (``generator.io.outputs``)."""
+    data_dir = Path(data_dir)
+    state = "every *.csv in it is read as a stored periodic state"
+    out = {data_dir / STATE_DIR: ("*.csv", f"the data folder's {STATE_DIR}/ ({state})")}
+    for v in variants.VARIANTS.values():
+        over = v.overlay_dir(data_dir)
+        if over is not None:
+            out[over] = ("*.csv", f"the {v.name} model's overlay (a CSV file there named as a data file "
+                                  "replaces the data folder's)")
+            out[over / STATE_DIR] = ("*.csv", f"the {v.name} model's {STATE_DIR}/ (read in place of the data "
+                                              f"folder's once it exists; {state})")
+    return out

@@ -4,8 +4,10 @@ reader did not write.
 
 - ``verify``: every file the manifest lists must be there, a regular file (``generator.io.reading``:
   no FIFO, device, folder or socket is opened; a link only to a regular file) within its cap
-  (``MAX_BYTES``: summary.json 5 MB, waveforms.csv 200 MB, any other 1 GB), with the SHA-256 the
-  manifest gives; ``summary.json``, ``waveforms.csv`` and ``deck.cir`` (``REQUIRED``) must be listed.
+  (``MAX_BYTES``, ``set_format.MAX_READ_BYTES``, which ``Solution.save`` keeps too: summary.json 5 MB,
+  waveforms.csv 200 MB, provenance.json 5 MB, any other 1 GB), with the SHA-256 the manifest gives;
+  ``summary.json``, ``waveforms.csv`` and ``deck.cir`` (``REQUIRED``) must be listed; the manifest's head
+  must be the one the run wrote for summary.json and provenance.json (``check_head``).
   Its answer holds the bytes of the two files it checked that are parsed: the caller parses those,
   not the file read a second time.
 - ``ResultsSet.summary``: summary.json parsed with at most ``reading.MAX_JSON_DEPTH`` levels of
@@ -28,16 +30,17 @@ from generator.errors import HemospiceError
 from generator.io import reading
 from generator.io.files import move_in, staged_files, staging
 from generator.results.waveforms import Waveforms
-from generator.simulation.solution import MANIFEST, RESULT_FILES
+from generator.model import provenance, variants
+from generator.simulation import set_format
+from generator.simulation.solution import MANIFEST, PROVENANCE, RESULT_FILES
 
 FILE_LIST = "files (SHA-256):\n"
 REQUIRED = ("summary.json", "waveforms.csv", "deck.cir")
 MAX_MANIFEST_BYTES = 64_000
-# summary.json is 16-34 kB and waveforms.csv up to 21 MB at the default steps a beat; both are read whole (the
-# waveforms take about 12 times their size in memory); every other file is only hashed, a piece at a time
-MAX_BYTES = {"summary.json": 5_000_000, "waveforms.csv": 200_000_000}
+# the caps the writer keeps too (Solution.save refuses a larger file before writing): one constant for both
+MAX_BYTES = set_format.MAX_READ_BYTES
 PARSED = frozenset(MAX_BYTES)
-MAX_OTHER_BYTES = 1_000_000_000
+MAX_OTHER_BYTES = set_format.MAX_OTHER_READ_BYTES
 AGAIN = "run 'hemospice simulate' again"
 
 
@@ -111,7 +114,66 @@ def verify(folder: Path | str, required: tuple[str, ...] = REQUIRED,
                                  f"{manifest.path}): {AGAIN}")
         if name in PARSED:
             contents[name] = b"".join(pieces)
+    check_head(manifest, contents)
     return manifest, contents
+
+
+def _json(contents: dict[str, bytes], path: Path) -> dict:
+    try:
+        document = reading.load_json(contents[path.name].decode("utf-8"), str(path))
+    except UnicodeDecodeError as exc:
+        raise HemospiceError(f"{path} is not UTF-8 text (byte {exc.start}); {AGAIN}") from None
+    if not isinstance(document, dict):
+        raise HemospiceError(f"{path} is not a hemospice {path.stem} (not a JSON object); {AGAIN}")
+    return document
+
+
+def check_head(manifest: Manifest, contents: dict[str, bytes]) -> None:
+    """MANIFEST.txt's head must be the one the run wrote for summary.json and provenance.json: a set
+    whose head has a fingerprint line lists provenance.json, whose digest is that line's, and every
+    other line is rebuilt from the two (``set_format.manifest_head``). A set from before provenance.json
+    (no fingerprint line, no provenance.json) is read as it is: its head, beyond the first line, may
+    only hold lines rebuilt from summary.json (the model's name and changes as summary.json records them)."""
+    folder, head = manifest.path.parent, manifest.head
+    line = re.search(r"^fingerprint: (.*)$", head, re.MULTILINE)
+    if line is None and PROVENANCE not in manifest.listed:
+        if head.count("\n") > 1:
+            summary = _json(contents, folder / "summary.json")
+            _compare(manifest, head.splitlines(True)[0], summary, summary.get("model", variants.PAPER.name),
+                     summary.get("model_changes", []), None, subset=True)
+        return
+    if line is None or PROVENANCE not in manifest.listed:
+        raise HemospiceError(f"{manifest.path} " + (f"lists {PROVENANCE} but its head has no line 'fingerprint: "
+                             "...'" if line is None else f"names a fingerprint ({line[1][:40]!r}) but does not "
+                             f"list {PROVENANCE}") + f": not the manifest the run wrote; {AGAIN}")
+    fp = _json(contents, folder / PROVENANCE)
+    digest = provenance.digest(fp)
+    if line[0] != f"fingerprint: {digest} ({PROVENANCE})":
+        raise HemospiceError(f"{folder / PROVENANCE} is not the fingerprint {manifest.path} names (its digest is "
+                             f"{digest}, the manifest's line says {line[1][:40]!r}): the set mixes two runs; {AGAIN}")
+    model, code = fp.get("model"), fp.get("code")
+    if not isinstance(model, dict) or not isinstance(code, dict):
+        raise HemospiceError(f"{folder / PROVENANCE} lacks 'model' or 'code', of what made the set; {AGAIN}")
+    _compare(manifest, f"hemospice {code.get('hemospice')} results set\n", _json(contents, folder / "summary.json"),
+             model.get("variant"), model.get("changes"), digest)
+
+
+def _compare(manifest: Manifest, first: str, summary: dict, variant, changes, digest: str | None,
+             subset: bool = False) -> None:
+    words = first.split()
+    try:
+        expected = set_format.manifest_head(summary, words[1] if len(words) > 1 else "", variant, list(changes),
+                                            digest)
+    except (KeyError, TypeError) as exc:
+        raise HemospiceError(f"{manifest.path.parent / 'summary.json'} or {PROVENANCE} lacks what {manifest.path} "
+                             f"says of the model ({type(exc).__name__}: {str(exc)[:80]}); {AGAIN}") from None
+    lines, wanted = manifest.head.splitlines(True), expected.splitlines(True)
+    wrong = ([x for x in lines[1:] if x not in wanted] if subset
+             else [x for x, y in zip(lines, wanted) if x != y] or lines[len(wanted):] or wanted[len(lines):])
+    if wrong:
+        raise HemospiceError(f"{manifest.path}: its head line {wrong[0].strip()[:120]!r} does not agree with "
+                             f"summary.json and {PROVENANCE} (the run wrote "
+                             f"{next((y for y in wanted if y not in lines), wanted[0]).strip()[:120]!r}); {AGAIN}")
 
 
 @dataclass(frozen=True)

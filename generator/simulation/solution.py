@@ -48,11 +48,11 @@ from generator.results import metrics
 from generator.results import waveforms as results
 from generator.run.engines import check_timeout, DEFAULT_TIMEOUT_S
 from generator.simulation import plausibility, steady
+from generator.simulation.set_format import PROVENANCE, check_readable_sizes, manifest_head
 
 KEEP_BEATS = 2
 MANIFEST = "MANIFEST.txt"
 # every file a results set may hold: what a save does not write again is removed
-PROVENANCE = "provenance.json"
 RESULT_FILES = frozenset({"summary.json", "waveforms.csv", "deck.cir", "ngspice.log", MANIFEST, PROVENANCE,
                           "right_ventricle.png", "left_ventricle.png", "ascending_aorta.png", "pressure_path.png",
                           "terminal_flows.png", "aortic_root.png", "paths.png", "flow_shares.png", "pv_loop.png"})
@@ -356,15 +356,10 @@ class Solution:
         return fig
 
     def _manifest(self, stage: Path) -> str:
-        s = self.summary
         from generator._version import __version__
 
-        lines = [f"hemospice {__version__} results set",
-                 f"fingerprint: {self.fingerprint['digest']} ({PROVENANCE})",
-                 f"model: {self.model.variant.name}, convention {s['convention']}, valve set {s['valve_set']}, "
-                 f"backend {s['backend']}, steps per beat {s['steps_per_beat']}",
-                 *(f"model change: {c}" for c in self.model.changes),
-                 f"steady state: {s['steady_state']} after {s['beats_simulated']} beats", "files (SHA-256):"]
+        lines = [manifest_head(self.summary, __version__, self.model.variant.name, self.model.changes,
+                               self.fingerprint["digest"]) + "files (SHA-256):"]
         lines += [f"{_sha256(f)}  {f.name}" for f in staged_files(stage) if f.name != MANIFEST]
         return "\n".join(lines) + "\n"
 
@@ -387,6 +382,7 @@ class Solution:
                      "deck.cir": self.deck(folder), PROVENANCE: provenance.text(self.fingerprint)}
             if self.steady.log:
                 files["ngspice.log"] = self.steady.log
+            check_readable_sizes(files)
             for name, text in files.items():
                 atomic_write_text(stage / name, text)
             if figures:

@@ -164,3 +164,37 @@ def test_an_installed_packages_own_files_are_protected(monkeypatch, tmp_path):
     assert outputs.repository_part(tmp_path / "deck.cir") is None
     with pytest.raises(HemospiceError, match=r"it is one of hemospice's own files \(the installed package\)"):
         outputs.check_file(resources.PACKAGE_DIR / "__init__.py", outputs.NETLIST_MARK, "a netlist")
+
+
+PATTERN = "would become an input of every later run on the data folder (--overwrite does not lift this); give another path"
+
+
+@pytest.mark.parametrize("overwrite", [[], ["--overwrite"]])
+def test_nothing_is_written_into_a_folder_the_model_reads_by_pattern(data_copy, tmp_path, capsys, overwrite):
+    """generate -o D/periodic_state/x.csv and simulate --results D/periodic_state exited 0; every command on D
+    then exited 2 (every *.csv there is read as a stored state). An overlay's CSV replaces a data file."""
+    for f in (data_copy / "periodic_state").iterdir():
+        f.unlink()  # an empty state folder: no input in it for rule 1 to find
+    states, over = data_copy / "periodic_state", data_copy / "physiological"
+    shutil.rmtree(over / "periodic_state")  # an overlay without states of its own: a results set would make them
+    cases = [
+        (["generate", "-o", states / "x.csv"], states / "x.csv",
+         f"{states} is the data folder's periodic_state/ (every *.csv in it is read as a stored periodic state); "
+         "a file written there (*.csv)"),
+        (["simulate", "--no-figures", "--results", states], f"into {states}", f"{states} is the data folder's "
+         "periodic_state/"),
+        (["elements", "-o", over / "vessels.csv"], over / "vessels.csv",
+         f"{over} is the physiological model's overlay (a CSV file there named as a data file replaces the data "
+         "folder's)"),
+        (["simulate", "--no-figures", "--results", over / "periodic_state"], f"into {over / 'periodic_state'}",
+         f"{over / 'periodic_state'} is the physiological model's periodic_state/ (read in place of the data "
+         "folder's once it exists"),
+    ]
+    for argv, path, why in cases:
+        assert cli.main([str(a) for a in [*argv, "--data", data_copy, *overwrite]]) == cli.Exit.BAD_INPUT
+        err = capsys.readouterr().err
+        assert f"hemospice: error: refusing to write {path}: {why}" in err and PATTERN in err, err
+    assert list(states.iterdir()) == [] and not (over / "vessels.csv").exists() and not (over / "periodic_state").exists()
+    # a name not read there is written; and the data folder still loads
+    assert cli.main(["generate", "--data", str(data_copy), "-o", str(states / "x.cir")]) == 0
+    assert cli.main(["generate", "--data", str(data_copy), "-o", str(tmp_path / "y.cir")]) == 0

@@ -145,9 +145,12 @@ def test_plot_names_a_model_option_the_summary_lacks(tmp_path, capsys):
 
 
 def test_the_waveforms_are_read_only_within_their_cap(tmp_path, capsys, monkeypatch):
-    from generator.simulation import results_set
+    from generator.simulation import results_set, set_format
 
-    assert results_set.MAX_BYTES == {"summary.json": 5_000_000, "waveforms.csv": 200_000_000}
+    # one constant for the reader and the writer (Solution.save refuses a larger file before writing it)
+    assert results_set.MAX_BYTES is set_format.MAX_READ_BYTES
+    assert results_set.MAX_BYTES == {"summary.json": 5_000_000, "waveforms.csv": 200_000_000,
+                                     "provenance.json": 5_000_000}
     monkeypatch.setitem(results_set.MAX_BYTES, "waveforms.csv", 20)  # the hand-made file has 35 bytes
     folder = hand_made(tmp_path / "r")
     assert cli.main(["plot", "--results", str(folder)]) == 2
