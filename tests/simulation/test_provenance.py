@@ -54,7 +54,7 @@ def test_a_results_set_comparison_and_sweep_carry_their_fingerprints(tmp_path):
     prov = (tmp_path / "a" / "provenance.json").read_text()
     assert prov == (tmp_path / "b" / "provenance.json").read_text()  # same inputs, same bytes
     fp = json.loads(prov)
-    assert fp == sol.fingerprint and fp["run"]["steps_per_beat"] == sol.summary["steps_per_beat"]
+    assert fp == provenance.written(sol.fingerprint) and fp["run"]["steps_per_beat"] == sol.summary["steps_per_beat"]
     assert fp["run"]["backend"] == "ngspice" and fp["run"]["start"] == "stored periodic state"
     assert fp["data"]["vessels"]["sha256"] == hashlib.sha256((ROOT / "data" / "vessels.csv").read_bytes()).hexdigest()
     manifest = (tmp_path / "a" / "MANIFEST.txt").read_text()
@@ -63,7 +63,7 @@ def test_a_results_set_comparison_and_sweep_carry_their_fingerprints(tmp_path):
     c = hs.compare(base, base.with_stiffening(1.5))
     c.save(tmp_path / "c", figures=False)
     both = json.loads((tmp_path / "c" / "provenance.json").read_text())
-    assert both["base"] == sol.fingerprint and both["scenario"]["model"]["changes"] == ["stiffening x 1.5 of every vessel"]
+    assert both["base"] == provenance.written(sol.fingerprint) and both["scenario"]["model"]["changes"] == ["stiffening x 1.5 of every vessel"]
     s = hs.sweep(base, "heart_rate_hz", [1.1, 9.0])
     s.save(tmp_path / "s")
     swept = json.loads((tmp_path / "s" / "provenance.json").read_text())
