@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from generator.io import tomlfile
+from generator.io.ranges import count_range
 from generator.errors import HemospiceError, suggest
 from generator.io.files import publish
 from generator.model import provenance
@@ -53,6 +54,16 @@ METHODS = ("sobol", "morris")
 RESAMPLES = 1000  # bootstrap resamples of the confidence intervals
 MIN_SOBOL_SAMPLES = 16  # below, the intervals are so wide that any index "converges" (S1 = 1.25 seen at N = 4)
 CONFIDENCE = 0.95
+# bounded work (issue 21): the samples and every run's inputs are made in memory before the first run
+# (about 4 kB a run at 72 parameters: 303 104 runs were 1.5 GB); both are checked when the file is read
+MAX_PARAMETERS = 50
+MAX_RUNS = 100_000
+LIMITS_FILE = "generator/studies/sensitivity.py"
+
+
+def run_count(method: str, samples: int, parameters: int) -> int:
+    """The runs a study makes: Sobol N (D + 2) (first and total order), Morris N (D + 1)."""
+    return samples * (parameters + (2 if method == "sobol" else 1))
 
 
 @dataclass(frozen=True)
@@ -112,6 +123,7 @@ def load(path: Path | str) -> Study:
     if not isinstance(entries, list) or len(entries) < 2 or not all(isinstance(e, dict) for e in entries):
         problem("a study needs at least two [[parameter]] tables", "parameter")
         entries = []
+    entries = _bounded(checks, method, n, entries)
     for i, e in enumerate(entries):
         where = f"parameter {i + 1}"
         checks.known_keys(e, PARAMETER_KEYS, f"{where}: ")
@@ -138,6 +150,23 @@ def load(path: Path | str) -> Study:
     checks.raise_any()
     return Study(str(raw.get("name", Path(path).stem)), file, str(model_name), str(method), n, seed, chunk,
                  tuple(outputs), tuple(params), text)
+
+
+def _bounded(checks: cohort_file.FileChecks, method: str, n: int, entries: list) -> list:
+    """The parameter count and the run count within their limits, checked before any parameter is
+    read (the entries to read: none where a limit is passed)."""
+    d = count_range(2, MAX_PARAMETERS, "parameters")
+    if len(entries) > MAX_PARAMETERS:
+        checks.problem("too many [[parameter]] tables", "parameter", len(entries),
+                       f"{d.text()} (MAX_PARAMETERS in {LIMITS_FILE})")
+        return []
+    runs = run_count(method, n, len(entries))
+    size = count_range(1, MAX_RUNS, "runs")
+    if not size.contains(runs):
+        per = "(D + 2)" if method == "sobol" else "(D + 1)"
+        checks.problem(f"too many runs: samples x {per} = {n} x {len(entries) + (2 if method == 'sobol' else 1)}",
+                       "samples", runs, f"{size.text()} (MAX_RUNS in {LIMITS_FILE})")
+    return entries
 
 
 def sample(study: Study) -> np.ndarray:

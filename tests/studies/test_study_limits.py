@@ -1,0 +1,56 @@
+"""Bounded work (issue 21): a sensitivity study's parameter count and run count, a sweep's points and a
+scenario's sites are checked before anything is made for them."""
+
+import itertools
+import time
+
+import pytest
+
+from generator.errors import InputError
+from generator.model.model import Model
+from generator.studies import sensitivity
+
+
+def _study(tmp_path, parameters: int, samples: int, method: str = "sobol"):
+    names = Model.named("paper").vessel_names
+    body = [f'name = "wide"\nmodel = "paper"\nmethod = "{method}"\nsamples = {samples}\nseed = 1\n'
+            'outputs = ["aorta_mean_mmhg"]\n']
+    for k in range(parameters):  # each vessel's modulus, then each one's length
+        which, bounds = ("youngs_modulus_mpa", (0.5, 0.6)) if k < len(names) else ("length_cm", (1.0, 2.0))
+        body.append(f'[[parameter]]\npath = "vessel.{names[k % len(names)]}.{which}"\n'
+                    f'low = {bounds[0]}\nhigh = {bounds[1]}\nsource = "a test"\n')
+    f = tmp_path / "wide.toml"
+    f.write_text("".join(body))
+    return f
+
+
+def test_a_study_of_72_parameters_is_refused_when_read_naming_the_limit(tmp_path):
+    f = _study(tmp_path, 72, 4096)
+    start = time.perf_counter()
+    with pytest.raises(InputError) as err:
+        sensitivity.load(f)
+    assert time.perf_counter() - start < 10  # nothing sampled: it was 75 s and 1.5 GB before the first run
+    msg = str(err.value)
+    assert str(f) in msg
+    assert ("too many [[parameter]] tables (value '72'); allowed: ≥ 2 and ≤ 50 parameters "
+            "(MAX_PARAMETERS in generator/studies/sensitivity.py)") in msg, msg
+
+
+@pytest.mark.parametrize("method, samples, runs, formula", [
+    ("sobol", 4096, 4096 * 42, "samples x (D + 2) = 4096 x 42"),
+    ("morris", 4000, 4000 * 41, "samples x (D + 1) = 4000 x 41")])
+def test_a_study_of_more_runs_than_the_limit_is_refused_naming_the_count(tmp_path, method, samples, runs, formula):
+    f = _study(tmp_path, 40, samples, method)
+    with pytest.raises(InputError) as err:
+        sensitivity.load(f)
+    msg = str(err.value)
+    assert str(f) in msg and "samples" in msg
+    assert (f"too many runs: {formula} (value '{runs}'); allowed: ≥ 1 and ≤ 100000 runs "
+            "(MAX_RUNS in generator/studies/sensitivity.py)") in msg, msg
+
+
+def test_the_run_limit_itself_loads(tmp_path):
+    # 2048 x (46 + 2) = 98 304 runs, 46 parameters: within both limits
+    s = sensitivity.load(_study(tmp_path, 46, 2048))
+    assert len(s.parameters) == 46
+    assert sensitivity.run_count(s.method, s.samples, len(s.parameters)) == 98_304 <= sensitivity.MAX_RUNS
