@@ -5,7 +5,8 @@ and what is allowed."""
 
 from __future__ import annotations
 
-from typing import Iterable, Mapping
+import itertools
+from typing import Iterable, Mapping, Sequence
 
 from generator.errors import InputError, Problem, suggest
 from generator.io.numbers import NotANumber, kind_of, real_number, shown
@@ -75,3 +76,36 @@ def names_in(what: str, value: object, choices: Iterable[str], file: str = "mode
                                   allowed=f"a name or a list of names of the {what}s")])
     choices = list(choices)
     return [name_in(what, v, choices, file, allowed or f"a {what} of the model") for v in list(value)]
+
+
+def first_repeat(names: Sequence[object]) -> tuple[str, int, int] | None:
+    """The first name given twice, as (name, its position, the position it was first at), counted
+    from 1; None when every name is given once (only text is compared)."""
+    first: dict[str, int] = {}
+    for k, name in enumerate(names):
+        if isinstance(name, str):
+            if name in first:
+                return name, k + 1, first[name] + 1
+            first[name] = k
+    return None
+
+
+def distinct_names(what: str, value: object, choices: Iterable[str], file: str = "model change",
+                   allowed: str | None = None) -> list[str]:
+    """``names_in``, each name at most once: so never more names than ``choices`` (which bounds the
+    work a list of names makes); of an iterator at most one name more than that is read."""
+    choices = list(choices)
+    if isinstance(value, Iterable) and not isinstance(value, (str, bytes, bytearray, Mapping, set, frozenset)):
+        given = len(value) if isinstance(value, Sequence) else None
+        value = list(itertools.islice(value, len(choices) + 1))
+        if len(value) > len(choices):
+            raise InputError([Problem(file, f"more {what}s than the model has, each at most once",
+                                      value=str(given) if given is not None else f"more than {len(choices)}",
+                                      allowed=f"≤ {len(choices)} {what}s, each at most once")])
+    names = names_in(what, value, choices, file, allowed)
+    repeat = first_repeat(names)
+    if repeat is not None:
+        raise InputError([Problem(file, f"{what} '{repeat[0]}' given twice (at position {repeat[1]}; "
+                                        f"first at position {repeat[2]})", value=repeat[0],
+                                  allowed=f"each {what} at most once")])
+    return names

@@ -72,6 +72,7 @@ from generator.io.numbers import NotANumber, real_number, shown
 from generator.io.frozen import FrozenDict
 from generator.io.ranges import Range, count_range
 from generator.model import units
+from generator.model.checks import first_repeat
 from generator.model.data import VALVES, DataSet
 from generator.model.model import CHANGE_RANGES, Model
 from generator.model.variants import DEFAULT, MODELS
@@ -342,9 +343,17 @@ class _Reader:
         if not isinstance(sites, list) or not sites:
             self.problem('\'sites\' must be a list of names, e.g. sites = ["asc_aorta"]', None, 0, "sites", sites)
             sites = []
+        if len(sites) > len(site_choices):  # each site at most once: no more than the model has
+            self.problem("more sites than the model has, each at most once", None, 0, "sites", len(sites),
+                         allowed=f"≤ {len(site_choices)} sites, each at most once")
+            return []
         for s in sites:
             if s not in site_choices:
                 self.problem(f"unknown site{suggest(str(s), site_choices)}", None, 0, "sites", s)
+        repeat = first_repeat(sites)
+        if repeat is not None:
+            self.problem(f"site '{repeat[0]}' given twice (at position {repeat[1]}; first at position {repeat[2]})",
+                         None, 0, "sites", repeat[0], allowed="each site at most once")
         return list(sites)
 
 

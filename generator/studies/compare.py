@@ -181,10 +181,11 @@ class Comparison:
 
 def check_sites(model: Model, sites) -> tuple[str, ...]:
     """Sites of a comparison or sweep: vessels, beds or the periphery and lung blocks (whose
-    pressures summary.json reports); an unknown name raises before anything runs."""
+    pressures summary.json reports), each at most once (so no more than the model has); an unknown or
+    repeated name raises before anything runs."""
     known = model.vessel_names + [b.name for b in model.data.beds] + [
         b for b in model.data.blocks if not b.endswith("ventricle")]
-    return tuple(checks.names_in("site", sites, known, "sites", "a vessel, a bed or a periphery or lung block"))
+    return tuple(checks.distinct_names("site", sites, known, "sites", "a vessel, a bed or a periphery or lung block"))
 
 
 def compare(base: Model, changed: Model, sites: Iterable[str] = ("asc_aorta",), title: str = "") -> Comparison:

@@ -272,3 +272,16 @@ def test_an_input_key_or_file_name_is_shown_escaped(tmp_path, dataset):
     msg = bad(tmp_path, dataset, 'name = "x"\n"\\u001b[2J\\u202e" = 1\n')
     assert "column '\\x1b[2J\\u202e': unknown key '\\x1b[2J\\u202e'" in msg
     assert "\x1b" not in msg and "\u202e" not in msg
+
+
+def test_a_site_given_twice_is_refused_naming_it_and_its_first_position(tmp_path, dataset):
+    msg = bad(tmp_path, dataset, 'name = "x"\nsites = ["r_int_carotid", "asc_aorta", "asc_aorta"]\n')
+    assert ("bad.toml, line 2, column 'sites': site 'asc_aorta' given twice (at position 3; first at position 2) "
+            "(value 'asc_aorta'); allowed: each site at most once") in msg, msg
+
+
+def test_more_sites_than_the_model_has_are_refused_before_any_is_looked_up(tmp_path, dataset):
+    # 20 000 copies of one site made compare hold 2.2 GB; each site at most once bounds them by the model
+    msg = bad(tmp_path, dataset, 'name = "x"\nsites = [' + '"asc_aorta", ' * 20000 + ']\n')
+    assert "column 'sites': more sites than the model has, each at most once (value '20000'); allowed: ≤ " in msg, msg
+    assert msg.count("\n") < 5  # one problem, not one a site

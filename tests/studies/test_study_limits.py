@@ -54,3 +54,22 @@ def test_the_run_limit_itself_loads(tmp_path):
     s = sensitivity.load(_study(tmp_path, 46, 2048))
     assert len(s.parameters) == 46
     assert sensitivity.run_count(s.method, s.samples, len(s.parameters)) == 98_304 <= sensitivity.MAX_RUNS
+
+
+def test_the_api_refuses_a_repeated_site_and_reads_an_endless_iterator_of_sites_no_further_than_the_model():
+    from generator.studies import compare
+
+    m = Model.named("paper")
+    with pytest.raises(InputError) as err:
+        compare.check_sites(m, ["asc_aorta", "r_radial", "asc_aorta"])
+    assert ("sites: site 'asc_aorta' given twice (at position 3; first at position 1) (value 'asc_aorta'); "
+            "allowed: each site at most once") in str(err.value), str(err.value)
+    n = len(m.vessel_names) + len(m.data.beds) + len([b for b in m.data.blocks if not b.endswith("ventricle")])
+    with pytest.raises(InputError) as err:
+        compare.check_sites(m, itertools.repeat("asc_aorta"))
+    assert (f"sites: more sites than the model has, each at most once (value 'more than {n}'); "
+            f"allowed: ≤ {n} sites, each at most once") in str(err.value), str(err.value)
+    with pytest.raises(InputError) as err:
+        compare.check_sites(m, ["asc_aorta"] * 20000)
+    assert "(value '20000')" in str(err.value)
+    assert compare.check_sites(m, iter(["r_radial", "asc_aorta"])) == ("r_radial", "asc_aorta")
