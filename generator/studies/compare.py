@@ -27,7 +27,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Mapping, Sequence
+from typing import Iterable, Mapping, Sequence, Sized
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io import tomlfile
@@ -366,18 +366,20 @@ def run_points(points: list[tuple[tuple[float, ...], "Model | str"]], parameters
     return Sweep(tuple(parameters), rows, elapsed, jobs, tuple(outcome[i].get("fingerprint") for i in range(len(points))))
 
 
-def _grid(parameters: Mapping[str, Sequence[float]]) -> list[tuple[float, ...]]:
-    points = list(itertools.product(*[list(v) for v in parameters.values()]))
+def _grid(parameters: Mapping[str, Sequence[float]], given: int | str | None = None) -> list[tuple[float, ...]]:
+    """Every combination, counted before any is made (``given``: the count to name, when known apart)."""
+    count = math.prod(len(v) for v in parameters.values())
     size = count_range(1, MAX_SWEEP_POINTS, "points")
-    if not size.contains(len(points)):
-        raise InputError([Problem("option --values", "sweep size out of range", value=str(len(points)),
+    if not size.contains(count):
+        raise InputError([Problem("option --values", "sweep size out of range", value=str(given or count),
                                   allowed=f"{size.text()} (MAX_SWEEP_POINTS in generator/studies/compare.py)")])
-    return points
+    return list(itertools.product(*[list(v) for v in parameters.values()]))
 
 
 def _sweep_grid(parameter, values) -> dict[str, list]:
     """``sweep``'s grid: a path and its values, or a mapping of paths to values (each any iterable of
-    values, which ``with_parameter`` checks point by point); any other shape refused."""
+    values: a list, a range, a generator, of which at most MAX_SWEEP_POINTS + 1 are read; each value
+    checked by ``with_parameter`` point by point); any other shape refused."""
     if not isinstance(parameter, (str, Mapping)):
         raise InputError([Problem("sweep", "the parameter must be a path, or a mapping of paths to their values",
                                   value=shown(parameter), allowed=", ".join(PARAMETER_FORMS))])
@@ -386,14 +388,19 @@ def _sweep_grid(parameter, values) -> dict[str, list]:
         if isinstance(vals, (str, bytes, bytearray, Mapping)) or not isinstance(vals, Iterable):
             raise InputError([Problem("sweep", f"the values of {shown(path)} must be a list of numbers",
                                       value=shown(vals))])
-    return {path: list(vals) for path, vals in pairs}
+    grid = {path: list(itertools.islice(vals, MAX_SWEEP_POINTS + 1)) for path, vals in pairs}
+    for (path, vals), read in zip(pairs, grid.values()):
+        if len(read) > MAX_SWEEP_POINTS:  # read no further: range(10**9) or itertools.count() never listed
+            _grid({path: read}, len(vals) if isinstance(vals, Sized) else f"more than {MAX_SWEEP_POINTS}")
+    return grid
 
 
-def sweep(model: Model, parameter: "str | Mapping[str, Sequence[float]]", values: Sequence[float] | None = None, *,
+def sweep(model: Model, parameter: "str | Mapping[str, Iterable[float]]", values: Iterable[float] | None = None, *,
           sites: Iterable[str] = ("asc_aorta",), jobs: int = 1, progress: bool = False) -> Sweep:
     """The model's periodic steady state over a grid: ``parameter`` is a path of
     ``Model.with_parameter`` (for example ``"vessel.thoracic_aorta.youngs_modulus_mpa"``) with
-    its ``values``, or a mapping of several paths to their values (every combination).
+    its ``values``, or a mapping of several paths to their values (every combination); values are
+    any iterable of numbers (a list, a range, a generator), at most MAX_SWEEP_POINTS in all.
     A point whose value is refused is a failed point, with the reason."""
     grid = _sweep_grid(parameter, values)
     sites = list(check_sites(model, sites))

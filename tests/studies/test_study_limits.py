@@ -73,3 +73,27 @@ def test_the_api_refuses_a_repeated_site_and_reads_an_endless_iterator_of_sites_
         compare.check_sites(m, ["asc_aorta"] * 20000)
     assert "(value '20000')" in str(err.value)
     assert compare.check_sites(m, iter(["r_radial", "asc_aorta"])) == ("r_radial", "asc_aorta")
+
+
+@pytest.mark.parametrize("values, shown", [(range(10 ** 9), "1000000000"), (itertools.count(), "more than 1000"),
+                                           ((x for x in itertools.count()), "more than 1000")])
+def test_a_sweep_of_endless_or_huge_values_is_refused_after_reading_one_more_than_the_limit(values, shown):
+    import generator as hs
+
+    m = Model.named("paper")
+    with pytest.raises(InputError) as err:
+        hs.sweep(m, "heart_rate_hz", values)
+    assert (f"option --values: sweep size out of range (value '{shown}'); allowed: ≥ 1 and ≤ 1000 points "
+            "(MAX_SWEEP_POINTS in generator/studies/compare.py)") in str(err.value), str(err.value)
+    if not isinstance(values, range):
+        assert next(values) <= 1002  # no more than MAX_SWEEP_POINTS + 1 were read
+
+
+def test_a_grid_of_several_paths_is_counted_before_its_combinations_are_made():
+    import generator as hs
+
+    m = Model.named("paper")
+    with pytest.raises(InputError) as err:
+        hs.sweep(m, {"heart_rate_hz": range(1000), "stressed_volume_ml": range(1000),
+                     "vessel.asc_aorta.length_cm": range(1000)})  # 10^9 combinations were made first
+    assert "sweep size out of range (value '1000000000'); allowed: ≥ 1 and ≤ 1000 points" in str(err.value)
