@@ -5,14 +5,16 @@ finish, each with the fingerprint of what made it, and the resume that reuses on
                                (``generator.model.provenance``: code, data files, content, options), the
                                study file's SHA-256, the seed, the chunk size and the metrics
     parts/chunk-00000.parquet  one chunk's rows; its Parquet metadata holds the part's fingerprint:
-                               the study's digest, the seed, its subjects and a SHA-256 of their drawn inputs
+                               the study's digest, the seed, its subjects, a SHA-256 of their drawn inputs
+                               and one of its rows (``rows_sha256``: the timing columns left out)
 
 A resume whose study fingerprint differs from the stamp's is refused (``InputError`` naming each
 difference: "data file data/blocks.csv changed", "seed 8 vs 7"): its finished parts were made of
 something else, and mixing them with new ones is what the stamp is there to prevent. A part whose own
 fingerprint differs (copied from another run, cut short, from an earlier hemospice) is run again, and
 the reason is kept (``Parts.recomputed``): the stamp vouches for the folder, a part that does not match
-it is no part of this study.
+it is no part of this study. A part whose rows no longer hash to its ``rows_sha256`` was edited after
+it was written: it is run again, and said so ("its rows were changed after they were written").
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ from generator.model.model import Model
 STAMP = "COHORT"
 META_KEY = b"hemospice.fingerprint"
 MAX_STAMP_BYTES = 1_000_000  # a stamp is a few kB (the study fingerprint)
+TIMING_COLUMNS = ("wall_s",)  # differ between runs of the same subjects: no part of a part's content hash
+CHANGED = "its rows were changed after they were written"
 
 
 def study_fingerprint(base: Model, source_text: str, seed: int | None, chunk_subjects: int,
@@ -47,6 +51,13 @@ def part_fingerprint(study: dict, subjects: list[dict]) -> dict:
     """A part's fingerprint: the study's digest and seed, its subjects, a SHA-256 of their drawn inputs."""
     return {"study": study["digest"], "seed": study["cohort"]["seed"], "subjects": [s["subject"] for s in subjects],
             "draws_sha256": provenance.content_sha256([sorted(s.items()) for s in subjects])}
+
+
+def rows_sha256(rows: list[dict]) -> str:
+    """A SHA-256 of a part's rows as Parquet gives them back (canonical JSON, each row's columns sorted,
+    the timing columns left out: the same subjects' rows, the same hash)."""
+    return provenance.content_sha256([sorted((k, v) for k, v in r.items() if k not in TIMING_COLUMNS)
+                                      for r in rows])
 
 
 def part_differences(stored: dict | None, expected: dict) -> list[str]:
@@ -135,11 +146,21 @@ class Parts:
             stored, part_fingerprint(self.study, subjects))
         if rows is not None and not diffs and [r.get("subject") for r in rows] != [s["subject"] for s in subjects]:
             diffs = ["its rows are not its own subjects"]
-        if not diffs:
+        if not diffs and "rows_sha256" not in stored:
+            diffs = ["it carries no hash of its rows (written by an earlier hemospice)"]
+        if not diffs and stored["rows_sha256"] != rows_sha256(rows):
+            self.recomputed.append(f"{f.name} run again: {CHANGED}")  # no then vs now: the same fingerprint
+        elif not diffs:
             return rows
-        self.recomputed.append(f"{f.name} run again (then vs now): {'; '.join(diffs)}")
+        else:
+            self.recomputed.append(f"{f.name} run again (then vs now): {'; '.join(diffs)}")
         f.unlink()
         return None
 
     def write(self, i: int, subjects: list[dict], rows: list[dict]) -> None:
-        atomic_write_bytes(self.path(i), parquet_bytes(rows, part_fingerprint(self.study, subjects)))
+        """Chunk ``i``'s part: its rows, with its fingerprint and the hash of the rows as they read back."""
+        import pyarrow as pa
+
+        read_back = pa.Table.from_pylist(rows).to_pylist()
+        fp = {**part_fingerprint(self.study, subjects), "rows_sha256": rows_sha256(read_back)}
+        atomic_write_bytes(self.path(i), parquet_bytes(rows, fp))

@@ -180,3 +180,54 @@ def test_a_subject_that_is_no_circulation_is_marked_counted_and_exits_5(monkeypa
     assert cli.main(["cohort", str(tiny(tmp_path)), "--results", str(tmp_path / "out")]) == 5
     assert "0 failed, 0 without a periodic steady state (their last beat kept), 2 no circulation" in \
         capsys.readouterr().out
+
+
+def _set_column(part, column, value):
+    """``part``'s rows with ``column`` set to ``value``, its metadata (the fingerprint) kept."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(part)
+    rows = [{**r, column: value} for r in table.to_pylist()]
+    edited = pa.Table.from_pylist(rows, schema=table.schema).replace_schema_metadata(table.schema.metadata)
+    pq.write_table(edited, part)
+
+
+@pytest.mark.simulator
+def test_a_part_whose_rows_were_edited_after_they_were_written_is_run_again_and_said_why(tmp_path, capsys):
+    require_ngspice()
+    f = tiny(tmp_path)
+    out = tmp_path / "out"
+    first = cohort.run(f, out, figures=False)
+    part = out / "parts" / "chunk-00001.parquet"
+    _set_column(part, "aorta_mean_mmhg", 999.0)
+    again = cohort.run(f, out, figures=False)
+    assert again.recomputed == ("chunk-00001.parquet run again: its rows were changed after they were written",)
+    assert 999.0 not in [r["aorta_mean_mmhg"] for r in again.rows]
+    assert cohort.same_table(again.rows, first.rows)
+    # its timing column is no part of the hash: the same subjects' rows reuse as they are
+    _set_column(part, "wall_s", 123.0)
+    assert cohort.run(f, out, figures=False).recomputed == ()
+    # the CLI says which part it ran again, and why; exit 0
+    _set_column(part, "aorta_mean_mmhg", 999.0)
+    assert cli.main(["cohort", str(f), "--results", str(out), "--jobs", "1", "--no-figures"]) == 0
+    assert ("hemospice: chunk-00001.parquet run again: its rows were changed after they were written"
+            in capsys.readouterr().err)
+
+
+@pytest.mark.simulator
+def test_a_part_without_a_hash_of_its_rows_is_run_again_and_said_why(tmp_path):
+    require_ngspice()
+    import pyarrow.parquet as pq
+
+    f = tiny(tmp_path)
+    out = tmp_path / "out"
+    cohort.run(f, out, figures=False)
+    part = out / "parts" / "chunk-00000.parquet"
+    table = pq.read_table(part)
+    meta = json.loads(table.schema.metadata[cohort_parts.META_KEY])
+    assert meta["rows_sha256"] == cohort_parts.rows_sha256(table.to_pylist())
+    del meta["rows_sha256"]  # as an earlier hemospice wrote it
+    pq.write_table(table.replace_schema_metadata({cohort_parts.META_KEY: json.dumps(meta).encode()}), part)
+    assert cohort.run(f, out, figures=False).recomputed == (
+        "chunk-00000.parquet run again (then vs now): it carries no hash of its rows (written by an earlier hemospice)",)
