@@ -10,7 +10,8 @@ A study file (TOML):
     model = "physiological"
     method = "sobol"               # or "morris"
     samples = 64                   # Sobol: N base samples, N (D + 2) runs (a power of 2);
-                                   # Morris: N trajectories, N (D + 1) runs
+                                   # Morris: N trajectories, N (D + 1) runs; at most
+                                   # MAX_RUNS runs and MAX_PARAMETERS parameters
     seed = 1
     chunk_subjects = 8
     outputs = ["vessels.asc_aorta.pulse_mmhg", "aorta_mean_mmhg", "cardiac_output_ml_s"]
