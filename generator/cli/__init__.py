@@ -38,6 +38,8 @@ def main(argv: list[str] | None = None) -> int:
     import signal
 
     args = build_parser().parse_args(argv)
+    if getattr(args, "resolve_results", None):  # summarise RESULTS or --results RESULTS
+        args.resolve_results(args)
     old = {s: signal.signal(s, _terminate) for s in (signal.SIGTERM, signal.SIGHUP)}
     stdout, sys.stdout = sys.stdout, GuardedStdout(sys.stdout)
     try:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 from pathlib import Path
 
 from generator import resources
@@ -148,11 +149,25 @@ def _comparison_and_results_commands(sub) -> None:
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("summarise", help="print the key numbers of a results folder")
-    p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")
+    add_results_folder_arguments(p)
     p.add_argument("--json", action="store_true", help="print the whole summary.json")
     p.set_defaults(func=cmd_summarise)
 
     p = sub.add_parser("plot", help="redraw the figures of a results folder")
-    p.add_argument("--results", type=Path, default=RESULTS_DIR, help="results folder (default: results/)")
+    add_results_folder_arguments(p)
     p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files")
     p.set_defaults(func=cmd_plot)
+
+
+def add_results_folder_arguments(p: argparse.ArgumentParser) -> None:
+    """The results folder a command reads: positional (``summarise results/x``) or ``--results``, not both."""
+    p.add_argument("results_folder", nargs="?", type=Path, metavar="RESULTS",
+                   help="results folder (default: results/; or --results)")
+    p.add_argument("--results", type=Path, default=None, help="results folder, as RESULTS")
+    p.set_defaults(resolve_results=functools.partial(_results_folder, p))
+
+
+def _results_folder(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    if args.results_folder is not None and args.results is not None and args.results_folder != args.results:
+        p.error(f"the results folder is given twice: {args.results_folder} and --results {args.results}")
+    args.results = args.results_folder or args.results or RESULTS_DIR

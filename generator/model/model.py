@@ -86,6 +86,13 @@ class Model:
     changes: tuple[str, ...] = ()
     loaded: DataSet | None = None  # the data as loaded, before any change (None: ``data`` itself)
 
+    def __repr__(self) -> str:
+        """One line a notebook can show (the dataclass's own was 39 795 characters): the variant, the
+        convention, the tree's size, the heart rate and the changes."""
+        changes = "; ".join(self.changes) if self.changes else "none"
+        return (f"Model({self.variant.name}, {self.options.convention} convention, {len(self.data.vessels)} vessels, "
+                f"heart rate {self.heart_rate_hz:g} Hz, changes: {changes})")
+
     @property
     def reference(self) -> DataSet:
         """The data as loaded, before any change (heart-rate changes start from its beats)."""

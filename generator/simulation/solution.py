@@ -230,6 +230,15 @@ class Solution:
                                  "computed (its content no longer matches its digest): refusing to save edited "
                                  "results; simulate the model again (a changed model: Model.with_*)")
 
+    def __repr__(self) -> str:
+        """One line of key numbers (the dataclass's own, every array and the summary, was 177 338 characters)."""
+        s = self.summary
+        plausible = s.get("plausibility", {}).get("plausible")
+        return (f"Solution({self.model!r}: aorta {s.get('aorta_systolic_mmhg', float('nan')):.1f} / "
+                f"{s.get('aorta_diastolic_mmhg', float('nan')):.1f} mmHg, cardiac output "
+                f"{s.get('cardiac_output_ml_s', float('nan')):.1f} ml/s, steady {s.get('steady_state')}, "
+                f"circulation {plausible})")
+
     @property
     def fingerprint(self) -> dict:
         """What made this solution (``generator.model.provenance``): its model's (the data files as

@@ -131,6 +131,10 @@ class Comparison:
     sites: tuple[str, ...]
     title: str = ""
 
+    def __repr__(self) -> str:
+        """One line (the two solutions' own reprs: their key numbers); ``table()`` is the whole comparison."""
+        return f"Comparison({self.title or 'untitled'}: {len(self.rows)} rows; base {self.base!r}; changed {self.changed!r})"
+
     @property
     def rows(self) -> list[tuple[str, str, float, float]]:
         """(quantity, unit, base, changed) for pressures at the sites, output, valves and beds."""
@@ -293,6 +297,11 @@ class Sweep:
     elapsed_s: float
     jobs: int
     fingerprints: tuple[dict | None, ...] = ()  # each point's (Solution.fingerprint; None: it did not run)
+
+    def __repr__(self) -> str:
+        """One line: what was swept, how many points, how many failed (``rows`` holds every point)."""
+        return (f"Sweep({', '.join(self.parameters)}: {len(self.rows)} points, {len(self.failed)} failed, "
+                f"{self.elapsed_s:.1f} s on {self.jobs} job{'s' if self.jobs != 1 else ''})")
 
     @property
     def failed(self) -> list[dict]:

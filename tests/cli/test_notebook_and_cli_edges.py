@@ -1,0 +1,67 @@
+"""Issue 22's first rough edges: one-line reprs a notebook can show (repr(sol) was 177 338 characters,
+repr(model) 39 795), and `summarise RESULTS` / `plot RESULTS` positional ("unrecognized arguments")."""
+
+import pytest
+
+import generator as hs
+from generator import cli
+from generator.studies.compare import Sweep
+from simulators import require_ngspice
+
+
+def test_a_model_shows_itself_in_one_line():
+    assert repr(hs.Model.default()) == ("Model(paper, paper convention, 36 vessels, heart rate 1.219 Hz, "
+                                        "changes: none)")
+    m = hs.Model.physiological().with_stenosis("r_int_carotid", 70)
+    assert repr(m) == ("Model(physiological, consistent convention, 36 vessels, heart rate 1.219 Hz, changes: "
+                       "stenosis of r_int_carotid: 70 % of the area over 1 of its length)")
+
+
+def test_a_sweep_shows_itself_in_one_line():
+    s = Sweep(("heart_rate_hz",), [{"error": ""}, {"error": "no periodic steady state"}, {"error": ""}], 1.234, 2)
+    assert repr(s) == "Sweep(heart_rate_hz: 3 points, 1 failed, 1.2 s on 2 jobs)"
+
+
+@pytest.mark.simulator
+def test_a_solution_and_a_comparison_show_their_key_numbers_in_one_line(tmp_path, capsys):
+    require_ngspice()
+    base = hs.Model.default()
+    sol = hs.simulate(base, steps_per_beat=100)
+    s = sol.summary
+    assert repr(sol) == (f"Solution({base!r}: aorta {s['aorta_systolic_mmhg']:.1f} / {s['aorta_diastolic_mmhg']:.1f} "
+                         f"mmHg, cardiac output {s['cardiac_output_ml_s']:.1f} ml/s, steady True, circulation True)")
+    assert len(repr(sol)) < 300
+    c = hs.compare(base, base.with_heart_rate(1.5), title="faster heart")
+    assert repr(c) == f"Comparison(faster heart: {len(c.rows)} rows; base {c.base!r}; changed {c.changed!r})"
+    assert len(repr(c)) < 800
+    # the results folder of summarise and plot: positional, or --results, not two different ones
+    sol.save(tmp_path / "r", figures=False)
+    assert cli.main(["summarise", str(tmp_path / "r")]) == 0
+    assert "circulation: yes" in capsys.readouterr().out
+    assert cli.main(["summarise", "--results", str(tmp_path / "r")]) == 0
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["summarise", str(tmp_path / "r"), "--results", str(tmp_path / "other")])
+    assert exit_.value.code == 2
+    assert (f"hemospice summarise: error: the results folder is given twice: {tmp_path / 'r'} and --results "
+            f"{tmp_path / 'other'}") in capsys.readouterr().err
+
+
+def test_the_licence_and_the_citation_agree_with_the_package():
+    """No LICENSE file (pyproject says MIT) and no CITATION.cff before (issue 22)."""
+    import tomllib
+
+    import yaml
+
+    from conftest import ROOT
+    from generator._version import __version__
+
+    assert tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["license"] == {"text": "MIT"}
+    licence = (ROOT / "LICENSE").read_text()
+    assert licence.startswith("MIT License\n") and "THE SOFTWARE IS PROVIDED \"AS IS\"" in licence
+    cff = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    assert cff["cff-version"] == "1.2.0" and cff["license"] == "MIT" and cff["version"] == __version__
+    paper = cff["references"][0]
+    assert paper["title"] == "Exact Modeling of Cardiovascular System Using Lumped Method"
+    assert [a["family-names"] for a in paper["authors"]] == ["Ghasemalizadeh", "Mirzaee", "Firoozabadi", "Hassani"]
+    assert "LICENSE" in (ROOT / "MANIFEST.in").read_text()
