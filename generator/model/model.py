@@ -25,7 +25,7 @@ from generator import resources
 from generator.errors import InputError, Problem, suggest
 from generator.io.frozen import FrozenDict, frozen
 from generator.io.ranges import Range
-from generator.io.numbers import shown
+from generator.io.numbers import NotANumber, real_number, shown
 from generator.model import checks, data, heart, provenance, units, variants
 from generator.model.data import VALVES, Block, DataSet, Vessel
 from generator.model.options import DEFAULT_VALVE_SET, Options
@@ -289,6 +289,11 @@ class Model:
         occlusion up to 99.9 %): R, L, C from formulas (1)-(3) over the narrowed part."""
         self.vessel(vessel)
         x = check_range(f"stenosis of {vessel}", "area_reduction_percent", area_reduction_percent)
+        if 0 < x < 1:  # 0.7 meant as 70 % narrowed nothing a model shows, without a word (issue 22)
+            raise InputError([Problem("model change", f"stenosis of {vessel}: 'area_reduction_percent' is a percent "
+                                      f"of the area, and below 1 % narrows it by nothing a model shows (did you mean "
+                                      f"{x * 100:g} %?)", value=shown(area_reduction_percent), unit="%",
+                                      allowed="0 (none), or at least 1 and below 100 %")])
         return self._with_area_change(vessel, 1 - x / 100, length_fraction,
                                       f"stenosis of {vessel}: {x:g} % of the area over {{length_fraction:g}} of its length")
 
@@ -348,7 +353,18 @@ class Model:
     def with_heart_rate(self, hz: float) -> "Model":
         """Another heart rate; both ventricle beats rescaled in time by Bazett's rule
         (``generator.model.heart``)."""
-        new = check_range("heart rate", "hz", hz)
+        try:
+            new = check_range("heart rate", "hz", hz)
+        except InputError as exc:  # 72 Hz: a rate in beats per minute, said so
+            try:  # only a value that is a number (the API's rule) can look like one in other units
+                per_s = real_number(hz) / 60
+            except NotANumber:
+                raise exc from None
+            if not CHANGE_RANGES["hz"].contains(per_s):
+                raise
+            p = exc.problems[0]
+            raise InputError([dataclasses.replace(p, allowed=f"{p.allowed} (the rate is in Hz: {shown(hz)} looks like "
+                                                             f"beats per minute, {per_s:.4g} Hz)")]) from None
         old = self.heart_rate_hz
         # always from the data's own beat at its own rate: two changes give what one gives
         ref = self.reference

@@ -65,3 +65,22 @@ def test_the_licence_and_the_citation_agree_with_the_package():
     assert paper["title"] == "Exact Modeling of Cardiovascular System Using Lumped Method"
     assert [a["family-names"] for a in paper["authors"]] == ["Ghasemalizadeh", "Mirzaee", "Firoozabadi", "Hassani"]
     assert "LICENSE" in (ROOT / "MANIFEST.in").read_text()
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda m: m.with_heart_rate(72), "model change: heart rate: 'hz' out of range (value '72' Hz); allowed: ≥ 0.5 "
+     "and ≤ 3.5 Hz (the rate is in Hz: 72 looks like beats per minute, 1.2 Hz)"),
+    (lambda m: m.with_stenosis("r_int_carotid", 0.7), "model change: stenosis of r_int_carotid: "
+     "'area_reduction_percent' is a percent of the area, and below 1 % narrows it by nothing a model shows (did you "
+     "mean 70 %?) (value '0.7' %); allowed: 0 (none), or at least 1 and below 100 %"),
+])
+def test_a_value_in_the_wrong_unit_is_refused_saying_what_was_probably_meant(call, message):
+    """with_stenosis(v, 0.7) was taken as 0.7 % without a word; with_heart_rate(72) named the range in Hz
+    only (issue 22)."""
+    with pytest.raises(hs.InputError) as e:
+        call(hs.Model.default())
+    assert str(e.value) == f"1 problem in the input:\n  - {message}"
+    assert hs.Model.default().with_stenosis("r_int_carotid", 0).changes  # 0: no stenosis, still allowed
+    with pytest.raises(hs.InputError) as e:
+        hs.Model.default().with_heart_rate(9)  # 0.15 Hz: no rate in either unit, no hint
+    assert "beats per minute" not in str(e.value)
