@@ -99,6 +99,10 @@ class Model:
         return self.loaded if self.loaded is not None else self.data
 
     def __post_init__(self) -> None:
+        if not isinstance(self.data, DataSet):  # hs.Model("physiological") raised AttributeError: 'str' ... 'kind'
+            hint = f"({str(self.data)!r})" if str(self.data) in variants.NAMED else f"(name), name: {', '.join(variants.NAMED)}"
+            raise InputError([Problem("model", "Model(...) takes a data set (Model.load(folder), Model.default()); for a "
+                                      f"named model: Model.of_identity{hint}", value=shown(self.data), allowed="a DataSet")])
         for name in ("valve_series_r", "valve_leak_r", "changes"):  # sequences given as lists: tuples
             if not isinstance(getattr(self, name), tuple):
                 object.__setattr__(self, name, frozen(tuple(getattr(self, name))))
@@ -290,10 +294,9 @@ class Model:
         self.vessel(vessel)
         x = check_range(f"stenosis of {vessel}", "area_reduction_percent", area_reduction_percent)
         if 0 < x < 1:  # 0.7 meant as 70 % narrowed nothing a model shows, without a word (issue 22)
-            raise InputError([Problem("model change", f"stenosis of {vessel}: 'area_reduction_percent' is a percent "
-                                      f"of the area, and below 1 % narrows it by nothing a model shows (did you mean "
-                                      f"{x * 100:g} %?)", value=shown(area_reduction_percent), unit="%",
-                                      allowed="0 (none), or at least 1 and below 100 %")])
+            raise InputError([Problem("model change", f"stenosis of {vessel}: 'area_reduction_percent' is a percent of the "
+                                      f"area, and below 1 % narrows it by nothing a model shows (did you mean {x * 100:g} %?)",
+                                      value=shown(area_reduction_percent), unit="%", allowed="0 (none), or at least 1 and below 100 %")])
         return self._with_area_change(vessel, 1 - x / 100, length_fraction,
                                       f"stenosis of {vessel}: {x:g} % of the area over {{length_fraction:g}} of its length")
 
@@ -359,9 +362,9 @@ class Model:
             try:  # only a value that is a number (the API's rule) can look like one in other units
                 per_s = real_number(hz) / 60
             except NotANumber:
-                raise exc from None
+                per_s = math.nan
             if not CHANGE_RANGES["hz"].contains(per_s):
-                raise
+                raise exc from None
             p = exc.problems[0]
             raise InputError([dataclasses.replace(p, allowed=f"{p.allowed} (the rate is in Hz: {shown(hz)} looks like "
                                                              f"beats per minute, {per_s:.4g} Hz)")]) from None

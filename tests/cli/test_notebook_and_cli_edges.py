@@ -84,3 +84,15 @@ def test_a_value_in_the_wrong_unit_is_refused_saying_what_was_probably_meant(cal
     with pytest.raises(hs.InputError) as e:
         hs.Model.default().with_heart_rate(9)  # 0.15 Hz: no rate in either unit, no hint
     assert "beats per minute" not in str(e.value)
+
+
+def test_a_model_made_of_a_name_says_how_a_named_model_is_made():
+    """hs.Model("physiological") raised AttributeError: 'str' object has no attribute 'kind' (issue 22)."""
+    with pytest.raises(hs.InputError) as e:
+        hs.Model("physiological")
+    assert str(e.value) == ("1 problem in the input:\n  - model: Model(...) takes a data set (Model.load(folder), "
+                            "Model.default()); for a named model: Model.of_identity('physiological') (value "
+                            "'physiological'); allowed: a DataSet")
+    assert repr(hs.Model.of_identity("physiological")).startswith("Model(physiological, ")
+    with pytest.raises(hs.InputError, match=r"Model.of_identity\(name\), name: paper, consistent, physiological \(value"):
+        hs.Model(5)
