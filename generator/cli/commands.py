@@ -210,14 +210,14 @@ def cmd_cohort(args: argparse.Namespace) -> int:
     result = cohort.run(c, out, ex, fmt=args.format, figures=not args.no_figures, progress=True)
     for line in result.recomputed:  # parts found in the folder that were not this study's
         print(f"hemospice: {line}", file=sys.stderr)
-    unsteady = sum(1 for r in result.failures if r["error"] == cohort.UNSTEADY)
-    implausible = sum(1 for r in result.failures if cohort.is_no_circulation(r))
+    n = cohort.tally(result.rows)
+    unsteady, implausible = n["unsteady"], n["implausible"]
     print(f"{len(result.rows)} subjects in {result.elapsed_s:.1f} s on the {result.engine} engine; "
-          f"{len(result.failures) - unsteady - implausible} failed, {unsteady} without a periodic steady state "
+          f"{n['failed']} failed, {unsteady} without a periodic steady state "
           f"(their last beat kept), {implausible} no circulation (summary.json 'plausibility'; error column)")
     print(f"results in {out}: cohort.{args.format}" + ("" if args.no_figures else ", cohort.png") + ", provenance.json, parts/")
     # 1: a subject failed; 5 and 4 (as simulate): every subject ran, some no circulation or not steady
-    if len(result.failures) > unsteady + implausible:
+    if n["failed"]:
         return Exit.CHECK_FAILED
     return Exit.IMPLAUSIBLE if implausible else Exit.NOT_STEADY if unsteady else Exit.DONE
 

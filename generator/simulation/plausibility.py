@@ -132,22 +132,17 @@ def not_pressures(circuit: Circuit, layout: Layout) -> set[str]:
     return {n for name in names for n in elements[name].nodes if n != GROUND and n not in chambers}
 
 
-def pressure_check(beat: Waveforms, circuit: Circuit, layout: Layout) -> Check:
-    skip = not_pressures(circuit, layout)
-    lows = [(float(np.min(v)), k[len("pressure:"):]) for k, v in beat.series.items()
-            if k.startswith("pressure:") and k[len("pressure:"):] not in skip]
-    low, node = min(lows)
-    return Check("min_pressure_mmhg", _finite(low), "at least", MIN_PRESSURE_MMHG, "mmHg", node)
-
-
 def pressure_checks(beat: Waveforms, circuit: Circuit, layout: Layout) -> list[Check]:
-    """The lowest pressure of the loop: not below the suction bound, not above the filling bound."""
-    low = pressure_check(beat, circuit, layout)
+    """The lowest pressure of the loop (not below the suction bound, not above the filling bound) and
+    the highest (not above the resting-systolic bound), over the chamber and vessel nodes."""
     skip = not_pressures(circuit, layout)
-    high, node = max((float(np.max(v)), k[len("pressure:"):]) for k, v in beat.series.items()
-                     if k.startswith("pressure:") and k[len("pressure:"):] not in skip)
-    return [low, Check("lowest_pressure_mmhg", low.value, "at most", MAX_LOWEST_PRESSURE_MMHG, "mmHg", low.where),
-            Check("max_pressure_mmhg", _finite(high), "at most", MAX_PRESSURE_MMHG, "mmHg", node)]
+    series = [(k[len("pressure:"):], v) for k, v in beat.series.items()
+              if k.startswith("pressure:") and k[len("pressure:"):] not in skip]
+    low, low_node = min((float(np.min(v)), node) for node, v in series)
+    high, high_node = max((float(np.max(v)), node) for node, v in series)
+    return [Check("min_pressure_mmhg", _finite(low), "at least", MIN_PRESSURE_MMHG, "mmHg", low_node),
+            Check("lowest_pressure_mmhg", _finite(low), "at most", MAX_LOWEST_PRESSURE_MMHG, "mmHg", low_node),
+            Check("max_pressure_mmhg", _finite(high), "at most", MAX_PRESSURE_MMHG, "mmHg", high_node)]
 
 
 def volume_checks(beat: Waveforms, circuit: Circuit, layout: Layout) -> list[Check]:

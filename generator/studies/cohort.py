@@ -232,13 +232,21 @@ def run_subjects(model: Model | str, subjects: list[dict], chunk_subjects: int, 
 
 def _count(count: dict, rows: list[dict]) -> None:
     """Failed, unsteady and implausible subjects counted apart, as the summary line counts them."""
+    for key, n in tally(rows).items():
+        count[key] += n
+
+
+def tally(rows: list[dict]) -> dict[str, int]:
+    """How many of ``rows`` failed, ran without a periodic steady state, or are no circulation (apart)."""
+    out = {"failed": 0, "unsteady": 0, "implausible": 0}
     for r in rows:
         if r["error"] == UNSTEADY:
-            count["unsteady"] += 1
+            out["unsteady"] += 1
         elif is_no_circulation(r):
-            count["implausible"] += 1
+            out["implausible"] += 1
         elif r["error"]:
-            count["failed"] += 1
+            out["failed"] += 1
+    return out
 
 
 def is_no_circulation(row: dict) -> bool:
