@@ -32,4 +32,5 @@ PHYSIOLOGICAL_DIR = DATA_DIR / "physiological"  # the physiological model's own 
 SCENARIO_DIR = _ROOT / "scenarios"
 DIODE_LIBRARY = _ROOT / "models" / "diodes.lib"
 TARGETS_FILE = DATA_DIR / "paper_targets.csv"
+SITE_ALIASES = DATA_DIR / "site_aliases.csv"  # LV, RV, LA, RA, PA, Ao: the site names they stand for
 REFERENCE_BANDS = DATA_DIR / "cohorts" / "reference_bands.csv"  # published values by age, for cohorts

@@ -26,7 +26,7 @@ from generator.errors import InputError, Problem, suggest
 from generator.io.frozen import FrozenDict, frozen
 from generator.io.ranges import Range
 from generator.io.numbers import NotANumber, real_number, shown
-from generator.model import checks, data, heart, provenance, units, variants
+from generator.model import checks, data, describe, heart, provenance, units, variants
 from generator.model.data import VALVES, Block, DataSet, Vessel
 from generator.model.options import DEFAULT_VALVE_SET, Options
 
@@ -86,12 +86,9 @@ class Model:
     changes: tuple[str, ...] = ()
     loaded: DataSet | None = None  # the data as loaded, before any change (None: ``data`` itself)
 
-    def __repr__(self) -> str:
-        """One line a notebook can show (the dataclass's own was 39 795 characters): the variant, the
-        convention, the tree's size, the heart rate and the changes."""
-        changes = "; ".join(self.changes) if self.changes else "none"
-        return (f"Model({self.variant.name}, {self.options.convention} convention, {len(self.data.vessels)} vessels, "
-                f"heart rate {self.heart_rate_hz:g} Hz, changes: {changes})")
+    __repr__ = describe.model_repr  # one line (model.describe); the dataclass's own was 39 795 characters
+    _repr_html_ = describe.model_html  # a notebook's view: variant, convention, size, heart rate, changes
+    label = property(describe.label, doc="The model in a few words (a legend's label): variant and changes.")
 
     @property
     def reference(self) -> DataSet:

@@ -35,10 +35,10 @@ from generator.io.files import atomic_write_text, publish
 from generator.io.numbers import shown
 from generator.io.outputs import check_writable
 from generator.io.ranges import count_range
-from generator.model import checks, provenance, scenario
+from generator.model import checks, provenance, scenario, sites as model_sites
 from generator.model.model import PARAMETER_FORMS, Model
 from generator.results import metrics
-from generator.simulation import plausibility
+from generator.simulation import display, plausibility
 from generator.simulation.solution import Solution, metric_paths, simulate
 from generator.run import executor
 from generator.io.scratch import private_folder
@@ -153,6 +153,13 @@ class Comparison:
     def table(self) -> str:
         return table({"rows": self.rows})
 
+    def to_dataframe(self):
+        """comparison.csv's table as a pandas DataFrame by quantity (``display.comparison_dataframe``; needs pandas)."""
+        return display.comparison_dataframe(self.rows, self.warnings)
+
+    def _repr_html_(self) -> str | None:
+        return display.comparison_html(self)
+
     @property
     def warnings(self) -> list[str]:
         """A run of the two that is not steady or no circulation, in words (``status_lines``)."""
@@ -188,7 +195,8 @@ def check_sites(model: Model, sites) -> tuple[str, ...]:
     pressures summary.json reports), each at most once (so no more than the model has); an unknown or
     repeated name raises before anything runs."""
     known = model.vessel_names + [b.name for b in model.data.beds] + [
-        b for b in model.data.blocks if not b.endswith("ventricle")]
+        b for b in model.data.blocks if not b.endswith("ventricle")]  # abbreviations (RA, Ao) resolve: model.sites
+    sites = [model_sites.resolve(s, known) for s in sites] if isinstance(sites, (list, tuple)) else sites
     return tuple(checks.distinct_names("site", sites, known, "sites", "a vessel, a bed or a periphery or lung block"))
 
 
@@ -311,12 +319,11 @@ class Sweep:
         return sweep_csv(self.rows)
 
     def to_dataframe(self):
-        """The rows as a pandas DataFrame (needs pandas: ``pip install 'hemospice[pandas]'``)."""
-        try:
-            import pandas as pd
-        except ImportError:
-            raise HemospiceError("to_dataframe needs pandas: pip install 'hemospice[pandas]'") from None
-        return pd.DataFrame(self.rows)
+        """The rows as a pandas DataFrame, a failed point's numbers NaN (``display.sweep_dataframe``; needs pandas)."""
+        return display.sweep_dataframe(self.rows)
+
+    def _repr_html_(self) -> str | None:
+        return display.sweep_html(self)
 
     def save(self, folder: Path | str, title: str = "") -> Path:
         """sweep.csv and sweep.png, as one unit."""
