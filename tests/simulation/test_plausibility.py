@@ -86,7 +86,7 @@ def test_the_loop_volume_is_measured_at_the_end_of_the_run_not_taken_from_its_st
     whose final state lost 10 % of a capacitor group's charge fails it."""
     require_ngspice()
     from generator.netlist import initial_state
-    from generator.simulation import solution
+    from generator.simulation import summary as summary_module  # summarise and its stored_volume_ml
 
     s = simulate(Model.default(), steps_per_beat=FAST).summary["plausibility"]["checks"]["stressed_volume"]
     assert s["passed"] and 0 < s["value"] < 1e-6  # measured: the integration's own round-off, not an identity
@@ -95,7 +95,7 @@ def test_the_loop_volume_is_measured_at_the_end_of_the_run_not_taken_from_its_st
     def leaky(circuit, conv, v0_ml=0.0, state=None):
         held = real(circuit, conv, v0_ml, state)
         return held if state is None else 0.9 * held
-    monkeypatch.setattr(solution, "stored_volume_ml", leaky)
+    monkeypatch.setattr(summary_module, "stored_volume_ml", leaky)
     s = simulate(Model.default(), steps_per_beat=FAST).summary
     check = s["plausibility"]["checks"]["stressed_volume"]
     assert not check["passed"] and check["value"] == pytest.approx(0.1, rel=1e-6) and not s["plausibility"]["plausible"]
