@@ -44,6 +44,14 @@ def test_metrics_hold_every_number_of_the_summary_by_one_flat_name(make):
     assert "hemospice_version" not in m and "valves" not in m  # text and groups are no numbers
 
 
+def test_a_notebook_completes_the_metric_names():
+    """Jupyter's completion (jedi, on the live object): the names come from ``Metrics.__dir__``."""
+    jedi = pytest.importorskip("jedi")
+    m = Metrics(_synthetic_summary(hs.Model.default()))
+    names = [c.name for c in jedi.Interpreter("m.pwv_cf_", [{"m": m}]).complete()]
+    assert names == ["pwv_cf_delay_s", "pwv_cf_m_s", "pwv_cf_path_m"]
+
+
 def test_an_unknown_metric_names_the_closest():
     m = Metrics(_synthetic_summary(hs.Model.default()))
     with pytest.raises(AttributeError, match=r"no number 'pwv_cf' in summary.json \(\d+ numbers, list\(sol.metrics\) "
