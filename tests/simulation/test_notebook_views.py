@@ -44,6 +44,11 @@ def test_metrics_hold_every_number_of_the_summary_by_one_flat_name(make):
     assert "hemospice_version" not in m and "valves" not in m  # text and groups are no numbers
 
 
+def test_no_flat_name_means_two_numbers():
+    with pytest.raises(HemospiceError, match="summary.json's a.b and a_b have one flat name a_b"):
+        Metrics({"a": {"b": 1.0}, "a_b": 2.0})
+
+
 def test_a_notebook_completes_the_metric_names():
     """Jupyter's completion (jedi, on the live object): the names come from ``Metrics.__dir__``."""
     jedi = pytest.importorskip("jedi")
