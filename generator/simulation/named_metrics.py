@@ -64,6 +64,9 @@ class Metrics(Mapping):
     def from_summary(cls, summary: Mapping) -> "Metrics":
         return cls(summary)
 
+    def __reduce__(self):  # pickle and copy: rebuilt from its parts (its __setattr__ refuses)
+        return (_rebuilt, (self._values, self._paths, self._groups))
+
     def _unknown(self, name: object) -> str:
         close = closest(str(name), self._values)
         hint = f"; closest: {', '.join(close)}" if close else ""
@@ -110,6 +113,13 @@ class Metrics(Mapping):
             if name in (flat, path):
                 return path
         raise KeyError(self._unknown(name))
+
+
+def _rebuilt(values: dict, paths: dict, groups: dict) -> Metrics:
+    m = Metrics.__new__(Metrics)
+    for attr, value in (("_values", values), ("_paths", paths), ("_groups", groups)):
+        object.__setattr__(m, attr, value)
+    return m
 
 
 def paths_of(paths: Mapping[str, str], name: str) -> str:

@@ -2,8 +2,10 @@
 ``sol.metrics`` holding every number of summary.json by one flat name; LV, RV, LA, RA, PA, Ao as site
 names; plots whose legend says which model each line is."""
 
+import copy
 import dataclasses
 import math
+import pickle
 import sys
 import types
 
@@ -42,6 +44,8 @@ def test_metrics_hold_every_number_of_the_summary_by_one_flat_name(make):
     assert m.valves_aortic_regurgitant_fraction == summary["valves"]["aortic"]["regurgitant_fraction"]
     assert m.valves["aortic"] is summary["valves"]["aortic"]  # a group: its nested mapping, as before
     assert "hemospice_version" not in m and "valves" not in m  # text and groups are no numbers
+    for copied in (copy.deepcopy(m), pickle.loads(pickle.dumps(m))):
+        assert copied.to_dict() == m.to_dict() and copied.valves == m.valves
 
 
 def test_no_flat_name_means_two_numbers():
