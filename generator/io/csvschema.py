@@ -42,6 +42,7 @@ class Column:
     minimum: float | None = None
     minimum_inclusive: bool = False
     maximum: float | None = None
+    give: str = ""  # what a file without this column should give (the missing-column message says it)
 
     @property
     def range(self) -> Range:
@@ -66,6 +67,7 @@ class Table:
 
     path: str
     rows: list[dict[str, object]]
+    header: tuple[str, ...] = ()  # the file's column names as written (stripped)
 
 
 def parse_cell(col: Column, text: str, file: str, row: int, problems: list[Problem]) -> object:
@@ -122,7 +124,8 @@ def read_table(path: Path, columns: Sequence[Column], problems: list[Problem], m
     missing = [c for c in columns if c.required and c.name not in header]
     for col in missing:
         extra = [h for h in header if h not in known]
-        problems.append(Problem(file, f"missing column '{col.name}'{suggest(col.name, extra)}",
+        give = f": {col.give}" if col.give else ""
+        problems.append(Problem(file, f"missing column '{col.name}'{suggest(col.name, extra)}{give}",
                                 row=0, column=col.name))
     seen: set[str] = set()
     for h in header:
@@ -154,7 +157,7 @@ def read_table(path: Path, columns: Sequence[Column], problems: list[Problem], m
             else:
                 row[col.name] = None
         rows.append(row)
-    return Table(file, rows)
+    return Table(file, rows, tuple(header))
 
 
 def cell_text(row: dict[str, object], column: str) -> str:

@@ -54,6 +54,13 @@ from generator.model.periodic_state import (  # noqa: F401 (the records and load
 )
 
 DATA_DIR = resources.DATA_DIR
+# The files of the circulation beyond the arterial tree (blood, heart, lumped blocks, valves, the model's
+# parameters and choices): a data folder that lacks one (a tree folder, docs/trees.md: its vessels.csv and
+# topology.csv, a physiological/beds.csv) takes the shipped one (the variant's overlay's, else data/'s).
+# Files that name vessels or beds (geometry, wave speeds, walls, flow groups, targets, stored states)
+# are never taken from elsewhere: they belong to Table 1's tree.
+SHARED_FILES = ("blood.csv", "blocks.csv", "model.csv", "valve_sets.csv", "ventricle_sources.csv", "elastance.csv",
+                "choices.csv")
 
 
 @dataclass(frozen=True)
@@ -130,6 +137,17 @@ _CONTAINERS = ("vessels", "blocks", "parameters", "beats", "valve_sets", "files"
                "flow_groups", "periodic_states")  # DataSet's fields that hold more than one value
 
 
+def _find(name: str, over: Path | None, data_dir: Path, variant: variants.Variant) -> Path:
+    """Where a data file is read: the overlay's, else the data folder's; one of ``SHARED_FILES`` that both
+    lack, the shipped one (the variant's shipped overlay's, else data/'s); else the data folder's name
+    (whose absence the loader reports)."""
+    shipped = (variant.overlay_dir(DATA_DIR), DATA_DIR) if name in SHARED_FILES else ()
+    for folder in (over, data_dir) + shipped:
+        if folder is not None and (folder / name).exists():
+            return folder / name
+    return data_dir / name
+
+
 def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, vessels: Path | str | None = None,
          topology: Path | str | None = None, variant: variants.Variant | None = None) -> DataSet:
     """Load and validate every data file; raise one InputError listing all problems.
@@ -140,10 +158,11 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
     data_dir = Path(data_dir)
     over = Path(overlay) if overlay is not None else None
 
-    def find(name: str) -> Path:
-        return over / name if over is not None and (over / name).exists() else data_dir / name
-
     variant = variant or variants.of_overlay(over)
+
+    def find(name: str) -> Path:
+        return _find(name, over, data_dir, variant)
+
     files = {
         "vessels": Path(vessels) if vessels else find("vessels.csv"),
         "topology": Path(topology) if topology else find("topology.csv"),
@@ -159,8 +178,8 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
     else:
         files["beats"] = find("ventricle_sources.csv")
     for name in variant.optional_files:  # the variant's own files, where its overlay has them
-        if (over / name).exists():
-            files[name.removesuffix(".csv")] = over / name
+        if (over / name).exists() or (name in SHARED_FILES and find(name).exists()):
+            files[name.removesuffix(".csv")] = find(name)
     problems: list[Problem] = []
     rows, row_names = load_vessels(files["vessels"], problems)
     blood = load_parameters(files["blood"], BLOOD_PARAMETERS, problems)

@@ -55,7 +55,7 @@ IMPEDANCE_HARMONICS = 12  # reported: up to 14.6 Hz at 1.219 Hz, past the 5-12 H
 ZC_HARMONICS = (4, 10)  # characteristic impedance: mean modulus of these harmonics (Murgo et al. 1980 average above ~4 Hz)
 PWV_SITES = ("r_common_carotid", "r_common_iliac")  # carotid bifurcation; the femoral artery at the groin
 AMPLIFICATION_SITES = {"radial": "r_radial", "brachial": "r_brachial", "ankle": "r_ant_tibial"}
-AORTA = "asc_aorta"
+AORTA = "asc_aorta"  # Table 1's root vessel; the aorta's metrics are read at a tree's root (root_vessel)
 # Named sites of the physiological model (docs/physiology.md "Pressures along the tree"): the node
 # whose pressure stands for each; a vessel's outlet unless a node is named
 TREE_SITES = {"ascending_aorta": "aortic_root", "common_carotid": "r_common_carotid", "brachial": "r_brachial",
@@ -77,6 +77,13 @@ ARTERY_FLOWS = {"common_carotid": ("r_common_carotid",), "internal_carotid": ("r
                 "popliteal": ("r_ant_tibial_prox", "r_post_tibial", "r_peroneal"),
                 "thoracic_aorta": ("thoracic_aorta",), "infrarenal_aorta": ("abdominal_aorta_2",)}
 VALVES = data.VALVES  # one list (generator/model/data.py)
+
+
+def root_vessel(layout) -> str:
+    """The vessel the aortic valve feeds: the one whose outlet is nearest the valve (every other vessel's
+    outlet is farther by its own length); Table 1's ascending aorta, a user tree's root by any name
+    (docs/trees.md)."""
+    return min(layout.outlet_distance_m, key=layout.outlet_distance_m.get)
 
 
 def _integral(y: np.ndarray, t: np.ndarray) -> float:
@@ -146,7 +153,7 @@ def beat_metrics(w: Waveforms, layout, heart_rate_hz: float) -> dict:
                          "net_volume_ml": fwd - back,
                          "regurgitant_fraction": back / fwd if fwd > 0 else math.inf}
     lv, rv = w.pressure("left_ventricle"), w.pressure("right_ventricle")
-    aorta = w.pressure(layout.vessel_node[AORTA])
+    aorta = w.pressure(layout.vessel_node[root_vessel(layout)])
     n_peaks = len(peaks(aorta))
     period = float(t[-1] - t[0])
     co = valves["aortic"]["net_volume_ml"] / period
@@ -251,7 +258,7 @@ def physiology_metrics(w: Waveforms, layout, summary: dict) -> dict:
                    pwv_cf_delay_s=delay, pwv_cf_sites=list(PWV_SITES))
     # systolic amplification toward the periphery
     vessels = summary["vessels"]
-    aorta = vessels[AORTA]
+    aorta = vessels[root_vessel(layout)]
     out["amplification_mmhg"] = {
         name: {"site": site, "systolic_mmhg": vessels[site]["systolic_mmhg"] - aorta["systolic_mmhg"],
                "mean_mmhg": vessels[site]["mean_mmhg"] - aorta["mean_mmhg"]}
@@ -292,6 +299,29 @@ def physiology_metrics(w: Waveforms, layout, summary: dict) -> dict:
     out["bed_flow_share_percent"] = {bed: 100 * f / co for bed, f in beds.items()}
     out["flow_share_percent"] = {g: 100 * sum(by_member.get(m, 0.0) for m in members) / co
                                  for g, members in layout.flow_groups.items()}
+    missing = not_in_this_tree(layout)
+    if missing:  # Table 1's tree lacks none: its summary has no such key
+        out["not_in_this_tree"] = missing
+    return out
+
+
+def not_in_this_tree(layout) -> dict[str, str]:
+    """The metrics a tree of other vessels (docs/trees.md) cannot give: metric key -> 'not in this tree: '
+    and the named sites it lacks; empty for Table 1's tree (the summary then has no such key)."""
+    have = set(layout.vessel_node) | set(layout.bed_meter) | {"aortic_root"}
+    need: dict[str, tuple[str, ...]] = {"pwv_cf_m_s": PWV_SITES,
+                                        **{f"amplification_mmhg.{k}": (s,) for k, s in AMPLIFICATION_SITES.items()}}
+    if layout.variant.tree_metrics:
+        need.update({f"tree_pressure_mmhg.{k}": (s,) for k, s in TREE_SITES.items()})
+        need.update({f"regional_pwv.{k}": pair for k, pair in REGIONAL_PWV.items()})
+        need.update({f"artery_flow_ml_s.{k}": sites for k, sites in ARTERY_FLOWS.items()})
+        if not (have & set(ANKLE_SITES) and have & set(ARM_SITES)):
+            need["ankle_brachial_index"] = tuple(s for s in ANKLE_SITES + ARM_SITES if s not in have)
+    out = {}
+    for metric, sites in need.items():
+        lacking = [s for s in sites if s not in have]
+        if lacking:
+            out[metric] = "not in this tree: " + ", ".join(lacking)
     return out
 
 

@@ -482,7 +482,7 @@ def _physiological_key_table(s: dict, bands: dict[str, tuple[float, float]]) -> 
             ("aortic root mean (mmHg)", f"{s['aortic_root_mean_mmhg']:.1f}", band("aortic_root_mean_mmhg")),
             ("Zc / Z0 (mmHg s/ml)", f"{z['zc_mmhg_s_per_ml']:.3f} / {z['z0_mmhg_s_per_ml']:.3f}",
              band("characteristic_impedance_mmhg_s_per_ml", "input_resistance_mmhg_s_per_ml")),
-            ("carotid-femoral PWV (m/s)", f"{s['pwv_cf_m_s']:.2f}", band("pwv_cf_m_s")),
+            ("carotid-femoral PWV (m/s)", f"{s['pwv_cf_m_s']:.2f}" if s.get("pwv_cf_m_s") else "not in this tree", band("pwv_cf_m_s")),
             ("cardiac output (ml/s)", f"{s['cardiac_output_ml_s']:.1f}", band("cardiac_output_ml_s")),
             ("LV EDV (ml) / EF", f"{s['lv_edv_ml']:.0f} / {s['lv_ejection_fraction']:.2f}",
              band("lv_edv_ml", "lv_ejection_fraction")),

@@ -7,10 +7,10 @@ from generator import cli
 
 
 def test_cli_bad_input_exits_2_and_writes_nothing(data_copy, tmp_path, capsys):
-    edit(data_copy / "vessels.csv", "area_cm2", "area_cm")
+    edit(data_copy / "vessels.csv", "thickness_cm", "thickness_mm")
     out = tmp_path / "elements.csv"
     assert cli.main(["elements", "--data", str(data_copy), "-o", str(out)]) == 2
-    assert "missing column 'area_cm2'" in capsys.readouterr().err
+    assert "missing column 'thickness_cm'" in capsys.readouterr().err
     assert not out.exists()
 
 

@@ -14,9 +14,17 @@ ROW1 = "asc_aorta,1,Ascending Aorta,6.60507,5.5,0.163,1.449987,0.4,"
 
 
 def test_missing_column_suggests_the_renamed_one(data_copy):
+    edit(data_copy / "vessels.csv", "thickness_cm", "thickness_mm")
+    msg = load_problems(data_copy)
+    assert ("vessels.csv, row 0, column 'thickness_cm': missing column 'thickness_cm' (did you mean 'thickness_mm'?): "
+            "each vessel's wall thickness in cm (no default: the compliance, formula (3), is 1 / thickness)") in msg
+
+
+def test_a_renamed_optional_column_is_named(data_copy):
+    """area_cm2 may be left out (derived from radius_cm): renamed, it is an unknown column, with the name."""
     edit(data_copy / "vessels.csv", "area_cm2", "area_cm")
     msg = load_problems(data_copy)
-    assert "vessels.csv, row 0, column 'area_cm2': missing column 'area_cm2' (did you mean 'area_cm'?)" in msg
+    assert "vessels.csv, row 0, column 'area_cm': unknown column 'area_cm' (did you mean 'area_cm2'?)" in msg
 
 
 def test_non_numeric_value(data_copy):

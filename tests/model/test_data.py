@@ -77,7 +77,8 @@ def test_unreachable_vessel(data_copy):
     # a second root: coeliac has no parent
     edit(data_copy / "topology.csv", "coeliac,thoracic_aorta,", "coeliac,,")
     msg = load_problems(data_copy)
-    assert "the tree must have exactly one root, 'asc_aorta' (empty parent); found 'asc_aorta', 'coeliac'" in msg
+    assert ("the tree must have exactly one root (the vessel the aortic valve feeds: an empty parent); found "
+            "'asc_aorta', 'coeliac'") in msg
 
 
 def test_all_problems_listed_at_once(data_copy):

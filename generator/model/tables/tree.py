@@ -15,12 +15,12 @@ from generator.model import physics, units
 
 
 RADIUS_TOLERANCE = 0.01  # |r - sqrt(A/pi)| / sqrt(A/pi)
-ROOT_VESSEL = "asc_aorta"
+ROOT_VESSEL = "asc_aorta"  # Table 1's root; a tree's root is its one vessel with an empty parent (any name)
 # The size of a tree (docs/input-checks.md, measured in docs/benchmark.md, "Scale: vessels"): rows of
 # vessels.csv and topology.csv (and the overlay's files by vessel), checked before a cell is parsed;
 # the depth (vessels on the longest path from the root; the arterial tree has some 30 generations
 # to the arterioles) checked with the tree. Every step of the build is linear in the vessel count.
-MAX_VESSELS = 10_000
+MAX_VESSELS = 10_000  # a user tree too (docs/trees.md)
 MAX_DEPTH = 1_000
 VESSEL_LIMIT = "MAX_VESSELS in generator/model/tables/tree.py"
 
@@ -65,31 +65,38 @@ class Vessel:
 
 
 VESSEL_COLUMNS = (
-    Column("vessel", "str"),
-    Column("table1_row", "int", blank_ok=True, minimum=1, minimum_inclusive=True),
+    Column("vessel", "str", give="one name a vessel (a lower-case letter, then a-z 0-9 _), as topology.csv names it"),
+    # optional: a user tree has no row of Table 1 (blank, or no column); paper_* are Table 1's printed values
+    Column("table1_row", "int", required=False, blank_ok=True, minimum=1, minimum_inclusive=True),
     Column("paper_name", "str", required=False, blank_ok=True),
-    # physically plausible ranges for a human artery (docs/input-checks.md gives the reasons)
-    Column("area_cm2", unit="cm2", minimum=1e-4, maximum=50),
-    Column("length_cm", unit="cm", minimum=0.01, maximum=200),
-    Column("thickness_cm", unit="cm", minimum=1e-4, maximum=1),
-    Column("radius_cm", unit="cm", minimum=0.005, maximum=4),
-    Column("youngs_modulus_mpa", unit="MPa", minimum=0.01, minimum_inclusive=True, maximum=50),
+    # physically plausible ranges for a human artery (docs/input-checks.md gives the reasons);
+    # area_cm2 and radius_cm: either column, the other derived (A = pi r^2); both: checked against each other
+    Column("area_cm2", unit="cm2", required=False, minimum=1e-4, maximum=50),
+    Column("length_cm", unit="cm", minimum=0.01, maximum=200, give="each vessel's length in cm"),
+    Column("thickness_cm", unit="cm", minimum=1e-4, maximum=1,
+           give="each vessel's wall thickness in cm (no default: the compliance, formula (3), is 1 / thickness)"),
+    Column("radius_cm", unit="cm", required=False, minimum=0.005, maximum=4),
+    Column("youngs_modulus_mpa", unit="MPa", minimum=0.01, minimum_inclusive=True, maximum=50,
+           give="each vessel's Young's modulus in MPa (no default: the compliance, formula (3), is 1 / modulus)"),
     Column("paper_r_kohm", unit="kOhm", required=False, blank_ok=True, minimum=0),
     Column("paper_c_uf", unit="uF", required=False, blank_ok=True, minimum=0),
     Column("paper_l_uh", unit="uH", required=False, blank_ok=True, minimum=0),
-    Column("source", "str"),
+    Column("source", "str", give="where each row's numbers come from (data is not code)"),
 )
 TOPOLOGY_COLUMNS = (
-    Column("vessel", "str"),
-    Column("parent", "str", blank_ok=True),
-    Column("properties_of", "str"),
-    Column("source", "str"),
+    Column("vessel", "str", give="each vessel of vessels.csv, one a row"),
+    Column("parent", "str", blank_ok=True, give="the vessel each one branches from (empty for the root, the "
+                                                "one vessel fed by the aortic valve)"),
+    Column("properties_of", "str", required=False, give=""),  # no column: each vessel its own row of vessels.csv
+    Column("source", "str", give="where each row's place in the tree comes from"),
 )
+AREA_OR_RADIUS = ("area_cm2", "radius_cm")
 
 
 def load_vessels(path: Path, problems: list[Problem]) -> tuple[dict[str, VesselRow], set[str]]:
     """Valid rows by vessel name, and the names of all rows (valid or not)."""
     table = read_table(path, VESSEL_COLUMNS, problems, MAX_VESSELS, VESSEL_LIMIT, "vessel rows")
+    derived = _area_or_radius(path, table, problems)
     check_name(table, "vessel", problems)
     unique(table, "vessel", problems)
     unique(table, "table1_row", problems)
@@ -97,16 +104,19 @@ def load_vessels(path: Path, problems: list[Problem]) -> tuple[dict[str, VesselR
     for row in table.rows:
         n = int(row["_row"])
         area, radius = row["area_cm2"], row["radius_cm"]
-        if isinstance(area, float) and isinstance(radius, float):
+        if derived == "radius_cm" and isinstance(area, float):
+            radius = math.sqrt(area / math.pi)
+        elif derived == "area_cm2" and isinstance(radius, float):
+            area = math.pi * radius ** 2
+        elif isinstance(area, float) and isinstance(radius, float):
             expected = math.sqrt(area / math.pi)
             if abs(radius - expected) > RADIUS_TOLERANCE * expected:
                 problems.append(Problem(
                     table.path, "radius inconsistent with the area", n, "radius_cm", cell_text(row, "radius_cm"),
                     "cm", f"sqrt(area_cm2/pi) = {expected:.6g} cm within {RADIUS_TOLERANCE:.0%}"))
                 continue
-        needed = ("vessel", "area_cm2", "length_cm", "thickness_cm", "radius_cm", "youngs_modulus_mpa",
-                  "source")
-        if any(row[c] is None for c in needed) or row["vessel"] in out:
+        needed = ("vessel", "length_cm", "thickness_cm", "youngs_modulus_mpa", "source")
+        if any(row[c] is None for c in needed) or area is None or radius is None or row["vessel"] in out:
             continue
         out[str(row["vessel"])] = VesselRow(
             vessel=str(row["vessel"]),
@@ -121,6 +131,18 @@ def load_vessels(path: Path, problems: list[Problem]) -> tuple[dict[str, VesselR
             paper_l_uh=row["paper_l_uh"], source=str(row["source"]),
         )
     return out, {str(r["vessel"]) for r in table.rows if r["vessel"] is not None}
+
+
+def _area_or_radius(path: Path, table, problems: list[Problem]) -> str | None:
+    """A vessel table gives the lumen by ``area_cm2``, ``radius_cm`` or both: the column it lacks, derived
+    from the other (A = pi r^2); neither is one problem, naming both (and the table gives no row)."""
+    have = [c for c in AREA_OR_RADIUS if c in table.header]
+    if table.header and not have:
+        problems.append(Problem(str(path), "missing column 'area_cm2' (or 'radius_cm'): each vessel's lumen, as "
+                                           "its area in cm2 or its radius in cm (the other is derived, A = pi r^2)",
+                                row=0, column="area_cm2"))
+        table.rows.clear()
+    return next((c for c in AREA_OR_RADIUS if c not in table.header), None) if have else None
 
 
 def load_topology(path: Path, rows: dict[str, VesselRow], row_names: set[str], rows_file: str,
@@ -142,6 +164,8 @@ def load_topology(path: Path, rows: dict[str, VesselRow], row_names: set[str], r
     for row in table.rows:
         n = int(row["_row"])
         name, parent, props = row["vessel"], row["parent"], row["properties_of"]
+        if "properties_of" not in table.header:
+            props = name  # no column: each vessel has its own row of vessels.csv
         if name is None or name in nodes:
             continue
         if parent is not None and parent not in known:
@@ -158,21 +182,37 @@ def load_topology(path: Path, rows: dict[str, VesselRow], row_names: set[str], r
             continue  # the problem is already reported
         vessels.append(Vessel(str(name), nodes[str(name)], rows[str(props)],
                               mirrored=(props != name), source=str(row["source"])))
+    _other_tree(table, row_names, rows_file, rows_clean, problems)
     if nodes:
         _check_tree(nodes, table.path, {str(r["vessel"]): int(r["_row"]) for r in table.rows
                                         if r["vessel"] is not None}, problems)
     return vessels
 
 
+def _other_tree(table, row_names: set[str], rows_file: str, rows_clean: bool, problems: list[Problem]) -> None:
+    """A vessel table of another tree given with this topology (``--vessels`` alone: Table 1's topology.csv):
+    one problem that says so, beside the one a vessel without a row."""
+    column = "properties_of" if "properties_of" in table.header else "vessel"
+    named = {str(r[column]) for r in table.rows if r[column] is not None}
+    lacking, unused = named - row_names, row_names - named
+    if rows_clean and len(lacking) > 1 and unused:
+        problems.append(Problem(table.path, f"not the tree of {rows_file}: {len(lacking)} rows it names are not "
+                                            f"there, and {len(unused)} rows there are in no vessel of it; give the "
+                                            "tree's own topology.csv (--topology, or both files in one --data folder; "
+                                            "docs/trees.md)", column="vessel"))
+
+
 def _check_tree(parent: dict[str, str | None], file: str, line: dict[str, int],
                 problems: list[Problem]) -> None:
-    """One root (the ascending aorta), no cycle, every vessel reachable from the root."""
+    """One root (the vessel with an empty parent: the one the aortic valve feeds; Table 1's is the
+    ascending aorta, a user tree's any name), no cycle, every vessel reachable from the root."""
     roots = [name for name, p in parent.items() if p is None]
-    if roots != [ROOT_VESSEL]:
+    if len(roots) != 1:
         problems.append(Problem(
-            file, f"the tree must have exactly one root, '{ROOT_VESSEL}' (empty parent); found "
+            file, "the tree must have exactly one root (the vessel the aortic valve feeds: an empty parent); found "
             + (", ".join(f"'{r}'" for r in roots) or "none"), column="parent",
-            allowed=f"only '{ROOT_VESSEL}' has an empty parent"))
+            allowed="one vessel with an empty parent"))
+    root = roots[0] if len(roots) == 1 else None
     reported: set[str] = set()
     # each vessel is walked once: a walk up from a vessel stops at the root, at a vessel an earlier
     # walk finished (its way up is known), or on its own path (a cycle); linear in the tree's size
@@ -193,8 +233,8 @@ def _check_tree(parent: dict[str, str | None], file: str, line: dict[str, int],
     for name, p in parent.items():
         if p is not None:
             children.setdefault(p, []).append(name)
-    reach, stack = set(), [ROOT_VESSEL] if ROOT_VESSEL in parent else []
-    depth = {ROOT_VESSEL: 1}
+    reach, stack = set(), [root] if root is not None else []
+    depth = {root: 1}
     while stack:
         node = stack.pop()
         if node not in reach:
@@ -206,11 +246,11 @@ def _check_tree(parent: dict[str, str | None], file: str, line: dict[str, int],
     if deepest is not None and depth[deepest] > MAX_DEPTH:
         problems.append(Problem(file, f"tree too deep: '{deepest}' is {depth[deepest]} vessels from the root",
                                 line.get(deepest), "parent",
-                                allowed=f"{count_range(1, MAX_DEPTH).text()} vessels on a path from '{ROOT_VESSEL}' "
+                                allowed=f"{count_range(1, MAX_DEPTH).text()} vessels on a path from '{root}' "
                                         "(MAX_DEPTH in generator/model/tables/tree.py)"))
     for name in parent:
-        if name not in reach and name not in reported and name != ROOT_VESSEL:
-            problems.append(Problem(file, f"vessel cannot be reached from '{ROOT_VESSEL}'",
+        if root is not None and name not in reach and name not in reported:
+            problems.append(Problem(file, f"vessel cannot be reached from the root '{root}'",
                                     line.get(name), "vessel", name))
 
 
