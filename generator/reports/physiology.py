@@ -354,9 +354,14 @@ def tree_figure(summary: dict, out: Path) -> Path:
                 label="simulated systolic to diastolic" if i == 0 else None)
         ax.plot([i], [e["mean_mmhg"]], "k_", ms=14, label="simulated mean" if i == 0 else None)
     root = summary["tree_pressure_mmhg"][ROOT_SITE]
-    ax.axhspan(115, 125, color="C0", alpha=0.1, label="root target systolic 115-125, diastolic 65-75")
-    ax.axhspan(65, 75, color="C0", alpha=0.1)
-    ax.axhline(root["systolic_mmhg"] + 25, color="C1", ls="--", lw=1, label="root systolic + 25 (femoral at most)")
+    bands = {b.name: b for b in load_targets()}
+    sys_b, dia_b = bands["aortic_root_systolic_mmhg"], bands["aortic_root_diastolic_mmhg"]
+    ax.axhspan(sys_b.low, sys_b.high, color="C0", alpha=0.1,
+               label=f"root target systolic {sys_b.low:g}-{sys_b.high:g}, diastolic {dia_b.low:g}-{dia_b.high:g} mmHg")
+    ax.axhspan(dia_b.low, dia_b.high, color="C0", alpha=0.1)
+    femoral = bands["femoral_minus_root_systolic_mmhg"].high
+    ax.axhline(root["systolic_mmhg"] + femoral, color="C1", ls="--", lw=1,
+               label=f"root systolic + {femoral:g} mmHg (femoral at most)")
     ax.set_xticks(range(len(sites)))
     ax.set_xticklabels([TREE_LABELS.get(n, n) for n, _ in sites], rotation=30, ha="right", fontsize=8)
     ax.set_ylabel("pressure (mmHg)")

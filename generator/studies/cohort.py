@@ -320,27 +320,40 @@ def provenance_json(base: Model, c: Cohort, subjects: list[dict]) -> str:
     return provenance.text({"study": study, "parts": parts})
 
 
-def figure(result: CohortResult) -> bytes:
-    """Distributions of four outputs, and pulse wave velocity and pulse pressure against age."""
-    import io
+COHORT_HISTOGRAMS = ("aortic_root_pulse_mmhg", "aorta_mean_mmhg", "cardiac_output_ml_s")
+COHORT_BY_AGE = ("pwv_cf_m_s", "aortic_root_pulse_mmhg", "flow_share_percent.brain")
 
-    from generator.results.plots import plt, png_bytes  # plots sets the Agg backend first
+
+def draw(result: CohortResult):
+    """The cohort's Figure: distributions of three outputs, and (a cohort with ages) three against
+    age; each axis labelled in words with its unit, no offset on its ticks."""
+    from generator.results.labels import label, plain_axis
+    from generator.results.plots import plt  # plots sets the Agg backend first
 
     ok = [r for r in result.rows if not r["error"]]
-    fig, axes = plt.subplots(2, 3, figsize=(12, 7))
-    for ax, key in zip(axes[0], ("aortic_root_pulse_mmhg", "aorta_mean_mmhg", "cardiac_output_ml_s")):
-        ax.hist([r[key] for r in ok], bins=20, color="0.6")
-        ax.set_xlabel(key)
-        ax.set_ylabel("subjects")
     aged = [r for r in ok if "age_years" in r]
-    for ax, key in zip(axes[1], ("pwv_cf_m_s", "aortic_root_pulse_mmhg", "flow_share_percent.brain")):
-        if aged:
+    fig, axes = plt.subplots(2 if aged else 1, 3, figsize=(12, 7 if aged else 3.8), squeeze=False)
+    for ax, key in zip(axes[0], COHORT_HISTOGRAMS):
+        ax.hist([r[key] for r in ok], bins=20, color="0.6")
+        ax.set_xlabel(label(key))
+        ax.set_ylabel("subjects")
+        plain_axis(ax)
+    if aged:
+        for ax, key in zip(axes[1], COHORT_BY_AGE):
             ax.plot([r["age_years"] for r in aged], [r[key] for r in aged], ".", ms=3)
-            ax.set_xlabel("age (years)")
-        ax.set_ylabel(key)
+            ax.set_xlabel(label("age_years"))
+            ax.set_ylabel(label(key))
+            plain_axis(ax)
     fig.suptitle(f"{result.cohort.name}: {len(ok)} of {len(result.rows)} subjects")
     fig.tight_layout()
-    return png_bytes(fig, dpi=90)
+    return fig
+
+
+def figure(result: CohortResult) -> bytes:
+    """cohort.png (``draw``)."""
+    from generator.results.plots import png_bytes
+
+    return png_bytes(draw(result), dpi=90)
 
 
 def same_table(a: list[dict], b: list[dict], timing: tuple[str, ...] = ("wall_s",)) -> bool:

@@ -460,30 +460,8 @@ def sweep_csv(rows: list[dict], digits: int = 6) -> str:
 
 
 def sweep_figure(rows: list[dict], params, path: Path, title: str) -> None:
-    import matplotlib.pyplot as plt
-
-    first = params[0][0]
-    keys = [k for k in rows[0] if k.endswith(("_mmhg", "_ml_s")) and k != first]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    groups = {}
-    for r in rows:
-        key = tuple(r[p] for p, _ in params[1:])
-        groups.setdefault(key, []).append(r)
-    for key, rs in groups.items():
-        ok = [r for r in rs if r["error"] == ""]
-        suffix = "" if not key else " (" + ", ".join(f"{p.split('.')[-1]}={v:g}" for (p, _), v in zip(params[1:], key)) + ")"
-        for k in keys:
-            ax = axes[0] if k.endswith("_mmhg") else axes[1]
-            ax.plot([r[first] for r in ok], [r[k] for r in ok], "o-", label=k + suffix, ms=3)
-    for ax, unit in zip(axes, ("pressure (mmHg)", "flow (ml/s)")):
-        ax.set_xlabel(first)
-        ax.set_ylabel(unit)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=6)
-    failed = [r for r in rows if r["error"]]
-    fig.suptitle(title + (f" ({len(failed)} failed points)" if failed else ""), fontsize=10)
-    fig.tight_layout()
+    """sweep.png: one axis per quantity against the first parameter (``results.study_plots.sweep``)."""
+    from generator.results import study_plots
     from generator.results.plots import save_figure
 
-    save_figure(fig, path)
-
+    save_figure(study_plots.sweep(rows, [p for p, _ in params], title), path)

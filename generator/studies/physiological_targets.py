@@ -15,47 +15,16 @@ from pathlib import Path
 from generator import resources
 from generator.errors import InputError, Problem, suggest
 from generator.io.csvschema import Column, read_table, unique
+from generator.model.tables.targets import BAND_COLUMNS, Band, load_bands  # noqa: F401 (the bands, read in the model layer)
 from generator.results.metrics import SHARE_BAND
 
 TARGETS_FILE = resources.PHYSIOLOGICAL_DIR / "targets.csv"
-TARGET_COLUMNS = (Column("target", "str"), Column("low"), Column("high"), Column("fit_value"), Column("unit", "str"),
-                  Column("source", "str"))
-
-
-@dataclass(frozen=True)
-class Band:
-    name: str
-    low: float
-    high: float
-    fit_value: float
-    unit: str
-    source: str
-
-    def met(self, value: float | None) -> bool:
-        return value is not None and self.low <= value <= self.high
+TARGET_COLUMNS = BAND_COLUMNS
 
 
 def load_targets(path: Path | str = TARGETS_FILE) -> list[Band]:
-    problems: list[Problem] = []
-    table = read_table(Path(path), TARGET_COLUMNS, problems)
-    unique(table, "target", problems)
-    out = []
-    for row in table.rows:
-        if any(row[c] is None for c in ("target", "low", "high", "fit_value", "unit", "source")):
-            continue
-        if not row["low"] <= row["fit_value"] <= row["high"]:
-            problems.append(Problem(table.path, "fit_value outside its band", int(row["_row"]), "fit_value",
-                                    str(row["fit_value"]), allowed=f"{row['low']:g} to {row['high']:g}"))
-            continue
-        if str(row["target"]) not in VALUES:
-            problems.append(Problem(table.path, "unknown target", int(row["_row"]), "target", str(row["target"]),
-                                    allowed=", ".join(VALUES)))
-            continue
-        out.append(Band(str(row["target"]), float(row["low"]), float(row["high"]), float(row["fit_value"]),
-                        str(row["unit"]), str(row["source"])))
-    if problems:
-        raise InputError(problems)
-    return out
+    """The model's target bands, each a target of ``VALUES``."""
+    return load_bands(path, VALUES)
 
 
 def _root_difference(site: str, key: str):

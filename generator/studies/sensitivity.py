@@ -271,6 +271,7 @@ def run(study: Study | Path | str, folder: Path | str | None = None, ex: executo
 
 
 def figure(result: SensitivityResult) -> bytes:
+    from generator.results.labels import label, unit_of
     from generator.results.plots import plt, png_bytes  # plots sets the Agg backend first
 
     s = result.study
@@ -285,7 +286,9 @@ def figure(result: SensitivityResult) -> bytes:
         else:
             ax.barh(pos, ind["mu_star"], 0.6, xerr=ind["mu_star_conf"], label="mu*")
         ax.set_yticks(pos, names, fontsize=7)
-        ax.set_title(o, fontsize=8)
+        ax.set_title(label(o), fontsize=8)
+        unit = f" ({unit_of(o)})" if unit_of(o) else ""
+        ax.set_xlabel("Sobol index" if s.method == "sobol" else f"Morris mu*{unit}", fontsize=8)
         ax.legend(fontsize=7)
     fig.suptitle(f"{s.name} ({s.method}, {len(result.rows)} runs)")
     fig.tight_layout()

@@ -326,3 +326,23 @@ def test_artery_flow_file_errors_are_named(tmp_path):
     text = str(e.value)
     assert "row 1, column 'artery': unknown artery (did you mean 'common_carotid'?) (value 'common_carotd')" in text
     assert "row 2, column 'stays_forward': stays_forward is 'yes' or blank (not measured) (value 'maybe')" in text
+
+
+def test_the_tree_figure_draws_the_root_bands_and_the_femoral_limit_from_the_targets(monkeypatch, tmp_path):
+    from generator.results import plots
+
+    import dataclasses
+
+    kept = []
+    monkeypatch.setattr(plots, "save_figure", lambda fig, path: kept.append(fig) or path)
+    moved = [dataclasses.replace(b, low=b.low + 1, high=b.high + 2, fit_value=b.fit_value + 1) for b in BANDS]
+    monkeypatch.setattr(physiology, "load_targets", lambda path=None: moved)  # the figure follows the file
+    entry = {"systolic_mmhg": 118.0, "diastolic_mmhg": 70.0, "mean_mmhg": 90.0}
+    physiology.tree_figure({"tree_pressure_mmhg": {physiology.ROOT_SITE: entry, "common_femoral": entry}},
+                           tmp_path / "tree.png")
+    ax = kept[0].axes[0]
+    bands = {b.name: b for b in moved}
+    shaded = sorted(tuple(round(y, 6) for y in p.get_bbox().get_points()[:, 1]) for p in ax.patches)
+    assert shaded == sorted((bands[n].low, bands[n].high) for n in ("aortic_root_systolic_mmhg", "aortic_root_diastolic_mmhg"))
+    limit = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
+    assert [line.get_ydata()[0] for line in limit] == [118.0 + bands["femoral_minus_root_systolic_mmhg"].high]

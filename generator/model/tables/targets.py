@@ -1,5 +1,6 @@
 """``paper_targets.csv``: the paper's numbers with their tolerances (the calibration's and the
-validation's targets)."""
+validation's targets); a variant's own target bands (``data/physiological/targets.csv``: ``load_bands``,
+read here so that a figure can draw them; ``studies.physiological_targets`` holds what they mean)."""
 
 from __future__ import annotations
 
@@ -48,6 +49,50 @@ def load_targets(path: Path | str = resources.TARGETS_FILE) -> list[Target]:
             continue
         out.append(Target(str(row["target"]), float(row["value"]), float(row["tolerance"]), tolerance_kind == "relative",
                           str(row["unit"]), str(row["source"])))
+    if problems:
+        raise InputError(problems)
+    return out
+
+
+@dataclass(frozen=True)
+class Band:
+    """A target band [low, high] with its citation, and the value a fit aims at (inside the band)."""
+
+    name: str
+    low: float
+    high: float
+    fit_value: float
+    unit: str
+    source: str
+
+    def met(self, value: float | None) -> bool:
+        return value is not None and self.low <= value <= self.high
+
+
+BAND_COLUMNS = (Column("target", "str"), Column("low"), Column("high"), Column("fit_value"), Column("unit", "str"),
+                Column("source", "str"))
+
+
+def load_bands(path: Path | str, known=None) -> list[Band]:
+    """The bands of a targets file (every problem collected); ``known``: the target names allowed
+    (``studies.physiological_targets.VALUES``; any name when None)."""
+    problems: list[Problem] = []
+    table = read_table(Path(path), BAND_COLUMNS, problems)
+    unique(table, "target", problems)
+    out = []
+    for row in table.rows:
+        if any(row[c] is None for c in ("target", "low", "high", "fit_value", "unit", "source")):
+            continue
+        if not row["low"] <= row["fit_value"] <= row["high"]:
+            problems.append(Problem(table.path, "fit_value outside its band", int(row["_row"]), "fit_value",
+                                    str(row["fit_value"]), allowed=f"{row['low']:g} to {row['high']:g}"))
+            continue
+        if known is not None and str(row["target"]) not in known:
+            problems.append(Problem(table.path, "unknown target", int(row["_row"]), "target", str(row["target"]),
+                                    allowed=", ".join(known)))
+            continue
+        out.append(Band(str(row["target"]), float(row["low"]), float(row["high"]), float(row["fit_value"]),
+                        str(row["unit"]), str(row["source"])))
     if problems:
         raise InputError(problems)
     return out
