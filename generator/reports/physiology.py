@@ -345,10 +345,10 @@ def impedance_figure(summary: dict, out: Path) -> Path:
 def tree_figure(summary: dict, out: Path) -> Path:
     import matplotlib.pyplot as plt
 
-    from generator.results.plots import save_figure
+    from generator.results.plots import outside_legend, save_figure
 
     sites = list(summary["tree_pressure_mmhg"].items())
-    fig, ax = plt.subplots(figsize=(9, 4))
+    fig, ax = plt.subplots(figsize=(11, 4))
     for i, (name, e) in enumerate(sites):
         ax.plot([i, i], [e["diastolic_mmhg"], e["systolic_mmhg"]], color="C3", lw=6, solid_capstyle="butt",
                 label="simulated systolic to diastolic" if i == 0 else None)
@@ -366,7 +366,7 @@ def tree_figure(summary: dict, out: Path) -> Path:
     ax.set_xticklabels([TREE_LABELS.get(n, n) for n, _ in sites], rotation=30, ha="right", fontsize=8)
     ax.set_ylabel("pressure (mmHg)")
     ax.set_title("pressures along the tree, physiological model")
-    ax.legend(fontsize=7)
+    outside_legend(ax, fontsize=7)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     return save_figure(fig, out)

@@ -270,7 +270,9 @@ def bed_flows(summary: dict, layout) -> tuple[dict[str, float], dict[str, tuple[
 
 def bed_lines(summary: dict, layout) -> list[str]:
     """The figure's account of the output: what the terminal vessels take, what the beds on other
-    vessels take (by vessel), and what is left of the output (the parts add up to the total shown)."""
+    vessels take (by vessel), and what is left of the output (the parts add up to the total shown).
+    What is left is a few hundredths of a ml/s: in the physiological model what the arteries'
+    compliances still take up over the beat (measured: +0.026 ml/s against +0.024 left)."""
     terminal, others = bed_flows(summary, layout)
     co = summary["cardiac_output_ml_s"]
     tv, ov = sum(terminal.values()), sum(f for _, f in others.values())

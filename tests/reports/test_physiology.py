@@ -346,3 +346,6 @@ def test_the_tree_figure_draws_the_root_bands_and_the_femoral_limit_from_the_tar
     assert shaded == sorted((bands[n].low, bands[n].high) for n in ("aortic_root_systolic_mmhg", "aortic_root_diastolic_mmhg"))
     limit = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
     assert [line.get_ydata()[0] for line in limit] == [118.0 + bands["femoral_minus_root_systolic_mmhg"].high]
+    kept[0].canvas.draw()
+    r = kept[0].canvas.get_renderer()
+    assert not ax.get_legend().get_window_extent(r).overlaps(ax.get_window_extent(r))  # beside the bars
