@@ -137,3 +137,19 @@ def test_the_cohort_figure_labels_its_axes_in_words_and_leaves_out_age_panels_wi
                                                         "brain share of the output (%)"]
     assert {ax.get_xlabel() for ax in fig.axes[3:]} == {"age (years)"}
     plt.close(fig)
+
+
+def test_the_sensitivity_figure_titles_each_output_in_words_and_names_its_index(captured):
+    from generator.studies import sensitivity
+
+    outputs = ("aortic_root_pulse_mmhg", "cardiac_output_ml_s")
+    index = {"S1": [0.5, 0.2], "S1_conf": [0.1, 0.1], "ST": [0.6, 0.3], "ST_conf": [0.1, 0.1],
+             "mu_star": [2.0, 1.0], "mu_star_conf": [0.5, 0.5]}
+    for method, xlabels in (("sobol", ["Sobol index", "Sobol index"]), ("morris", ["Morris mu* (mmHg)", "Morris mu* (ml/s)"])):
+        study = SimpleNamespace(name="s", method=method, outputs=outputs,
+                                parameters=[("heart_rate_hz", 1.0, 1.5), ("stressed_volume_ml", 500, 900)])
+        sensitivity.figure(SimpleNamespace(study=study, rows=[{}] * 8, indices={o: index for o in outputs}))
+        fig = captured[-1]
+        assert [ax.get_title() for ax in fig.axes] == ["central (aortic root) pulse pressure (mmHg)", "cardiac output (ml/s)"]
+        assert [ax.get_xlabel() for ax in fig.axes] == xlabels
+        plt.close(fig)
