@@ -1,6 +1,6 @@
 """Packaging hook: the shipped data go into the wheel as package data.
 
-The repository keeps the user's top level (``data/``, ``scenarios/``, ``models/diodes.lib``);
+The repository keeps the user's top level (``data/``, ``scenarios/``, ``cohorts/``, ``models/diodes.lib``);
 an installed package has no repository around it, so ``build_py`` copies those files into
 ``generator/_resources/`` of the build, where ``generator.resources`` finds them. Everything
 else about the package is in pyproject.toml.
@@ -15,7 +15,7 @@ from setuptools.command.build_py import build_py
 ROOT = Path(__file__).resolve().parent
 SHIPPED = {"data": ("*.csv",), "data/physiological": ("*.csv",), "data/periodic_state": ("*.csv",),
            "data/physiological/periodic_state": ("*.csv",), "data/cohorts": ("*.csv",), "scenarios": ("*.toml", "*.csv"),
-           "models": ("diodes.lib",)}
+           "cohorts": ("*.toml",), "models": ("diodes.lib",)}
 
 
 class BuildWithResources(build_py):

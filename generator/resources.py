@@ -1,7 +1,7 @@
-"""Where the files that ship with hemospice are: data, scenarios, the diode library.
+"""Where the files that ship with hemospice are: data, scenarios, cohorts, the diode library.
 
 In a source checkout they are the repository's own top-level folders (``data/``,
-``scenarios/``, ``models/diodes.lib``, ``netlists/``); in an installed package
+``scenarios/``, ``cohorts/``, ``models/diodes.lib``, ``netlists/``); in an installed package
 (``pip install .``) ``setup.py`` copies them into ``generator/_resources/``.
 Nothing here reads a file: this module only names paths.
 
@@ -30,6 +30,7 @@ _ROOT = CHECKOUT if CHECKOUT is not None else _INSTALLED
 DATA_DIR = _ROOT / "data"
 PHYSIOLOGICAL_DIR = DATA_DIR / "physiological"  # the physiological model's own files (an overlay)
 SCENARIO_DIR = _ROOT / "scenarios"
+COHORT_DIR = _ROOT / "cohorts"  # cohort and sensitivity-study files (hemospice cohort / sensitivity NAME)
 DIODE_LIBRARY = _ROOT / "models" / "diodes.lib"
 TARGETS_FILE = DATA_DIR / "paper_targets.csv"
 REFERENCE_BANDS = DATA_DIR / "cohorts" / "reference_bands.csv"  # published values by age, for cohorts

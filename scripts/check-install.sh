@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Install hemospice with `pip install .` into a new virtual environment outside the repository,
-# then run `hemospice simulate` from an empty folder and check the results set it writes.
+# then run `hemospice simulate` from an empty folder and check the results set it writes; the shipped
+# scenarios and cohorts by name (`hemospice scenarios`, `hemospice compare carotid_stenosis_70`), the
+# missing studies extra named before any work, the maintenance commands refused.
 #   bash scripts/check-install.sh            (make check-install; a CI step)
 #   bash scripts/check-install.sh --lowest   the lowest supported versions of the dependencies
 set -euo pipefail
@@ -32,6 +34,24 @@ for f in summary.json waveforms.csv deck.cir ngspice.log right_ventricle.png lef
 done
 "$WORK/venv/bin/hemospice" simulate --model physiological --results results-physiological --no-figures > /dev/null
 test -s results-physiological/summary.json || { echo "check-install: no physiological results" >&2; exit 1; }
+"$WORK/venv/bin/hemospice" scenarios > "$WORK/scenarios.txt"
+for name in carotid_stenosis_70 tachycardia healthy_adults paper_spread sensitivity_physiological; do
+    grep -q "^  $name " "$WORK/scenarios.txt" || { echo "check-install: hemospice scenarios lacks $name" >&2; exit 1; }
+done
+"$WORK/venv/bin/hemospice" compare carotid_stenosis_70 --no-figures > "$WORK/compare.txt"
+test -s results/compare/carotid_stenosis_70/comparison.csv || { echo "check-install: compare by name wrote nothing" >&2; exit 1; }
+# without the studies extra (not installed here), and installed: no checkout to rewrite
+expect_refusal() {  # expect_refusal MESSAGE COMMAND...: exit 2 with MESSAGE on stderr
+    local message="$1"; shift
+    local code=0
+    "$WORK/venv/bin/hemospice" "$@" > /dev/null 2> "$WORK/refused.txt" || code=$?
+    [[ $code == 2 ]] && grep -qF "$message" "$WORK/refused.txt" \
+        || { echo "check-install: hemospice $* gave exit $code: $(cat "$WORK/refused.txt")" >&2; exit 1; }
+}
+if ! "$WORK/venv/bin/python" -c "import pyarrow" 2> /dev/null; then
+    expect_refusal "pip install 'hemospice[studies]'" cohort healthy_adults
+fi
+expect_refusal "is repository maintenance" validate
 "$WORK/venv/bin/python" - <<'PY'
 import json
 from pathlib import Path
@@ -42,6 +62,8 @@ from generator import resources
 assert resources.CHECKOUT is None, resources.CHECKOUT  # the installed package, not the repository
 assert resources.DIODE_LIBRARY.is_file() and (resources.DATA_DIR / "vessels.csv").is_file()
 assert len(list(resources.SCENARIO_DIR.glob("*.toml"))) >= 6
+assert (resources.COHORT_DIR / "healthy_adults.toml").is_file(), resources.COHORT_DIR
+assert hs.load_scenario("carotid_stenosis_70").sites and hs.load_cohort("healthy_adults").subjects > 0
 s = json.loads(Path("results/summary.json").read_text())
 assert s["steady_state"] is True, s["max_beat_change_mmhg"]
 assert abs(s["aorta_systolic_mmhg"] - 120) < 3 and abs(s["cardiac_output_ml_s"] - 100) < 3, s
@@ -50,4 +72,5 @@ PY
 ngspice -b -r "$WORK/deck.raw" results/deck.cir > "$WORK/deck.log" 2>&1 || { tail "$WORK/deck.log" >&2; exit 1; }
 [[ "$(ls "$WORK/empty" | tr '\n' ' ')" == "results results-physiological " ]] \
     || { echo "check-install: wrote outside its results folders: $(ls "$WORK/empty")" >&2; exit 1; }
-echo "check-install: ok (pip install of the sdist outside the repository; hemospice simulate from an empty folder)"
+echo "check-install: ok (pip install of the sdist outside the repository; hemospice simulate from an empty folder;"\
+     "the shipped scenarios by name)"

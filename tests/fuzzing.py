@@ -10,7 +10,7 @@ FUZZ_EXAMPLES = int(os.environ.get("HEMOSPICE_FUZZ_EXAMPLES", "60"))
 
 WORDS = ["paper", "consistent", "physiological", "default", "ideal", "asc_aorta", "r_femoral", "x", "", "-1", "0",
          "1e308", "nan", "inf", "3", "1000", "1000000", "r_femoral=2", "=", "a=b", "../../etc/passwd", "/dev/zero",
-         "é", "\x00", "--", "1,2,3", "stenosis.0.area_reduction_percent"]
+         "é", "\x00", "--", "1,2,3", "stenosis.r_int_carotid.area_reduction_percent"]
 
 
 scalars = st.one_of(st.integers(-5, 5000), st.floats(allow_nan=False, allow_infinity=False, width=32),

@@ -11,6 +11,8 @@ import os
 import sys
 
 from generator.cli.commands import default_netlist_path, netlist_text  # noqa: F401 (used by tests and scripts)
+from generator.cli import extras
+from generator.cli.arguments import check_fixed_model
 from generator.cli.exits import Exit
 from generator.cli.parser import build_parser
 from generator.cli.system_errors import GuardedStdout, StdoutFailed, path_message, silence, stdout_message
@@ -43,6 +45,8 @@ def main(argv: list[str] | None = None) -> int:
     old = {s: signal.signal(s, _terminate) for s in (signal.SIGTERM, signal.SIGHUP)}
     stdout, sys.stdout = sys.stdout, GuardedStdout(sys.stdout)
     try:
+        check_fixed_model(args)  # --model where a file fixes the model
+        extras.check(args)  # an optional extra the command needs: exit 2 before any work
         code = args.func(args)
         sys.stdout.flush()  # a full or closed standard output is found here, not in Python's last flush
         return code

@@ -78,6 +78,14 @@ def model_from_args(args: argparse.Namespace, **options) -> Model:
     return Model.of_variant(variant, args.data, **{k: v for k, v in given.items() if v is not None})
 
 
+def check_fixed_model(args: argparse.Namespace) -> None:
+    """``--model`` given where a file fixes the model (cohort, sensitivity, plot): refused, saying whose it is."""
+    whose = getattr(args, "fixed_model", None)
+    if whose is not None and args.model is not None:
+        raise InputError([Problem("option --model", f"hemospice {args.command} takes no --model: the model is {whose} "
+                                  "own (set it there)", value=str(args.model))])
+
+
 def add_experiment_arguments(p: argparse.ArgumentParser, beats: int = 10) -> None:
     g = p.add_argument_group("experiment")
     g.add_argument("--beats", type=whole, default=beats, help="beats in the PWL sources and .tran (default: %(default)s)")

@@ -11,6 +11,7 @@ from generator import resources
 from generator.cli.arguments import model_from_args, NETLIST_DIR, RESULTS_DIR
 from generator.cli.exits import Exit
 from generator.errors import HemospiceError, InputError, Problem
+from generator.io import shipped
 from generator.io.files import atomic_write_text
 from generator.model import variants
 from generator.model.model import Model
@@ -167,17 +168,39 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     from generator.studies import calibrate
     from generator.run import executor
 
-    # the Jacobian's columns on the executor; one worker: all in this process, as before
-    ex = executor.executor(args.engine, args.jobs, args.scheduler) if (args.engine or args.scheduler or args.jobs > 1) \
-        else None
-    # --write writes into the data files: that is asked for in so many words (no guard)
+    # --write writes into the data files: that is asked for in so many words (no guard), but never into an
+    # installed package's own
+    if args.write and Path(args.data).resolve().is_relative_to(resources.PACKAGE_DIR):
+        need_checkout(argparse.Namespace(command="calibrate --write"))
     if args.model not in calibrate.CALIBRATIONS:
         raise InputError([Problem("option --model", "no calibration for this model", value=args.model,
                                   allowed=", ".join(calibrate.CALIBRATIONS))])
+    # the Jacobian's columns on the executor; one worker: all in this process, as before
+    ex = executor.executor(args.engine, args.jobs, args.scheduler) if (args.engine or args.scheduler or args.jobs > 1) \
+        else None
     return calibrate.CALIBRATIONS[args.model](args.data, args.write, ex=ex)
 
 
+def need_checkout(args: argparse.Namespace) -> None:
+    """A repository-maintenance command (parser.MAINTENANCE) needs the source checkout it rewrites: from an
+    installed package (``resources.CHECKOUT`` None) it is refused, never written into site-packages."""
+    if resources.CHECKOUT is None:
+        raise HemospiceError(f"hemospice {args.command} is repository maintenance: it rewrites a source checkout's "
+                             "docs/, data/ and netlists/, and this hemospice is an installed package without one "
+                             "(run it in a clone of the repository, e.g. python -m generator " + args.command + ")")
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    from generator.io import shipped
+
+    print(shipped.listing(), end="")
+    print("run one by its name: hemospice compare carotid_stenosis_70, hemospice cohort healthy_adults "
+          "(or give a file's path)")
+    return Exit.DONE
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
+    need_checkout(args)
     from generator.model.data import load
     from generator.reports import validate
 
@@ -189,6 +212,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def cmd_netlists(args: argparse.Namespace) -> int:
+    need_checkout(args)
     from generator.io.outputs import NETLIST_MARK
     from generator.reports import committed
 
@@ -203,10 +227,11 @@ def cmd_cohort(args: argparse.Namespace) -> int:
     from generator.studies import cohort
     from generator.run import executor
 
+    path = shipped.find(args.cohort, "cohort")
     ex = executor.executor(args.engine, args.jobs, args.scheduler)
-    c = cohort.load(args.cohort)
-    out = args.results or Path("results") / "cohort" / Path(args.cohort).stem
-    guard_results(args, out, [args.cohort])
+    c = cohort.load(path)
+    out = args.results or Path("results") / "cohort" / path.stem
+    guard_results(args, out, [path])
     result = cohort.run(c, out, ex, fmt=args.format, figures=not args.no_figures, progress=True)
     for line in result.recomputed:  # parts found in the folder that were not this study's
         print(f"hemospice: {line}", file=sys.stderr)
@@ -226,10 +251,11 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
     from generator.studies import sensitivity
     from generator.run import executor
 
+    path = shipped.find(args.study, "sensitivity study")
     ex = executor.executor(args.engine, args.jobs, args.scheduler)
-    study = sensitivity.load(args.study)
-    out = args.results or Path("results") / "sensitivity" / Path(args.study).stem
-    guard_results(args, out, [args.study])
+    study = sensitivity.load(path)
+    out = args.results or Path("results") / "sensitivity" / path.stem
+    guard_results(args, out, [path])
     result = sensitivity.run(study, out, ex, figures=not args.no_figures, progress=True)
     print(result.table(), end="")
     for o, c in result.convergence.items():
@@ -241,6 +267,7 @@ def cmd_sensitivity(args: argparse.Namespace) -> int:
 
 
 def cmd_gallery(args: argparse.Namespace) -> int:
+    need_checkout(args)
     from generator.reports import gallery
 
     guard_file(args, args.output, gallery.TITLE, "a gallery report", [])
@@ -252,6 +279,7 @@ def cmd_gallery(args: argparse.Namespace) -> int:
 
 
 def cmd_physiology(args: argparse.Namespace) -> int:
+    need_checkout(args)
     from generator.reports import physiology
 
     guard_file(args, args.output, physiology.TITLE, "a physiology report", [])
@@ -261,6 +289,7 @@ def cmd_physiology(args: argparse.Namespace) -> int:
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
+    need_checkout(args)
     from generator.model.data import load
     from generator.reports import verification
 
@@ -278,10 +307,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from generator.studies import compare
 
     model = model_from_args(args)
-    sc = scenario.load(args.scenario, model.data)
-    out = args.results or RESULTS_DIR / "compare" / (Path(args.scenario).stem
-                                                     + "".join("_" + w for w in model.variant.command_words()[1:]))
-    guard_results(args, out, model_inputs(model, args.scenario))
+    path = shipped.find(args.scenario, "scenario")
+    sc = scenario.load(path, model.data)
+    out = args.results or RESULTS_DIR / "compare" / (path.stem + "".join("_" + w for w in model.variant.command_words()[1:]))
+    guard_results(args, out, model_inputs(model, path))
     result, checks = compare.compare_scenario(model, sc, out, figures=not args.no_figures)
     print(sc.name)
     print(result.table())
@@ -320,9 +349,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     ex = executor.executor(args.engine, args.jobs, args.scheduler) if (args.engine or args.scheduler) else None
     model = model_from_args(args)
-    out = args.results or RESULTS_DIR / "sweep" / Path(args.scenario).stem
-    guard_results(args, out, model_inputs(model, args.scenario))
-    result, sc = compare.sweep_scenario(model, args.scenario, params, args.jobs, ex=ex)
+    path = shipped.find(args.scenario, "scenario")
+    out = args.results or RESULTS_DIR / "sweep" / path.stem
+    guard_results(args, out, model_inputs(model, path))
+    result, sc = compare.sweep_scenario(model, path, params, args.jobs, ex=ex)
     result.save(out, sc.name)
     ran = [r for r in result.rows if not r["error"]]
     unsteady, implausible = [r for r in ran if not r["steady_state"]], [r for r in ran if not r["plausible"]]

@@ -14,23 +14,45 @@ from generator.cli.arguments import (
 )
 from generator.cli.commands import (
     cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_gallery, cmd_generate, cmd_netlists, cmd_physiology,
-    cmd_plot, cmd_sensitivity, cmd_simulate, cmd_summarise, cmd_sweep, cmd_validate, cmd_verify,
+    cmd_plot, cmd_scenarios, cmd_sensitivity, cmd_simulate, cmd_summarise, cmd_sweep, cmd_validate, cmd_verify,
 )
 from generator.model.model import MODELS
 from generator.run import engines
 
 
+# the commands that rewrite this repository's own docs/, data/ and netlists/: apart in --help (listed in
+# its epilog, not among a user's commands) and refused from an installed package (cmd_* via
+# commands.need_checkout); calibrate --write too
+MAINTENANCE = {
+    "validate": "write docs/validation.md: the paper's targets against fresh runs",
+    "verify": "write docs/verification.md: analytic, conservation, impedance, gnucap",
+    "physiology": "write docs/physiology.md: the physiological model against physiology",
+    "gallery": "write docs/gallery.md: every scenario on both models, beside published figures",
+    "netlists": "store each named model's periodic steady state (data/periodic_state/) and write the committed "
+                "netlists, which start from it",
+}
+
+
 def build_parser() -> argparse.ArgumentParser:
+    width = max(map(len, MAINTENANCE)) + 2
     parser = argparse.ArgumentParser(
-        prog="hemospice",
-        description="A table of human blood vessels turned into a SPICE circuit of the cardiovascular system "
-                    "(after Ghasemalizadeh et al.), simulated in ngspice. Run as `python -m generator` or `hemospice`.")
+        prog="hemospice", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="A table of human blood vessels turned into a SPICE circuit of the cardiovascular system\n"
+                    "(after Ghasemalizadeh et al.), simulated in ngspice. Run as `python -m generator` or `hemospice`.\n"
+                    "A scenario, cohort or sensitivity study is a file or a shipped one's name (hemospice scenarios).",
+        epilog="repository maintenance (in a source checkout only: they rewrite its docs/, data/ and netlists/;\n"
+               "also calibrate --write):\n" + "\n".join(f"  {n:<{width}}{h}" for n, h in MAINTENANCE.items()))
     parser.add_argument("--version", action="version", version=f"hemospice {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="command")
     _model_commands(sub)
     _study_and_report_commands(sub)
     _comparison_and_results_commands(sub)
     return parser
+
+
+def _maintenance_parser(sub, name: str) -> argparse.ArgumentParser:
+    """A maintenance command: no ``help`` (so not listed among a user's commands), its text as description."""
+    return sub.add_parser(name, description=MAINTENANCE[name] + " (repository maintenance: a source checkout only)")
 
 
 def _model_commands(sub) -> None:
@@ -50,8 +72,11 @@ def _model_commands(sub) -> None:
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_generate)
 
-    p = sub.add_parser("cohort", help="a virtual cohort: subjects drawn from a cohort file, simulated, one table")
-    p.add_argument("cohort", type=Path, help="cohort file (TOML; cohorts/)")
+    p = sub.add_parser("cohort", help="a virtual cohort: subjects drawn from a cohort file, simulated, one table",
+                       description="A virtual cohort: subjects drawn from a cohort file, simulated, one table. "
+                                   "The model is the cohort file's own (its model = \"...\"): no --model.")
+    p.add_argument("cohort", help="cohort file (TOML) or a shipped cohort's name (healthy_adults; hemospice scenarios)")
+    add_fixed_model_argument(p, "the cohort file's")
     p.add_argument("--results", type=Path, default=None, help="output folder (default: results/cohort/<file>)")
     add_engine_arguments(p)
     p.add_argument("--format", default="parquet", choices=("parquet", "csv"), help="the table's format")
@@ -59,16 +84,18 @@ def _model_commands(sub) -> None:
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_cohort)
 
-    p = sub.add_parser("sensitivity", help="global sensitivity (SALib: Sobol or Morris) of outputs to parameters")
-    p.add_argument("study", type=Path, help="study file (TOML; cohorts/)")
+    p = sub.add_parser("sensitivity", help="global sensitivity (SALib: Sobol or Morris) of outputs to parameters",
+                       description="Global sensitivity (SALib: Sobol or Morris) of outputs to parameters. "
+                                   "The model is the study file's own (its model = \"...\"): no --model.")
+    p.add_argument("study", help="study file (TOML) or a shipped study's name (sensitivity_physiological)")
+    add_fixed_model_argument(p, "the study file's")
     p.add_argument("--results", type=Path, default=None, help="output folder (default: results/sensitivity/<file>)")
     add_engine_arguments(p)
     p.add_argument("--no-figures", action="store_true", help="skip sensitivity.png")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_sensitivity)
 
-    p = sub.add_parser("netlists", help="store each named model's periodic steady state (data/periodic_state/) "
-                                        "and write the committed netlists, which start from it")
+    p = _maintenance_parser(sub, "netlists")
     p.add_argument("--output-dir", type=Path, default=None, help="folder of the netlists (default: netlists/)")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_netlists)
@@ -92,31 +119,33 @@ def _study_and_report_commands(sub) -> None:
     p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
     p.add_argument("--model", default="paper", choices=MODELS,
                    help="paper (its targets, data/paper_targets.csv) or physiological (data/physiological/targets.csv)")
-    p.add_argument("--write", action="store_true", help="write the fitted values into the data files")
+    p.add_argument("--write", action="store_true",
+                   help="write the fitted values into the data files (repository maintenance: refused for the "
+                        "data inside an installed package)")
     add_engine_arguments(p, "worker processes for the Jacobian's columns (local engine, or the local Dask cluster; "
                             "default: the cores; 1 with the local engine: all in this process)")
     p.set_defaults(func=cmd_calibrate)
 
-    p = sub.add_parser("validate", help="write docs/validation.md: the paper's targets against fresh runs")
+    p = _maintenance_parser(sub, "validate")
     p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "validation.md")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_validate)
 
-    p = sub.add_parser("gallery", help="write docs/gallery.md: every scenario on both models, beside published figures")
+    p = _maintenance_parser(sub, "gallery")
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "gallery.md")
     p.add_argument("--check", action="store_true", help="exit 1 when an expected direction is not met")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_gallery)
 
-    p = sub.add_parser("physiology", help="write docs/physiology.md: the physiological model against physiology")
+    p = _maintenance_parser(sub, "physiology")
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "physiology.md")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_physiology)
 
-    p = sub.add_parser("verify", help="write docs/verification.md: analytic, conservation, impedance, gnucap")
+    p = _maintenance_parser(sub, "verify")
     p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "verification.md")
     p.add_argument("--quick", action="store_true", help="skip the default-model compartment study")
@@ -127,26 +156,31 @@ def _study_and_report_commands(sub) -> None:
 def _comparison_and_results_commands(sub) -> None:
     """compare, sweep, summarise, plot."""
     p = sub.add_parser("compare", help="simulate a scenario against its base model; write a comparison")
-    p.add_argument("scenario", type=Path, help="scenario file (TOML; gallery in scenarios/)")
-    p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
+    p.add_argument("scenario", help=SCENARIO_HELP)
+    add_model_arguments(p)
     p.add_argument("--results", type=Path, help="output folder (default: results/compare/<scenario>)")
     p.add_argument("--no-figures", action="store_true", help="skip the figure")
     p.add_argument("--check", action="store_true", help="exit 1 when an expected direction is not met")
-    p.add_argument("--model", default="paper", choices=MODELS, help="the base model (default: %(default)s)")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("sweep", help="run a scenario over a grid of one or two parameters, in parallel")
-    p.add_argument("scenario", type=Path, help="scenario file (TOML)")
-    p.add_argument("--parameter", required=True, help="key path in the scenario, e.g. stenosis.0.area_reduction_percent")
+    p.add_argument("scenario", help=SCENARIO_HELP)
+    p.add_argument("--parameter", required=True,
+                   help="a parameter path (generator/model/parameter_paths.py), e.g. "
+                        "stenosis.r_int_carotid.area_reduction_percent: a number of the scenario's changes, or any "
+                        "model parameter on top of them (heart_rate_hz, vessel.thoracic_aorta.youngs_modulus_mpa)")
     p.add_argument("--values", required=True, type=number_list, help="comma-separated values")
     p.add_argument("--parameter2", help="a second key path (two-parameter grid)")
     p.add_argument("--values2", type=number_list, help="its comma-separated values")
-    p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
+    add_model_arguments(p)
     p.add_argument("--results", type=Path, help="output folder (default: results/sweep/<scenario>)")
     add_engine_arguments(p)
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("scenarios", help="list the shipped scenarios, cohorts and sensitivity studies, by name")
+    p.set_defaults(func=cmd_scenarios)
 
     p = sub.add_parser("summarise", help="print the key numbers of a results folder")
     add_results_folder_arguments(p)
@@ -156,7 +190,18 @@ def _comparison_and_results_commands(sub) -> None:
     p = sub.add_parser("plot", help="redraw the figures of a results folder")
     add_results_folder_arguments(p)
     p.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files")
+    add_fixed_model_argument(p, "the results folder's")
     p.set_defaults(func=cmd_plot)
+
+
+SCENARIO_HELP = ("scenario file (TOML) or a shipped scenario's name (carotid_stenosis_70; hemospice scenarios); "
+                 "its [model] table's choices apply over the model options")
+
+
+def add_fixed_model_argument(p: argparse.ArgumentParser, whose: str) -> None:
+    """``--model`` where the model is fixed by a file: refused with a message, not 'unrecognized arguments'."""
+    p.add_argument("--model", default=None, metavar="MODEL", help=f"not taken: the model is {whose} own")
+    p.set_defaults(fixed_model=whose)
 
 
 def add_results_folder_arguments(p: argparse.ArgumentParser) -> None:

@@ -47,26 +47,6 @@ _VESSEL_FIELDS = {"area_cm2": "area_m2", "length_cm": "length_m", "thickness_cm"
                   "radius_cm": "radius_m", "youngs_modulus_mpa": "modulus_pa"}
 MODELS = variants.MODELS
 BLOCK_PROPERTIES = ("r_pa_s_per_ml", "l_pa_s2_per_ml", "c_ml_per_pa")
-# Parameter paths of ``Model.with_parameter`` (sweeps): the forms accepted.
-PARAMETER_FORMS = ("heart_rate_hz", "stressed_volume_ml", "vessel.<vessel>.<property>",
-                   "stenosis.<vessel>.area_reduction_percent", "block.<block>.<property>")
-
-
-def parse_parameter_path(path: str) -> tuple[str, str | None, str | None]:
-    """The one reading of a parameter path (PARAMETER_FORMS): (form, name, property), form one of
-    ``heart_rate_hz``, ``stressed_volume_ml``, ``vessel``, ``stenosis``, ``block``; names are not
-    checked here (``Model.check_parameter_path`` does)."""
-    parts = path.split(".") if isinstance(path, str) else []
-    if parts in (["heart_rate_hz"], ["stressed_volume_ml"]):
-        return parts[0], None, None
-    if len(parts) == 3 and parts[0] in ("vessel", "block"):
-        return parts[0], parts[1], parts[2]
-    if len(parts) == 3 and parts[0] == "stenosis" and parts[2] == "area_reduction_percent":
-        return "stenosis", parts[1], parts[2]
-    raise InputError([Problem("model parameter", f"unknown parameter path{suggest(shown(path), PARAMETER_FORMS)}",
-                              value=shown(path), allowed=", ".join(PARAMETER_FORMS))])
-
-
 def check_range(what: str, key: str, value: object, file: str = "model change") -> float:
     """``value`` as a float within CHANGE_RANGES[key], or an InputError naming it (``checks.in_range``)."""
     return checks.in_range(what, key, value, CHANGE_RANGES[key], file)
@@ -463,35 +443,18 @@ class Model:
                                 f"{valve} valve regurgitation: leak of {{:g}} Pa s/ml")
 
     def with_parameter(self, path: str, value: float) -> "Model":
-        """One number changed by its path (for sweeps): ``heart_rate_hz``, ``stressed_volume_ml``,
-        ``vessel.<vessel>.<property>``, ``stenosis.<vessel>.area_reduction_percent``,
-        ``block.<block>.<property>``."""
-        form, name, prop = parse_parameter_path(path)
-        if form == "heart_rate_hz":
-            return self.with_heart_rate(value)
-        if form == "stressed_volume_ml":
-            return self.with_stressed_volume(value)
-        if form == "vessel":
-            return self.with_vessel(name, **{prop: value})
-        if form == "stenosis":
-            return self.with_stenosis(name, value)
-        return self.with_block(name, **{prop: value})
+        """One number changed by its path (sweeps, cohorts): the one grammar of ``model.parameter_paths``
+        (``heart_rate_hz``, ``vessel.<vessel>.<property>``, ``stenosis.<vessel>.area_reduction_percent``, ...)."""
+        from generator.model import parameter_paths
+
+        return parameter_paths.apply(self, path, value)
 
     def check_parameter_path(self, path: str) -> None:
-        """Refuse a parameter path of ``with_parameter`` whose form or names are wrong (before a
-        sweep runs); its values are checked point by point."""
-        form, name, prop = parse_parameter_path(path)
-        if form in ("vessel", "stenosis"):
-            self.vessel(name)
-        if form == "vessel" and prop not in VESSEL_PROPERTIES:
-            raise InputError([Problem("model parameter", f"unknown vessel property{suggest(prop, VESSEL_PROPERTIES)}",
-                                      value=prop, allowed=", ".join(VESSEL_PROPERTIES))])
-        if form == "block":
-            self.block(name)
-            if prop not in BLOCK_PROPERTIES:
-                raise InputError([Problem("model parameter", f"unknown block property{suggest(prop, BLOCK_PROPERTIES)}",
-                                          value=prop, allowed=", ".join(BLOCK_PROPERTIES))])
-            self._check_block_columns_used(name, [prop])
+        """Refuse a path of ``with_parameter`` whose form or names are wrong (before a sweep runs); its values
+        are checked point by point."""
+        from generator.model import parameter_paths
+
+        parameter_paths.check(self, path)
 
     def valve_series_r_of(self, valve: str) -> float | None:
         return dict(self.valve_series_r).get(valve)

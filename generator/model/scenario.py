@@ -65,13 +65,13 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from generator.io import tomlfile
+from generator.io import shipped, tomlfile
 from generator.io.text import RULE as TEXT_RULE, unprintable
 from generator.errors import InputError, Problem, suggest
 from generator.io.numbers import NotANumber, real_number, shown
 from generator.io.frozen import FrozenDict
 from generator.io.ranges import Range, count_range
-from generator.model import units
+from generator.model import data, units
 from generator.model.checks import first_repeat
 from generator.model.data import VALVES, DataSet
 from generator.model.model import CHANGE_RANGES, Model
@@ -151,8 +151,12 @@ def _line_of(text: str, table: str | None, index: int, key: str | None) -> int |
     return start + 1 if table else None
 
 
-def load(path: Path | str, ds: DataSet) -> Scenario:
-    """Read and validate a scenario; one InputError lists every problem (file, line, value)."""
+def load(path: Path | str, ds: "DataSet | Model | None" = None) -> Scenario:
+    """Read and validate a scenario against a data set (``ds``; a model's data; default: the paper
+    model's, ``data.load()``); one InputError lists every problem (file, line, value). ``path`` is a
+    scenario file or the name of a shipped one (``"carotid_stenosis_70"``; ``io.shipped``)."""
+    path = shipped.find(path, "scenario")
+    ds = ds.data if isinstance(ds, Model) else data.load() if ds is None else ds
     file = str(path)
     text, raw = tomlfile.read(path, "scenario", MAX_SCENARIO_BYTES)
     return from_dict(raw, text, file, ds)
@@ -355,20 +359,6 @@ class _Reader:
             self.problem(f"site '{repeat[0]}' given twice (at position {repeat[1]}; first at position {repeat[2]})",
                          None, 0, "sites", repeat[0], allowed="each site at most once")
         return list(sites)
-
-
-def sweep_paths(raw: dict) -> list[str]:
-    """The key paths a sweep may set in a scenario: each number of its changes that the file gives
-    (``stenosis.0.area_reduction_percent``, ``heart_rate.hz``), an entry of a [[table]] by its position.
-    Not [model], [[expect]] (no change of the model), names or lists."""
-    out = []
-    for table, keys in TABLE_KEYS.items():
-        if table in ("model", "expect") or table not in raw:
-            continue
-        value = raw[table]
-        entries = [(f"{table}.{i}", e) for i, e in enumerate(value)] if isinstance(value, list) else [(table, value)]
-        out += [f"{where}.{k}" for where, e in entries if isinstance(e, dict) for k in e if k in keys and k in RANGES]
-    return out
 
 
 def from_dict(raw: dict, text: str, file: str, ds: DataSet) -> Scenario:

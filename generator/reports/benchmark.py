@@ -49,7 +49,7 @@ from generator.io.scratch import private_folder
 NAIVE_BEATS = 60
 SWEEP_POINTS = 200
 SWEEP_SCENARIO = "carotid_stenosis_70.toml"
-SWEEP_PARAMETER = "stenosis.0.area_reduction_percent"
+SWEEP_PARAMETER = "stenosis.r_int_carotid.area_reduction_percent"
 SCALE_PER_VESSEL = (1, 14, 139, 278)  # x 36 vessels: about 50, 500, 5 000 and 10 000 compartments
 # the issue's targets (issue 14, this machine): (what, bound, unit, "max" or "min")
 TARGETS = {

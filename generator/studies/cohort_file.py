@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from generator.errors import InputError, Problem, suggest
-from generator.io import tomlfile
+from generator.io import shipped, tomlfile
 from generator.io.numbers import NotANumber, real_number, shown
 from generator.io.text import RULE as TEXT_RULE, unprintable
 from generator.model import data, variants
@@ -83,8 +83,9 @@ def physical_range(model: Model, path: str) -> tuple[float, float]:
     if path == "heart_rate_hz":
         return CHANGE_RANGES["hz"].closed()
     parts = path.split(".")
-    if len(parts) == 3 and parts[0] == "stenosis":
-        return CHANGE_RANGES["area_reduction_percent"].closed()
+    if len(parts) == 3 and parts[0] in ("stenosis", "aneurysm", "valve_stenosis", "valve_regurgitation") \
+            and parts[2] in CHANGE_RANGES:
+        return CHANGE_RANGES[parts[2]].closed()
     if path == "stressed_volume_ml":
         return data.MODEL_PARAMETERS["stressed_volume"].closed()
     col = None
@@ -98,13 +99,7 @@ def physical_range(model: Model, path: str) -> tuple[float, float]:
 
 
 def apply(model: Model, path: str, value: float) -> Model:
-    path, names = split_path(path)
-    if path == "stiffening_factor":
-        return model.with_stiffening(value, names)
-    if path == "peripheral_resistance_factor":
-        return model.with_peripheral_resistance(value, names)
-    if path == "contractility_factor":
-        return model.with_contractility(value)
+    """The one grammar of parameter paths (``model.parameter_paths``), as a sweep's."""
     return model.with_parameter(path, value)
 
 
@@ -276,6 +271,7 @@ def _parameter(checks: FileChecks, model: Model, e: dict, where: str, seen: list
 
 def load(path: Path | str) -> Cohort:
     """Read and check a cohort file: every problem at once, with its line, value and range."""
+    path = shipped.find(path, "cohort")  # a file, or a shipped one by name (io/shipped.py)
     file = str(path)
     text, raw = tomlfile.read(path, "cohort")
     checks = FileChecks(file)

@@ -2,8 +2,8 @@
 
     hs.compare(model, stiff)                                   # API
     hs.sweep(model, "stenosis.r_int_carotid.area_reduction_percent", [0, 50, 70], jobs=2)
-    hemospice compare scenarios/carotid_stenosis_70.toml      (make compare SCENARIO=...)
-    hemospice sweep scenarios/carotid_stenosis_70.toml --parameter stenosis.0.area_reduction_percent \\
+    hemospice compare carotid_stenosis_70                     (a shipped scenario; or its path)
+    hemospice sweep carotid_stenosis_70 --parameter stenosis.r_int_carotid.area_reduction_percent \\
         --values 0,10,20,30,40,50,60,70,80,90 --jobs 2
 
 compare writes ``results/compare/<scenario>/``: comparison.csv (quantity, unit, base,
@@ -18,7 +18,6 @@ simulated in a process pool (a Model is plain picklable data).
 
 from __future__ import annotations
 
-import copy
 import csv
 import io
 import itertools
@@ -35,8 +34,9 @@ from generator.io.files import atomic_write_text, publish
 from generator.io.numbers import shown
 from generator.io.outputs import check_writable
 from generator.io.ranges import count_range
-from generator.model import checks, provenance, scenario
-from generator.model.model import PARAMETER_FORMS, Model
+from generator.model import checks, provenance, scenario, scenario_paths
+from generator.model.model import Model
+from generator.model.parameter_paths import FORMS as PARAMETER_FORMS
 from generator.results import metrics
 from generator.simulation import plausibility
 from generator.simulation.solution import Solution, metric_paths, simulate
@@ -261,20 +261,8 @@ def table(result: dict) -> str:
 # --- sweeps ------------------------------------------------------------------------
 
 def set_path(raw: dict, path: str, value: float) -> dict:
-    """A copy of the scenario dict with ``path`` (one of ``scenario.sweep_paths``, e.g.
-    stenosis.0.area_reduction_percent) set; any other path refused, with the closest."""
-    paths = scenario.sweep_paths(raw)
-    if path not in paths:
-        raise InputError([Problem("option --parameter", f"no such entry in the scenario{suggest(shown(path), paths)}: a "
-                                  "sweep sets a number of the scenario's changes", value=shown(path),
-                                  allowed=", ".join(paths) or "none (the scenario changes no number)")])
-    out = copy.deepcopy(raw)
-    node = out
-    parts = path.split(".")
-    for p in parts[:-1]:  # the path is one of sweep_paths: its positions are plain indices of its lists
-        node = node[int(p)] if isinstance(node, list) else node[p]
-    node[parts[-1]] = value
-    return out
+    """A copy of the scenario dict with its own number at ``path`` set (``scenario_paths.set_path``)."""
+    return scenario_paths.set_path(raw, path, value)
 
 
 def _point(model: Model) -> dict:
@@ -429,21 +417,25 @@ def sweep(model: Model, parameter: "str | Mapping[str, Iterable[float]]", values
 
 def sweep_scenario(model: Model, sc_path: Path, params: list[tuple[str, list[float]]], jobs: int = 1,
                    progress: bool = True, ex: "executor.Executor | None" = None) -> tuple[Sweep, scenario.Scenario]:
-    """A scenario file over a grid of its own key paths (e.g. stenosis.0.area_reduction_percent)."""
+    """A scenario file over a grid of parameter paths (``model.parameter_paths``): those naming a number of
+    its changes (``stenosis.r_int_carotid.area_reduction_percent``) set it, the others apply on top of them."""
     if len({p for p, _ in params}) != len(params):
         raise InputError([Problem("option --parameter2", "the two sweep parameters are the same", value=params[0][0])])
     text, raw = tomlfile.read(sc_path, "scenario", scenario.MAX_SCENARIO_BYTES)  # read once, as scenario.load does
     sc = scenario.from_dict(raw, text, str(sc_path), model.data)
+    mine, _ = scenario_paths.split(raw, scenario.base_model(model, sc), [p for p, _ in params])
     points = []
     for combo in _grid(dict(params)):
         r = raw
         for (path, _), value in zip(params, combo):
-            r = set_path(r, path, value)
+            r = set_path(r, path, value) if path in mine else r
         label = ", ".join(f"{p}={v:g}" for (p, _), v in zip(params, combo))
         try:
             point_sc = scenario.from_dict(r, text, f"{sc_path} ({label})", model.data)
-            base = scenario.base_model(model, point_sc)
-            points.append((combo, scenario.apply(base, point_sc)))
+            m = scenario.apply(scenario.base_model(model, point_sc), point_sc)
+            for (path, _), value in zip(params, combo):
+                m = m if path in mine else m.with_parameter(path, value)  # on top of the scenario's changes
+            points.append((combo, m))
         except HemospiceError as exc:
             points.append((combo, str(exc).replace("\n", " ")))
     return run_points(points, [p for p, _ in params], sc.sites, jobs, progress, ex), sc

@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from generator.io import tomlfile
+from generator.io import shipped, tomlfile
 from generator.io.ranges import count_range
 from generator.errors import HemospiceError, suggest
 from generator.io.files import publish
@@ -87,6 +87,7 @@ class Study:
 
 
 def load(path: Path | str) -> Study:
+    path = shipped.find(path, "sensitivity study")  # a file, or a shipped one by name (io/shipped.py)
     file = str(path)
     text, raw = tomlfile.read(path, "study")
     checks = cohort_file.FileChecks(file)

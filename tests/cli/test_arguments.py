@@ -19,14 +19,14 @@ def test_jobs_and_values_checked_by_the_command_line(capsys):
 
 def test_parameter2_needs_values2(capsys):
     path = ROOT / "scenarios" / "carotid_stenosis_70.toml"
-    assert cli.main(["sweep", str(path), "--parameter", "stenosis.0.area_reduction_percent", "--values", "50",
-                     "--parameter2", "stenosis.0.length_fraction"]) == 2
+    assert cli.main(["sweep", str(path), "--parameter", "stenosis.r_int_carotid.area_reduction_percent", "--values", "50",
+                     "--parameter2", "stenosis.r_int_carotid.length_fraction"]) == 2
     assert "--parameter2 and --values2 go together" in capsys.readouterr().err
 
 
 def test_sweep_arguments_that_make_no_sense(capsys):
     path = str(ROOT / "scenarios" / "carotid_stenosis_70.toml")
-    p = "stenosis.0.area_reduction_percent"
+    p = "stenosis.r_int_carotid.area_reduction_percent"
     assert cli.main(["sweep", path, "--parameter", p, "--values", "10", "--jobs", "100000"]) == 2
     assert "worker count out of range (value '100000'); allowed: ≥ 1 and ≤ 64" in capsys.readouterr().err
     assert cli.main(["sweep", path, "--parameter", p, "--values", "10,20", "--parameter2", p, "--values2", "30"]) == 2

@@ -106,7 +106,7 @@ def test_ctrl_c_stops_a_sweep_and_its_workers(tmp_path):
     # on a loaded machine, where seeing the first ngspice run can take a while (30 points once finished first)
     values = ",".join(f"{v / 10:g}" for v in range(0, 900, 3))
     proc = subprocess.Popen([sys.executable, "-m", "generator", "sweep", str(ROOT / "scenarios" / "carotid_stenosis_70.toml"),
-                             "--parameter", "stenosis.0.area_reduction_percent", "--values", values, "--jobs", "2",
+                             "--parameter", "stenosis.r_int_carotid.area_reduction_percent", "--values", values, "--jobs", "2",
                              "--results", str(tmp_path / "sweep")], cwd=ROOT, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             # Ctrl-C as a terminal gives it: a runner that started this test in the background

@@ -98,7 +98,7 @@ def test_results_never_go_into_a_folder_that_is_not_a_results_folder(tmp_path, d
     (mine / "summary.json").write_text("{}")  # a name hemospice writes, in a folder that is not its
     scenario = ROOT / "scenarios" / "carotid_stenosis_70.toml"
     for argv in (["simulate"], ["compare", scenario], ["sweep", scenario, "--parameter",
-                 "stenosis.0.area_reduction_percent", "--values", "10", "--jobs", "1"]):
+                 "stenosis.r_int_carotid.area_reduction_percent", "--values", "10", "--jobs", "1"]):
         _refused_folder(capsys, argv + ["--results", mine], mine,
                         "it is not empty and not a hemospice results folder (it holds thesis.tex)")
     _refused_folder(capsys, ["simulate", "--data", data_copy, "--results", data_copy], data_copy,
@@ -143,7 +143,7 @@ def test_an_unwritable_results_folder_is_found_before_anything_runs(tmp_path, ca
     (tmp_path / "file").write_text("x")
     out = tmp_path / "file" / "results"
     scenario = ROOT / "scenarios" / "carotid_stenosis_70.toml"
-    argv = {"sweep": ["sweep", scenario, "--parameter", "stenosis.0.area_reduction_percent", "--values", "10,50",
+    argv = {"sweep": ["sweep", scenario, "--parameter", "stenosis.r_int_carotid.area_reduction_percent", "--values", "10,50",
                       "--jobs", "1"],
             "compare": ["compare", scenario], "simulate": ["simulate"]}[command]
     # no simulator may start in this test (conftest): the check must come before the first point

@@ -65,7 +65,7 @@ def test_a_data_file_with_an_underscored_number_is_refused(data_copy):
     (["simulate", "--timeout", "inf"], "argument --timeout: must be a positive finite number, got 'inf'"),
     (["simulate", "--compartments-for", "r_femoral=٣"], "N must be a whole number in ASCII digits in 'r_femoral=٣'"),
     (["cohort", "c.toml", "--jobs", "１"], "argument --jobs: expected a whole number in ASCII digits, got '１'"),
-    (["sweep", "s.toml", "--parameter", "heart_rate.hz", "--values", "1,2_0"],
+    (["sweep", "s.toml", "--parameter", "heart_rate_hz", "--values", "1,2_0"],
      "argument --values: expected comma-separated numbers (an ASCII decimal number (12, -0.5, 1.5e-3) each): "
      "'2_0' is not a number"),
 ])

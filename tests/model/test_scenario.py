@@ -7,7 +7,7 @@ import pytest
 from conftest import ROOT
 from generator.errors import InputError
 from generator.model import data
-from generator.model import scenario
+from generator.model import scenario, scenario_paths
 from generator.model.model import Model
 from generator.netlist import compartments
 from generator.studies import compare
@@ -151,7 +151,8 @@ def test_nothing_runs_on_bad_input(tmp_path, capsys):
 def test_sweep_reports_a_failed_point_and_completes(tmp_path):
     require_ngspice()
     result, _ = compare.sweep_scenario(Model(data.load(ROOT / "data")), ROOT / "scenarios" / "carotid_stenosis_70.toml",
-                                       [("stenosis.0.area_reduction_percent", [50.0, 100.0])], jobs=2, progress=False)
+                                       [("stenosis.r_int_carotid.area_reduction_percent", [50.0, 100.0])], jobs=2,
+                                       progress=False)
     rows = result.rows
     ok, failed = rows[0], rows[1]
     assert ok["error"] == "" and ok["steady_state"] is True
@@ -160,7 +161,7 @@ def test_sweep_reports_a_failed_point_and_completes(tmp_path):
 
 
 def test_sweep_unknown_parameter():
-    with pytest.raises(InputError, match="no such entry in the scenario"):
+    with pytest.raises(InputError, match="not a number of the scenario's changes .did you mean 'stenosis.x.area_reduction_percent'"):
         compare.set_path({"stenosis": [{"vessel": "x", "area_reduction_percent": 1}]}, "stenosis.0.area", 5)
 
 
@@ -245,25 +246,45 @@ def test_compare_prints_no_escape_sequence(tmp_path, capsys):
 
 @pytest.mark.parametrize("path,close", [
     ("expect.0.at_least_percent", None),  # an expectation changes no model
-    ("stenosis.-1.area_reduction_percent", "stenosis.0.area_reduction_percent"),  # was the last entry
-    ("stenosis.1.area_reduction_percent", "stenosis.0.area_reduction_percent"),
-    ("stenosis.٠.area_reduction_percent", "stenosis.0.area_reduction_percent"),  # int() reads Arabic-Indic digits
-    ("stenosis.00.area_reduction_percent", "stenosis.0.area_reduction_percent"),
-    ("stenosis. 0.area_reduction_percent", "stenosis.0.area_reduction_percent"),
-    ("stenosis.0.vessel", None), ("name", None), ("heart_rate.0.hz", "heart_rate.hz"),
+    ("stenosis.0.area_reduction_percent", "stenosis.r_femoral.area_reduction_percent"),  # the old form: by position
+    ("stenosis.-1.area_reduction_percent", "stenosis.r_femoral.area_reduction_percent"),
+    ("stenosis.1.area_reduction_percent", "stenosis.r_femoral.area_reduction_percent"),
+    ("stenosis.٠.area_reduction_percent", "stenosis.r_femoral.area_reduction_percent"),
+    ("stenosis.r_femorl.area_reduction_percent", "stenosis.r_femoral.area_reduction_percent"),
+    ("name", None), ("heart_rate.hz", "heart_rate_hz"),
 ])
 def test_sweep_paths_are_the_numbers_of_the_changes(path, close):
+    """A scenario's own numbers by their named paths (model/parameter_paths.py, the API's grammar); the
+    old forms (an entry by its position, heart_rate.hz) refused with the named path they meant."""
     raw = {"name": "x", "stenosis": [{"vessel": "r_femoral", "area_reduction_percent": 50}],
            "heart_rate": {"hz": 1.5}, "expect": [{"metric": "heart_rate_hz", "change": "increase", "at_least_percent": 1}]}
     with pytest.raises(InputError) as e:
         compare.set_path(raw, path, 5.0)
-    assert scenario.sweep_paths(raw) == ["stenosis.0.area_reduction_percent", "heart_rate.hz"]
+    assert scenario_paths.sweep_paths(raw) == ["stenosis.r_femoral.area_reduction_percent",
+                                               "stenosis.r_femoral.length_fraction", "heart_rate_hz"]
     msg = str(e.value)
-    assert "option --parameter: no such entry in the scenario" in msg
-    assert "allowed: stenosis.0.area_reduction_percent, heart_rate.hz" in msg
+    assert "option --parameter: not a number of the scenario's changes" in msg
+    assert "allowed: stenosis.r_femoral.area_reduction_percent, stenosis.r_femoral.length_fraction, heart_rate_hz" in msg
     assert (f"(did you mean '{close}'?)" in msg) if close else "did you mean" not in msg
-    assert compare.set_path(raw, "stenosis.0.area_reduction_percent", 5.0)["stenosis"][0]["area_reduction_percent"] == 5
+    named = compare.set_path(raw, "stenosis.r_femoral.area_reduction_percent", 5.0)
+    assert named["stenosis"][0]["area_reduction_percent"] == 5
+    assert compare.set_path(raw, "heart_rate_hz", 2.0)["heart_rate"]["hz"] == 2.0
     assert raw["stenosis"][0]["area_reduction_percent"] == 50  # a copy
+
+
+def test_a_sweep_path_on_a_scenario_is_its_own_number_or_a_change_on_top(dataset):
+    """split: a path naming a number of the scenario's changes sets it; any other path of the grammar applies
+    on top; the old position form is refused with the named path it meant, before anything runs."""
+    raw = {"name": "x", "stenosis": [{"vessel": "r_int_carotid", "area_reduction_percent": 70}]}
+    model = Model(dataset)
+    assert scenario_paths.split(raw, model, ["stenosis.r_int_carotid.area_reduction_percent", "heart_rate_hz",
+                                             "vessel.thoracic_aorta.youngs_modulus_mpa"]) == (
+        ["stenosis.r_int_carotid.area_reduction_percent"], ["heart_rate_hz", "vessel.thoracic_aorta.youngs_modulus_mpa"])
+    with pytest.raises(InputError, match=r"not by its position in the scenario file \(did you mean "
+                                         r"'stenosis.r_int_carotid.area_reduction_percent'\?\)"):
+        scenario_paths.split(raw, model, ["stenosis.0.area_reduction_percent"])
+    with pytest.raises(InputError, match="unknown vessel .did you mean 'r_femoral'"):
+        scenario_paths.split(raw, model, ["stenosis.r_femorl.area_reduction_percent"])
 
 
 def test_an_input_key_or_file_name_is_shown_escaped(tmp_path, dataset):

@@ -178,7 +178,7 @@ def test_compare_and_sweep_say_a_run_is_no_circulation(data_copy, tmp_path, caps
     assert "WARNING: the scenario is no circulation: min_pressure_mmhg" in stdout
     rows = {r["quantity"]: r for r in csv.DictReader((out / "comparison.csv").open())}
     assert (rows["plausible"]["base"], rows["plausible"]["scenario"]) == ("false", "false")
-    code = cli.main(["sweep", str(_scenario(tmp_path)), "--data", str(data_copy), "--parameter", "heart_rate.hz",
+    code = cli.main(["sweep", str(_scenario(tmp_path)), "--data", str(data_copy), "--parameter", "heart_rate_hz",
                      "--values", "1.3", "--results", str(tmp_path / "sweep")])
     assert code == cli.Exit.IMPLAUSIBLE
     assert "1 no circulation" in capsys.readouterr().out

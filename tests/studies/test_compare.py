@@ -62,7 +62,7 @@ def test_a_swept_scenario_is_read_once_as_a_scenario_is(tmp_path):
 
     f = tmp_path / "bom.toml"
     f.write_bytes(b"\xef\xbb\xbf" + b'name = "x"\n[[stenosis]]\nvessel = "r_femoral"\narea_reduction_percent = 50\n')
-    result, sc = compare.sweep_scenario(Model.default(), f, [("stenosis.0.area_reduction_percent", [100.0])],
+    result, sc = compare.sweep_scenario(Model.default(), f, [("stenosis.r_femoral.area_reduction_percent", [100.0])],
                                         progress=False)
     assert sc.name == "x" and len(result.rows) == 1
     assert "'area_reduction_percent' out of range (value '100.0' %)" in result.rows[0]["error"]
