@@ -50,6 +50,7 @@ expect_refusal() {  # expect_refusal MESSAGE COMMAND...: exit 2 with MESSAGE on 
 }
 if ! "$WORK/venv/bin/python" -c "import pyarrow" 2> /dev/null; then
     expect_refusal "pip install 'hemospice[studies]'" cohort healthy_adults
+    echo "check-install: cohort without the studies extra refused before any work (exit 2, the pip line)"
 fi
 expect_refusal "is repository maintenance" validate
 "$WORK/venv/bin/python" - <<'PY'

@@ -16,6 +16,7 @@ from generator.cli.commands import (
     cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_gallery, cmd_generate, cmd_netlists, cmd_physiology,
     cmd_plot, cmd_scenarios, cmd_sensitivity, cmd_simulate, cmd_summarise, cmd_sweep, cmd_validate, cmd_verify,
 )
+from generator.model import parameter_paths
 from generator.model.model import MODELS
 from generator.run import engines
 
@@ -164,14 +165,16 @@ def _comparison_and_results_commands(sub) -> None:
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_compare)
 
-    p = sub.add_parser("sweep", help="run a scenario over a grid of one or two parameters, in parallel")
+    p = sub.add_parser("sweep", help="run a scenario over a grid of one or two parameters, in parallel",
+                       epilog="parameter paths (one grammar with hs.sweep and cohort files; "
+                              "generator/model/parameter_paths.py): " + ", ".join(parameter_paths.FORMS))
     p.add_argument("scenario", help=SCENARIO_HELP)
     p.add_argument("--parameter", required=True,
                    help="a parameter path (generator/model/parameter_paths.py), e.g. "
                         "stenosis.r_int_carotid.area_reduction_percent: a number of the scenario's changes, or any "
                         "model parameter on top of them (heart_rate_hz, vessel.thoracic_aorta.youngs_modulus_mpa)")
     p.add_argument("--values", required=True, type=number_list, help="comma-separated values")
-    p.add_argument("--parameter2", help="a second key path (two-parameter grid)")
+    p.add_argument("--parameter2", help="a second parameter path (two-parameter grid)")
     p.add_argument("--values2", type=number_list, help="its comma-separated values")
     add_model_arguments(p)
     p.add_argument("--results", type=Path, help="output folder (default: results/sweep/<scenario>)")
