@@ -58,6 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
+from generator import extras
 from generator.errors import HemospiceError, InputError, Problem
 from generator.io.files import publish
 from generator.model import provenance
@@ -268,6 +269,8 @@ class CohortResult:
         return [r for r in self.rows if r["error"]]
 
     def to_dataframe(self):
+        """The rows as a pandas DataFrame (``pip install 'hemospice[pandas]'``: MissingExtra without it)."""
+        extras.require(["pandas"], "CohortResult.to_dataframe")
         import pandas as pd
 
         return pd.DataFrame(self.rows)

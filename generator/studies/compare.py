@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence, Sized
 
+from generator import extras
 from generator.errors import HemospiceError, InputError, Problem, suggest
 from generator.io import tomlfile
 from generator.io.files import atomic_write_text, publish
@@ -300,10 +301,9 @@ class Sweep:
 
     def to_dataframe(self):
         """The rows as a pandas DataFrame (needs pandas: ``pip install 'hemospice[pandas]'``)."""
-        try:
-            import pandas as pd
-        except ImportError:
-            raise HemospiceError("to_dataframe needs pandas: pip install 'hemospice[pandas]'") from None
+        extras.require(["pandas"], "Sweep.to_dataframe")  # MissingExtra naming the pip line
+        import pandas as pd
+
         return pd.DataFrame(self.rows)
 
     def save(self, folder: Path | str, title: str = "") -> Path:

@@ -218,3 +218,15 @@ def test_maintenance_is_refused_from_an_installed_package(argv, tmp_path, monkey
            "repository maintenance: it rewrites a source checkout's docs/, data/ and netlists/, and this hemospice " \
            "is an installed package without one" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_library_names_the_pandas_line_the_same_way(monkeypatch):
+    from generator.studies.cohort import CohortResult
+    from generator.studies.compare import Sweep
+
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(extras.MissingExtra, match=r"^Sweep.to_dataframe needs pandas \(DataFrames\), which is not "
+                                                  r"installed: pip install 'hemospice\[pandas\]'$"):
+        Sweep(("x",), [{"x": 1.0}], 0.0, 1).to_dataframe()
+    with pytest.raises(extras.MissingExtra, match=r"^CohortResult.to_dataframe needs pandas"):
+        CohortResult(None, [{"x": 1.0}], None, 0.0, "local").to_dataframe()
