@@ -62,9 +62,13 @@ def looks_like_path(text: str | os.PathLike) -> bool:
 
 def find(text: str | os.PathLike, kind: str = "scenario") -> Path:
     """The file ``text`` names: a path as given, or the shipped file of ``kind`` by its name."""
-    if looks_like_path(text):
-        return Path(text)
     shipped = {s.name: s.path for s in catalog((kind,))}
+    if looks_like_path(text):
+        path = Path(text)
+        if not path.exists() and path.suffix == ".toml" and path.stem in shipped:  # scenarios/x.toml, installed
+            raise InputError([Problem(str(path), f"no such file; a {kind} of that name is shipped: give its name, "
+                                      f"{path.stem!r} ('hemospice scenarios' lists them)", value=str(path))])
+        return path
     name = os.fspath(text)
     if name in shipped:
         return shipped[name]

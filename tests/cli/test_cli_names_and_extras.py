@@ -70,6 +70,10 @@ def test_an_unknown_name_lists_the_shipped_ones_with_the_closest(tmp_path, monke
     assert cli.main(["cohort", "healthy_adult"]) == cli.Exit.BAD_INPUT
     assert "no such shipped cohort (did you mean 'healthy_adults'?)" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+    # the old README's form, from a folder without scenarios/ (an installed package): the name it means
+    assert cli.main(["compare", "scenarios/carotid_stenosis_70.toml"]) == cli.Exit.BAD_INPUT
+    assert ("scenarios/carotid_stenosis_70.toml: no such file; a scenario of that name is shipped: give its name, "
+            "'carotid_stenosis_70'") in capsys.readouterr().err
 
 
 def test_shipped_files_are_found_where_an_installed_package_keeps_them(tmp_path, monkeypatch):
