@@ -10,15 +10,14 @@ from functools import lru_cache
 from html import escape
 from pathlib import Path
 
-from generator import resources
-from generator.errors import HemospiceError, InputError, Problem
+from generator import extras, resources
+from generator.errors import InputError, Problem
 from generator.io.csvschema import Column, read_table
 from generator.model import variants
 from generator.model.tables.targets import load_targets
 from generator.results import metrics
 from generator.simulation import plausibility
 
-PANDAS_HINT = "pip install 'hemospice[pandas]'"
 
 # the key numbers of a solution's HTML view: (label, summary key, unit, only where the model has a band for it)
 KEY_NUMBERS = (
@@ -45,11 +44,10 @@ BAND_COLUMNS = (Column("target", "str"), Column("low"), Column("high"), Column("
 
 
 def require_pandas(what: str):
-    """pandas, or a HemospiceError naming the extra that installs it."""
-    try:
-        import pandas as pd
-    except ImportError:
-        raise HemospiceError(f"{what} needs pandas: {PANDAS_HINT}") from None
+    """pandas, or ``extras.MissingExtra`` naming the pip line of the extra that installs it."""
+    extras.require(["pandas"], what)
+    import pandas as pd
+
     return pd
 
 

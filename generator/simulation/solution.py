@@ -205,10 +205,7 @@ class Solution:
         """The waveforms as a pandas DataFrame indexed by ``time_s``: columns
         ``<site>.pressure_mmhg`` for every vessel and block, ``<vessel or valve>.flow_ml_s``,
         ``<chamber>.volume_ml``. Needs pandas (``pip install 'hemospice[pandas]'``)."""
-        try:
-            import pandas as pd
-        except ImportError:
-            raise HemospiceError("to_dataframe needs pandas: pip install 'hemospice[pandas]'") from None
+        pd = display.require_pandas("Solution.to_dataframe")
         w = self._window(beats)
         columns = {}
         for site, node in self.layout.vessel_node.items():

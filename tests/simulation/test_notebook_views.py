@@ -132,10 +132,12 @@ def test_a_sweep_frame_keeps_a_failed_point_numeric():
 def test_without_pandas_the_tables_name_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas then raises ImportError
     s = Sweep(("heart_rate_hz",), [{"heart_rate_hz": 1.2, "error": ""}], 1.0, 1)
-    with pytest.raises(HemospiceError, match=r"Sweep.to_dataframe needs pandas: pip install 'hemospice\[pandas\]'"):
+    with pytest.raises(HemospiceError, match=r"Sweep.to_dataframe needs pandas \(DataFrames\), which is not installed: "
+                                              r"pip install 'hemospice\[pandas\]'"):
         s.to_dataframe()
     assert s._repr_html_() is None  # a notebook then shows the one-line repr
-    with pytest.raises(HemospiceError, match=r"Comparison.to_dataframe needs pandas: pip install 'hemospice\[pandas\]'"):
+    with pytest.raises(HemospiceError, match=r"Comparison.to_dataframe needs pandas \(DataFrames\), which is not installed: "
+                                              r"pip install 'hemospice\[pandas\]'"):
         display.comparison_dataframe([], [])
 
 
