@@ -348,3 +348,20 @@ def cmd_elements(args: argparse.Namespace) -> int:
     atomic_write_text(out, compartments.element_table_csv(model))
     print(f"wrote {out} ({model.convention} convention, {len(compartments.element_rows(model))} compartments)")
     return Exit.DONE
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    """The model in another tool's format (``generator.formats``): svZeroDSolver's JSON configuration,
+    its inflow from a simulation of the model; to ``-o FILE`` or standard output."""
+    from generator.formats import svzerod
+
+    model = model_from_args(args)
+    if args.output is not None:
+        guard_file(args, args.output, svzerod.MARK, "an svZeroDSolver file", model_inputs(model, args.vessels, args.topology))
+    text = svzerod.dumps(svzerod.export(model))
+    if args.output is None:
+        sys.stdout.write(text)
+        return Exit.DONE
+    atomic_write_text(args.output, text)
+    print(f"wrote {args.output} (svZeroDSolver configuration, cgs units; approximations under 'hemospice')")
+    return Exit.DONE

@@ -13,7 +13,7 @@ from generator.cli.arguments import (
     DOCS_DIR, number_list, RESULTS_DIR, timeout_seconds,
 )
 from generator.cli.commands import (
-    cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_gallery, cmd_generate, cmd_netlists, cmd_physiology,
+    cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_export, cmd_gallery, cmd_generate, cmd_netlists, cmd_physiology,
     cmd_plot, cmd_sensitivity, cmd_simulate, cmd_summarise, cmd_sweep, cmd_validate, cmd_verify,
 )
 from generator.model.model import MODELS
@@ -40,6 +40,13 @@ def _model_commands(sub) -> None:
     p.add_argument("-o", "--output", type=Path, help="output CSV (default: results/elements.csv)")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_elements)
+
+    p = sub.add_parser("export", help="write the model for another tool: svZeroDSolver (docs/svzerod.md)")
+    add_model_arguments(p)
+    p.add_argument("--format", required=True, choices=("svzerod",), help="svzerod: svZeroDSolver's JSON configuration")
+    p.add_argument("-o", "--output", type=Path, help="output file (default: standard output)")
+    add_overwrite_argument(p)
+    p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("generate", help="write the SPICE netlist of the model")
     add_model_arguments(p)

@@ -38,6 +38,18 @@ KG_PER_G = 1e-3
 MICROFARAD_PER_FARAD = 1e6
 MS_PER_S = 1e3
 CM_PER_M = 100.0
+DYN_PER_CM2_PER_PA = 10.0  # 1 Pa = 1 N/m^2 = 1e5 dyn / 1e4 cm^2
+
+# --- SI to cgs (svZeroDSolver's files, as SimVascular writes them: dyn/cm^2, cm^3/s, g/cm^3) ---
+CM3_PER_M3 = 1e6
+CGS_PER_SI = {
+    "pressure": DYN_PER_CM2_PER_PA,                                  # Pa -> dyn/cm^2
+    "flow": CM3_PER_M3,                                              # m^3/s -> cm^3/s
+    "resistance": DYN_PER_CM2_PER_PA / CM3_PER_M3,                   # Pa s/m^3 -> dyn s/cm^5
+    "inertance": DYN_PER_CM2_PER_PA / CM3_PER_M3,                    # Pa s^2/m^3 -> dyn s^2/cm^5
+    "compliance": CM3_PER_M3 / DYN_PER_CM2_PER_PA,                   # m^3/Pa -> cm^5/dyn
+    "stenosis_coefficient": DYN_PER_CM2_PER_PA / CM3_PER_M3 ** 2,    # Pa s^2/m^6 -> dyn s^2/cm^8
+}
 
 # --- the paper's base mapping ----------------------------------------------
 VOLT_PER_MMHG = 1.0

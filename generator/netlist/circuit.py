@@ -23,7 +23,7 @@ from generator.errors import CircuitError
 
 GROUND = "0"
 IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-KINDS = {"R": 2, "L": 2, "C": 2, "D": 2, "X": 2, "V": 2, "B": 2}
+KINDS = {"R": 2, "L": 2, "C": 2, "D": 2, "X": 2, "V": 2, "B": 2, "I": 2}  # I: a PWL current source (open_tree)
 # A behavioural source's expression: V= or I= then numbers, node voltages v(node), source
 # currents i(V_name), the variable time and the functions below; nothing else reaches a deck.
 B_EXPRESSION = re.compile(r"^[VI]=[-+*/(). 0-9eEa-zA-Z_,]+$")
@@ -116,10 +116,12 @@ def check(circuit: Circuit) -> None:
         if e.kind in "RLC":
             if e.value is None or not math.isfinite(e.value) or e.value <= 0:
                 problems.append(f"element {e.name}: value {e.value!r} must be positive and finite")
-        if e.kind == "V":
+        if e.kind in "VI":
             values = [e.value] if e.pwl is None else [v for _, v in e.pwl] + [t for t, _ in e.pwl]
             if any(v is None or not math.isfinite(v) for v in values):
                 problems.append(f"element {e.name}: source values must be finite")
+        if e.kind == "I" and not e.pwl:
+            problems.append(f"element {e.name}: a current source needs its PWL points")
         if e.kind == "B" and (not e.expr or not B_EXPRESSION.match(e.expr)):
             problems.append(f"element {e.name}: a behavioural source needs an expression V=... or I=...")
         if e.kind in "DX" and not e.model:

@@ -71,7 +71,7 @@ def element_card(e: Element) -> list[str]:
         return [f"{e.name} {a} {b} {e.expr}"]
     if e.kind == "V" and e.pwl is None:
         return [f"{e.name} {a} {b} DC {number(e.value or 0.0)}"]
-    if e.kind == "V":
+    if e.kind in "VI" and e.pwl is not None:
         pairs = [f"{number(t)} {number(v)}" for t, v in e.pwl]
         lines = [f"{e.name} {a} {b} PWL("]
         for i in range(0, len(pairs), PWL_PAIRS_PER_LINE):

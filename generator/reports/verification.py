@@ -28,6 +28,7 @@ from generator.model.model import Model
 from generator.model.options import Experiment, Options
 from generator.netlist import compartments
 from generator.netlist.circuit import check
+from generator.reports import verification_svzerod
 from generator.reports.verification_checks import (  # noqa: F401 (named here too)
     ANALYTIC_TOL, Check, conservation, exact_line_impedance, FREQUENCIES_HZ, gnucap_comparison,
     GNUCAP_EXPLAIN_MMHG, GNUCAP_SITES, impedance_by_recursion, IMPEDANCE_TOL, input_impedance, KCL_TOL,
@@ -231,6 +232,7 @@ def _model_study_lines(ds, with_model_study) -> list[str]:
                   "the model change that study points to.", ""]
     if with_model_study:
         lines += physiological_convergence_lines(physiological_convergence())
+        lines += verification_svzerod.lines()
     return lines
 
 

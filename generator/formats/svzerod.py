@@ -1,0 +1,166 @@
+"""svZeroDSolver's configuration (SimVascular's open 0D solver, ``pip install svzerod``): the export.
+
+The open-loop tree of a model (``generator.netlist.open_tree``: its compartments, its beds as
+RCR outlets, the aortic-valve flow of a hemospice solution as the inflow) as svZeroDSolver's JSON
+configuration, in cgs units as SimVascular writes them (dyn/cm^2, cm^3/s, dyn s/cm^5, dyn s^2/cm^5,
+cm^5/dyn, dyn s^2/cm^8; svZeroDSolver itself is unit-agnostic). The mapping (docs/svzerod.md):
+
+* a compartment -> a ``BloodVessel`` (``R_poiseuille``, ``C``, ``L``, ``stenosis_coefficient``);
+* a node of the tree where segments meet -> a ``NORMAL_JUNCTION`` (equal pressures, flows summed);
+* a bed (the paper model: its arteriole node) -> an ``RCR`` boundary condition (``Rp``, ``C``, ``Rd``,
+  ``Pd``) on the outlet of its vessel's segment, or of a zero vessel (R = C = L = 0) at a node where it
+  branches off or where several vessels end;
+* the inflow -> a ``FLOW`` boundary condition (``Q``, ``t`` over one beat) at the root.
+
+What hemospice has and svZeroDSolver cannot express is listed in the file under
+``hemospice.approximations``. The text is deterministic: sorted keys, every number to 10
+significant digits (``generator.io.files.number``).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from generator._version import __version__
+from generator.errors import InputError, Problem
+from generator.io.files import number
+from generator.model import units
+from generator.model.model import Model
+from generator.netlist import open_tree
+from generator.simulation.solution import Solution, simulate
+
+FORMAT = "svzerod"
+INFLOW_POINTS = 500  # samples of the inflow over one beat (the paper model's step)
+UNITS = {"pressure": "dyn/cm^2", "flow": "cm^3/s", "resistance": "dyn s/cm^5", "inertance": "dyn s^2/cm^5",
+         "compliance": "cm^5/dyn", "stenosis_coefficient": "dyn s^2/cm^8", "time": "s"}
+DEFAULT_BEATS = 10
+DEFAULT_STEPS_PER_BEAT = 1000
+
+
+def cgs(kind: str, value_si: float) -> float:
+    """A value in cgs, rounded to the file's 10 significant digits."""
+    return float(number(value_si * units.CGS_PER_SI[kind]))
+
+
+def venous_site(model: Model) -> str:
+    """Where the outlets drain in the closed loop: the venules (beds), else the capillaries' outlet."""
+    return "venules" if model.data.beds else "capillaries"
+
+
+def tree_of(model: Model, solution: Solution | None = None, points: int = INFLOW_POINTS) -> open_tree.OpenTree:
+    """The open-loop tree of ``model`` with its inflow and outlet pressure from ``solution`` (simulated
+    when None): the aortic-valve flow over the last beat, the mean venous pressure."""
+    sol = solution if solution is not None else simulate(model)
+    q_m3_s = sol.flow_ml_s("aortic") * units.M3_PER_ML
+    t, q = open_tree.periodic_inflow(sol.time_s, q_m3_s, sol.period_s, points)
+    pd = units.mmhg_to_pa(float(np.mean(sol.pressure_mmhg(venous_site(model)))))
+    return open_tree.build(model, t, q, pd)
+
+
+def _vessel(vid: int, s: open_tree.Segment, bcs: dict[str, str]) -> dict:
+    values = {"R_poiseuille": cgs("resistance", s.r), "C": cgs("compliance", s.c), "L": cgs("inertance", s.l),
+              "stenosis_coefficient": cgs("stenosis_coefficient", s.s)}
+    out = {"vessel_id": vid, "vessel_name": s.name, "vessel_length": 1.0, "zero_d_element_type": "BloodVessel",
+           "zero_d_element_values": values}
+    if bcs:
+        out["boundary_conditions"] = bcs
+    return out
+
+
+def _zero(vid: int, name: str, bcs: dict[str, str]) -> dict:
+    return _vessel(vid, open_tree.Segment(name, "", "", "", 0.0, 0.0, 0.0), bcs)
+
+
+def _network(tree: open_tree.OpenTree) -> tuple[list[dict], list[dict]]:
+    """Vessels (segments, then the zero vessels that carry an outlet or the inflow) and junctions."""
+    into: dict[str, list[int]] = {}
+    out_of: dict[str, list[int]] = {}
+    for i, s in enumerate(tree.segments):
+        into.setdefault(s.outlet, []).append(i)
+        out_of.setdefault(s.inlet, []).append(i)
+    at_node: dict[str, list[open_tree.Outlet]] = {}
+    for o in tree.outlets:
+        at_node.setdefault(o.node, []).append(o)
+    bcs: dict[int, dict[str, str]] = {}
+    vessels_extra: list[tuple[str, dict[str, str]]] = []
+    if len(out_of.get(tree.root, [])) == 1:
+        bcs[out_of[tree.root][0]] = {"inlet": "INFLOW"}
+    else:
+        vessels_extra.append((f"{tree.root}_inflow", {"inlet": "INFLOW"}))
+    for node, outs in at_node.items():
+        if len(outs) == 1 and len(into.get(node, [])) == 1 and not out_of.get(node):
+            bcs.setdefault(into[node][0], {})["outlet"] = outs[0].name
+        else:
+            vessels_extra += [(f"{o.name}_carrier", {"outlet": o.name}) for o in outs]
+    vessels = [_vessel(i, s, bcs.get(i, {})) for i, s in enumerate(tree.segments)]
+    extra_id = {}
+    for name, bc in vessels_extra:
+        extra_id[name] = len(vessels)
+        vessels.append(_zero(len(vessels), name, bc))
+    junctions = []
+    nodes = list(dict.fromkeys([s.inlet for s in tree.segments] + [s.outlet for s in tree.segments]))
+    for node in nodes:
+        inlets = list(into.get(node, []))
+        outlets = list(out_of.get(node, []))
+        if node == tree.root and f"{tree.root}_inflow" in extra_id:
+            inlets.append(extra_id[f"{tree.root}_inflow"])
+        outlets += [extra_id[f"{o.name}_carrier"] for o in at_node.get(node, []) if f"{o.name}_carrier" in extra_id]
+        if inlets and outlets:
+            junctions.append({"junction_name": f"J_{node}", "junction_type": "NORMAL_JUNCTION",
+                              "inlet_vessels": inlets, "outlet_vessels": outlets})
+    return vessels, junctions
+
+
+def to_config(tree: open_tree.OpenTree, steps_per_beat: int = DEFAULT_STEPS_PER_BEAT,
+              beats: int = DEFAULT_BEATS) -> dict:
+    """svZeroDSolver's configuration of the open-loop tree: ``beats`` beats from rest (every
+    pressure and flow 0, as hemospice's open-loop deck starts), ``steps_per_beat`` time steps a beat,
+    the last beat written."""
+    vessels, junctions = _network(tree)
+    bcs = [{"bc_name": "INFLOW", "bc_type": "FLOW",
+            "bc_values": {"Q": [cgs("flow", q) for q in tree.inflow_m3_s], "t": [float(number(t)) for t in tree.inflow_time_s]}}]
+    bcs += [{"bc_name": o.name, "bc_type": "RCR",
+             "bc_values": {"Rp": cgs("resistance", o.rp), "C": cgs("compliance", o.c), "Rd": cgs("resistance", o.rd),
+                           "Pd": cgs("pressure", o.pd)}} for o in tree.outlets]
+    return {
+        "hemospice": {"model": tree.model_name, "version": __version__, "units": UNITS,
+                      "units_note": "cgs, as SimVascular writes svZeroDSolver files (svZeroDSolver is unit-agnostic)",
+                      "approximations": list(tree.approximations),
+                      "periodic": "the inflow is one beat; svZeroDSolver repeats it (its cardiac cycle = the last t)"},
+        "simulation_parameters": {"number_of_cardiac_cycles": beats, "number_of_time_pts_per_cardiac_cycle":
+                                  steps_per_beat + 1, "output_all_cycles": False, "steady_initial": False},
+        "boundary_conditions": bcs, "junctions": junctions, "vessels": vessels}
+
+
+def export(model: Model, solution: Solution | None = None, steps_per_beat: int = DEFAULT_STEPS_PER_BEAT,
+           beats: int = DEFAULT_BEATS) -> dict:
+    """``model`` as svZeroDSolver's configuration (``to_config`` of ``tree_of``)."""
+    if not isinstance(model, Model):
+        raise InputError([Problem("export", "expects a generator.Model (for example Model.default())",
+                                  value=type(model).__name__)])
+    return to_config(tree_of(model, solution), steps_per_beat, beats)
+
+
+MARK = '{"hemospice": '  # the file's first line starts so (what --overwrite guards)
+
+
+def dumps(config: dict) -> str:
+    """The file's text: the ``hemospice`` metadata on the first line, then the rest with sorted keys
+    and a two-space indent, a final newline (byte-identical for one config)."""
+    meta = json.dumps(config["hemospice"], sort_keys=True, allow_nan=False)
+    rest = json.dumps({k: v for k, v in config.items() if k != "hemospice"}, sort_keys=True, indent=2,
+                      allow_nan=False)
+    return f"{MARK}{meta},{rest[1:]}\n"
+
+
+def run(config: dict):
+    """svZeroDSolver's result of ``config`` (its DataFrame: name, time, flow_in, flow_out, pressure_in,
+    pressure_out); an InputError when the ``svzerod`` package is missing."""
+    try:
+        import svzerod
+    except ImportError:
+        raise InputError([Problem("svzerod", "svZeroDSolver's Python package is not installed",
+                                  allowed="pip install svzerod (or 'hemospice[test]')")]) from None
+    return svzerod.simulate({k: v for k, v in config.items() if k != "hemospice"})

@@ -1,0 +1,236 @@
+"""The open-loop arterial tree: the model's vessels fed by a given flow at the root and drained by
+three-element Windkessel (RCR) outlets, as data and as a SPICE circuit.
+
+It is the network the svZeroDSolver export writes (``generator.formats.svzerod``) and the one
+hemospice's own ngspice run of the side-by-side check solves, so both solvers get one network:
+
+    inlet ──R──[S |Q| Q]──┬──L── outlet        one segment a vessel compartment (svZeroDSolver's
+                          ┴ C                  ``BloodVessel``: C between R and L)
+                          ⏚
+    node ──Rp──┬──Rd── Pd                      one outlet (svZeroDSolver's ``RCR``)
+               ┴ C
+               ⏚
+
+Equations of a segment: P_in - P_c = (R + S |Q_in|) Q_in, C dP_c/dt = Q_in - Q_out,
+P_c - P_out = L dQ_out/dt. What the closed-loop model has beyond this, and what stands for it here
+(``APPROXIMATIONS``): each compartment keeps its R, L and C, with C between R and L instead of at
+the compartment's outlet (the paper model's L-sections) or split in halves at both ends (the
+physiological model's pi-sections); walls are elastic (no Kelvin-Voigt resistor); Womersley's
+viscous ladder is replaced by the compartment's Poiseuille R and Womersley inertance; the heart and
+its diode valves by the aortic-valve flow of a hemospice solution; the veins, the right heart and
+the lungs by a constant outlet pressure Pd (the solution's mean venous pressure). A stenosis keeps
+its Young-Tsai coefficient S on the first compartment of its vessel. The paper model's shared
+arteriole node becomes one RCR outlet: Rp = 0, C = the arterioles' C, Rd = the arterioles' and
+capillaries' R.
+
+Values are SI (Pa, m^3/s, Pa s/m^3, Pa s^2/m^3, m^3/Pa, Pa s^2/m^6). A paper-convention model's
+inductances are taken as its deck simulates them (Table 1's label: 1e-9 of formula (2)'s).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from generator.io.files import number
+from generator.model import units
+from generator.model.model import Model
+from generator.model.options import Experiment
+from generator.model.variants import ROOT_NODE, TERMINAL_NODE
+from generator.netlist import compartments
+from generator.netlist.blocks import base, bed as bed_block
+from generator.netlist.blocks.vessel import young_tsai_coefficient
+from generator.netlist.circuit import GROUND, Circuit, Element, Section
+
+APPROXIMATIONS = {
+    "compartment_layout": "each compartment's R, L, C kept; C between R and L (svZeroDSolver's BloodVessel) "
+                          "instead of at the compartment's outlet (L-sections) or halved at both ends (pi-sections)",
+    "elastic_walls": "walls without damping: the Kelvin-Voigt resistor in series with each C is left out",
+    "womersley_viscous_loss": "Womersley's viscous R || L ladder left out: the compartment's Poiseuille R and "
+                              "Womersley inertance at the heart rate",
+    "open_loop": "the heart, its diode valves, the veins, the right heart and the lungs left out: the inflow is "
+                 "the aortic-valve flow of one hemospice beat, periodic; each outlet drains to a constant "
+                 "pressure Pd, the solution's mean venous pressure",
+    "behavioural_sources": "the heart's behavioural sources (elastance ventricles) are not exported; "
+                           "a stenosis's Young-Tsai loss is svZeroDSolver's stenosis coefficient",
+    "shared_periphery": "the paper model's terminal vessels all end on the arteriole node: one RCR outlet there "
+                        "(Rp = 0, C = the arterioles' C, Rd = arterioles' + capillaries' R; the capillaries' "
+                        "venous C left out)",
+}
+CONSISTENT = units.convention("consistent")
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One compartment of a vessel, between two nodes of the tree (SI)."""
+
+    name: str
+    vessel: str
+    inlet: str
+    outlet: str
+    r: float
+    c: float
+    l: float
+    s: float = 0.0  # stenosis coefficient: Delta P = s |Q| Q
+
+
+@dataclass(frozen=True)
+class Outlet:
+    """A three-element Windkessel at a node, draining to the pressure ``pd`` (SI)."""
+
+    name: str
+    node: str
+    rp: float
+    c: float
+    rd: float
+    pd: float
+
+
+@dataclass(frozen=True)
+class OpenTree:
+    """The open-loop tree: segments (parents before children), outlets, and the inflow at ``root``
+    over one beat (``inflow_time_s`` from 0 to the period, the last flow equal to the first)."""
+
+    model_name: str
+    root: str
+    segments: tuple[Segment, ...]
+    outlets: tuple[Outlet, ...]
+    inflow_time_s: tuple[float, ...]
+    inflow_m3_s: tuple[float, ...]
+    approximations: tuple[str, ...]
+
+    @property
+    def period_s(self) -> float:
+        return self.inflow_time_s[-1] - self.inflow_time_s[0]
+
+    def first_segment(self, vessel: str) -> Segment:
+        return next(s for s in self.segments if s.vessel == vessel)
+
+
+def periodic_inflow(time_s, flow_m3_s, period_s: float, points: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """``points`` + 1 equally spaced samples over one beat of a periodic flow (linear interpolation
+    of the samples given, which lie in [0, period)); the last equals the first."""
+    t = np.asarray(time_s, dtype=float) - float(time_s[0])
+    q = np.asarray(flow_m3_s, dtype=float)
+    grid = np.linspace(0.0, period_s, points + 1)
+    values = np.interp(grid, t, q, period=period_s)
+    values[-1] = values[0]
+    return tuple(float(x) for x in grid), tuple(float(x) for x in values)
+
+
+def _vessel_segments(model: Model) -> list[Segment]:
+    ds = model.data
+    conv = units.convention(model.options.convention)
+    losses = model.variant.wave_vessels
+    out: list[Segment] = []
+    for v in _tree_order(model):
+        n = compartments.count(model, v.name)
+        inlet = ROOT_NODE if v.parent is None else f"{v.parent}_out"
+        outlet = _outlet_node(model, v.name)
+        s = young_tsai_coefficient(v, ds) if losses else 0.0
+        for k, part in enumerate(compartments.parts(model, v, n), start=1):
+            b = outlet if k == n else f"{v.name}_{k}"
+            # the inductance as the deck simulates it (the paper convention's label)
+            l_si = conv.henry(part.l_pa_s2_per_m3) / CONSISTENT.henry_per_si
+            out.append(Segment(f"{v.name}_{k}", v.name, inlet, b, part.r_pa_s_per_m3, part.c_m3_per_pa, l_si,
+                               s if k == 1 else 0.0))
+            inlet = b
+    return out
+
+
+def _outlet_node(model: Model, vessel: str) -> str:
+    """A vessel's outlet node: the shared arteriole node for a terminal vessel of a tree without beds."""
+    return TERMINAL_NODE if not model.data.beds and model.data.is_terminal(vessel) else f"{vessel}_out"
+
+
+def _tree_order(model: Model) -> list:
+    ds = model.data
+    order = [v for v in ds.vessels if v.parent is None]
+    for v in order:
+        order.extend(ds.vessel(c) for c in ds.children(v.name))
+    return order
+
+
+def _bed_outlets(model: Model, pd_pa: float) -> list[Outlet]:
+    """The model's Windkessel beds as RCR outlets, R1, C, R2 as its deck has them (``blocks.bed``)."""
+    conv = units.convention(model.options.convention)
+    ctx = base.Context(model, Experiment(), conv, {}, model.period_s)
+    out = []
+    for b in model.data.beds:
+        _, _, node = bed_block.attachment(ctx, b)
+        section = bed_block.bed_section(ctx, b, "venules", base.Built())
+        value = {e.name: e.value for e in section.elements}
+        out.append(Outlet(b.name, node, value[f"R_{b.name}_1"] / conv.ohm_per_si, value[f"C_{b.name}"] / conv.farad_per_si,
+                          value[f"R_{b.name}_2"] / conv.ohm_per_si, pd_pa))
+    return out
+
+
+def _periphery_outlet(model: Model, pd_pa: float) -> Outlet:
+    """The paper model's arterioles and capillaries as one RCR at the shared arteriole node."""
+    blocks = model.data.blocks
+    return Outlet("periphery", TERMINAL_NODE, 0.0, blocks["arterioles"].c_m3_per_pa,
+                  blocks["arterioles"].r_pa_s_per_m3 + blocks["capillaries"].r_pa_s_per_m3, pd_pa)
+
+
+def build(model: Model, inflow_time_s, inflow_m3_s, venous_pa: float) -> OpenTree:
+    """The open-loop tree of ``model``: its compartments, its beds (or the paper model's periphery)
+    as RCR outlets draining to ``venous_pa``, the inflow given (one beat, periodic)."""
+    outlets = _bed_outlets(model, venous_pa) if model.data.beds else [_periphery_outlet(model, venous_pa)]
+    notes = ["compartment_layout", "open_loop", "behavioural_sources"]
+    if model.variant.wave_vessels:
+        notes[1:1] = ["elastic_walls", "womersley_viscous_loss"]
+    else:
+        notes.append("shared_periphery")
+    return OpenTree(model.variant.name, ROOT_NODE, tuple(_vessel_segments(model)), tuple(outlets),
+                    tuple(float(t) for t in inflow_time_s), tuple(float(q) for q in inflow_m3_s),
+                    tuple(f"{key}: {APPROXIMATIONS[key]}" for key in notes))
+
+
+def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
+    """The open-loop tree as a SPICE circuit (consistent convention: 1 V = 1 mmHg, 1 kOhm = 1 Pa s/ml),
+    started from rest (every C and L at 0) and run ``beats`` beats with the step period/steps_per_beat
+    as its largest step. A segment's inflow is (v(inlet) - v(after_r(segment))) / R."""
+    conv, sections = CONSISTENT, []
+    period = tree.period_s
+    points = [(k * period + t, q * conv.amp_per_si) for k in range(beats)
+              for t, q in zip(tree.inflow_time_s[:-1] if k < beats - 1 else tree.inflow_time_s, tree.inflow_m3_s)]
+    sections.append(Section("inflow: the aortic-valve flow of one beat, repeated", [],
+                            [Element("I_inflow", (GROUND, tree.root), pwl=tuple(points))]))
+    for s in tree.segments:
+        sections.append(Section(f"segment {s.name}", [], segment_elements(s, conv)))
+    for o in tree.outlets:
+        sections.append(Section(f"outlet {o.name} (RCR)", [], outlet_elements(o, conv)))
+    step = period / steps_per_beat
+    return Circuit("* hemospice open-loop arterial tree (the svZeroDSolver export's network)",
+                   [f"model: {tree.model_name}; {len(tree.segments)} segments, {len(tree.outlets)} outlets"], [],
+                   sections, tran=(step, beats * period, step), uic=True,
+                   options=(("method", "gear"), ("reltol", "1e-6"), ("trtol", "1e7"), ("abstol", number(conv.amp(1e-7)))))
+
+
+def after_r(s: Segment) -> str:
+    """The node after a segment's R: its inflow is (v(inlet) - v(this)) / R."""
+    return f"{s.name}_r" if s.s > 0 else f"{s.name}_c"
+
+
+def segment_elements(s: Segment, conv: units.Convention) -> list[Element]:
+    """R, the stenosis loss (a B source of the current through R), C and L of one segment."""
+    r_node, c_node = after_r(s), f"{s.name}_c"
+    out = [Element(f"R_{s.name}", (s.inlet, r_node), conv.ohm(s.r))]
+    if s.s > 0:
+        k_v = conv.volt_per_pa * s.s / conv.amp_per_si ** 2
+        i = f"((v({s.inlet})-v({r_node}))/{number(conv.ohm(s.r))})"
+        out.append(Element(f"B_{s.name}_stenosis", (r_node, c_node), expr=f"V={number(k_v)}*abs({i})*{i}"))
+    out.append(Element(f"C_{s.name}", (c_node, GROUND), conv.farad(s.c)))
+    out.append(Element(f"L_{s.name}", (c_node, s.outlet), conv.henry(s.l)))
+    return out
+
+
+def outlet_elements(o: Outlet, conv: units.Convention) -> list[Element]:
+    """Rp (left out when 0), C and Rd of an outlet, draining into a DC source of Pd."""
+    wk, pd = f"{o.name}_wk", f"{o.name}_pd"
+    out = [Element(f"R_{o.name}_p", (o.node, wk), conv.ohm(o.rp))] if o.rp > 0 else []
+    wk = wk if o.rp > 0 else o.node
+    return out + [Element(f"C_{o.name}", (wk, GROUND), conv.farad(o.c)),
+                  Element(f"R_{o.name}_d", (wk, pd), conv.ohm(o.rd)),
+                  Element(f"V_{o.name}_pd", (pd, GROUND), value=conv.volt(o.pd))]

@@ -1,0 +1,77 @@
+"""docs/verification.md's section "Side by side with svZeroDSolver" (``generator.studies.side_by_side``):
+both models' open-loop trees in ngspice and in svZeroDSolver, each solver's step halved until it has
+converged, the agreement of the finest runs against the tolerance their convergence gives, and each
+solver's CPU time a beat at equal accuracy."""
+
+from __future__ import annotations
+
+from generator.formats import svzerod
+from generator.model.model import Model
+from generator.studies import side_by_side as sbs
+
+TITLE = "## Side by side with svZeroDSolver"
+START_STEPS = 500  # each ladder's coarsest steps a beat
+MAX_RUNS = 6  # 500 ... 16000 steps a beat
+
+
+def study(models: tuple[Model, ...] | None = None) -> list[sbs.SideBySide]:
+    models = models or (Model.default(), Model.physiological())
+    return [sbs.compare(svzerod.tree_of(m), {s: START_STEPS for s in sbs.SOLVERS}, sbs.BEATS, MAX_RUNS)
+            for m in models]
+
+
+def _unit(quantity: str) -> str:
+    return "mmHg" if quantity == "pressure_mmhg" else "ml/s"
+
+
+def agreement_lines(result: sbs.SideBySide) -> list[str]:
+    ng, sv = result.ladders["ngspice"], result.ladders["svzerod"]
+    agree, tol, span = result.agreement, result.tolerance, sbs.pulse(sv.finest)
+    lines = [f"**{result.model_name}** (finest runs: ngspice {ng.finest.steps_per_beat}, svZeroDSolver "
+             f"{sv.finest.steps_per_beat} steps a beat; converged: ngspice {'yes' if ng.converged() else 'NO'}, "
+             f"svZeroDSolver {'yes' if sv.converged() else 'NO'})", "",
+             "| site | quantity | pulse | largest difference | tolerance | last halving ngspice / svZeroDSolver | within |",
+             "|---|---|---|---|---|---|---|"]
+    for (site, q), d in agree.items():
+        lines.append(f"| {sbs.SITE_LABELS[site]} ({site}) | {q.split('_')[0]} ({_unit(q)}) | {span[(site, q)]:.4g} | "
+                     f"{d:.3g} | {tol[(site, q)]:.3g} | {ng.change[(site, q)]:.3g} / {sv.change[(site, q)]:.3g} | "
+                     f"{'yes' if d <= tol[(site, q)] else 'NO'} |")
+    return lines + [""]
+
+
+def timing_lines(results: list[sbs.SideBySide]) -> list[str]:
+    lines = ["| model | solver | steps a beat at equal accuracy | CPU s a beat there | ladder (steps a beat) | "
+             "CPU s a beat on the ladder |", "|---|---|---|---|---|---|"]
+    for r in results:
+        for solver in sbs.SOLVERS:
+            run, lad = r.equal_accuracy(solver), r.ladders[solver]
+            lines.append(f"| {r.model_name} | {solver} | {run.steps_per_beat} | {run.cpu_s_per_beat:.3f} | "
+                         + ", ".join(str(x.steps_per_beat) for x in lad.runs) + " | "
+                         + ", ".join(f"{x.cpu_s_per_beat:.3f}" for x in lad.runs) + " |")
+    return lines + [""]
+
+
+def lines(results: list[sbs.SideBySide] | None = None) -> list[str]:
+    """The section's lines, from a fresh study when ``results`` is None."""
+    results = results if results is not None else study()
+    out = [TITLE, "",
+           "`hemospice export --format svzerod` writes a model's open-loop arterial tree (docs/svzerod.md); here that",
+           "network runs in svZeroDSolver (`svzerod` package) and, as a SPICE deck of the same network",
+           "(`generator/netlist/open_tree.py`: the inflow a PWL current source at the root, the same RCR outlets,",
+           "walls without damping), in ngspice. The inflow is the aortic-valve flow of the model's own periodic",
+           f"beat; both start from rest and run {sbs.BEATS} beats; the last beat is compared at {sbs.GRID} points:",
+           "the pressure and the inflow at the inlet of each site's vessel.", "",
+           f"Tolerance, from convergence alone: each solver's step is halved from period/{START_STEPS} until a",
+           f"halving changes every waveform by less than {sbs.CONVERGED:g} of its pulse (its range over the beat).",
+           "Both integrators are second order (ngspice's gear-2 with its step held at period/steps: reltol 1e-6,",
+           "trtol 1e7; svZeroDSolver's generalized-alpha), so the finest run's own error is about a third of its",
+           "last halving's change d, and two solvers of one network differ by at most d_ngspice + d_svZeroDSolver;",
+           f"the tolerance is {sbs.MARGIN:g} x that, plus {sbs.FLOOR:g} of the pulse (the prescribed root inflow",
+           "agrees to rounding).", ""]
+    for r in results:
+        out += agreement_lines(r)
+    out += ["CPU time a beat at equal accuracy: each solver's coarsest run within the tolerance above of its own",
+            "finest run (ngspice: the child process's user + system time, the deck's parsing included;",
+            "svZeroDSolver: this process's time in `svzerod.simulate`, its result table included). Measured on",
+            "this project's shared 2-core machine: the numbers vary by about half from run to run.", ""]
+    return out + timing_lines(results)

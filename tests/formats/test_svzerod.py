@@ -1,0 +1,146 @@
+"""svZeroDSolver export (generator/formats/svzerod.py) of the open-loop tree (generator/netlist/open_tree.py):
+values by hand in cgs, the network's structure, determinism. No simulator: a synthetic inflow."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from generator.formats import svzerod
+from generator.model import units
+from generator.model.model import Model
+from generator.netlist import compartments, open_tree
+from generator.netlist.circuit import check
+
+PERIOD = 0.8203445447087776
+PD_MMHG = 5.0
+
+
+def synthetic_tree(model: Model) -> open_tree.OpenTree:
+    t = np.linspace(0.0, PERIOD, 101)
+    q_ml_s = 100.0 + 300.0 * np.maximum(np.sin(2 * np.pi * t / PERIOD), 0.0)
+    t, q = open_tree.periodic_inflow(t[:-1], q_ml_s[:-1] * units.M3_PER_ML, PERIOD, 100)
+    return open_tree.build(model, t, q, units.mmhg_to_pa(PD_MMHG))
+
+
+@pytest.fixture(scope="module")
+def paper():
+    model = Model.default()
+    return model, svzerod.to_config(synthetic_tree(model))
+
+
+@pytest.fixture(scope="module")
+def physiological():
+    model = Model.physiological()
+    return model, svzerod.to_config(synthetic_tree(model))
+
+
+def vessel(config, name):
+    return next(v for v in config["vessels"] if v["vessel_name"] == name)
+
+
+def bc(config, name):
+    return next(b for b in config["boundary_conditions"] if b["bc_name"] == name)
+
+
+def test_units_are_cgs_by_hand():
+    # 1 Pa s/ml = 10 dyn/cm^2 per cm^3/s; 1 ml/Pa = 0.1 cm^5/dyn; 1 mmHg = 1333.22 dyn/cm^2
+    assert svzerod.cgs("resistance", units.resistance_pa_s_per_ml_to_si(1.0)) == pytest.approx(10.0)
+    assert svzerod.cgs("inertance", units.inertance_pa_s2_per_ml_to_si(1.0)) == pytest.approx(10.0)
+    assert svzerod.cgs("compliance", units.compliance_ml_per_pa_to_si(1.0)) == pytest.approx(0.1)
+    assert svzerod.cgs("pressure", units.mmhg_to_pa(1.0)) == pytest.approx(1333.22387415)
+    assert svzerod.cgs("flow", 1e-6) == pytest.approx(1.0)
+    assert svzerod.cgs("stenosis_coefficient", 1e12) == pytest.approx(10.0)  # 1 Pa s^2/ml^2 = 10 dyn s^2/cm^8
+
+
+def test_paper_vessels_carry_the_element_table(paper):
+    model, config = paper
+    part = compartments.parts(model, model.vessel("r_femoral"), 1)[0]
+    v = vessel(config, "r_femoral_1")["zero_d_element_values"]
+    assert v["R_poiseuille"] == pytest.approx(10 * units.resistance_si_to_pa_s_per_ml(part.r_pa_s_per_m3), rel=1e-9)
+    assert v["C"] == pytest.approx(0.1 * units.compliance_si_to_ml_per_pa(part.c_m3_per_pa), rel=1e-9)
+    # the paper convention's L as its deck simulates it: Table 1's number read as uH, 1e-9 of formula (2)'s
+    assert v["L"] == pytest.approx(10 * units.inertance_si_to_pa_s2_per_ml(part.l_pa_s2_per_m3) * 1e-9, rel=1e-9)
+    assert v["stenosis_coefficient"] == 0.0
+    assert len(config["vessels"]) == 36 + 1  # one compartment a vessel, one zero vessel for the periphery
+
+
+def test_paper_periphery_is_one_rcr_of_the_arterioles_and_capillaries(paper):
+    _, config = paper
+    values = bc(config, "periphery")["bc_values"]
+    # blocks.csv: arterioles 72 Pa s/ml, 0.0014 ml/Pa; capillaries 13.82789598 Pa s/ml
+    assert values == pytest.approx({"Rp": 0.0, "C": 0.00014, "Rd": 10 * (72 + 13.82789598), "Pd": PD_MMHG * 1333.22387415})
+    carrier = vessel(config, "periphery_carrier")
+    assert carrier["boundary_conditions"] == {"outlet": "periphery"}
+    junction = next(j for j in config["junctions"] if j["junction_name"] == "J_arterioles_in")
+    assert junction["outlet_vessels"] == [carrier["vessel_id"]]
+    assert len(junction["inlet_vessels"]) == len(Model.default().terminal_vessels) == 21
+
+
+def test_physiological_beds_are_rcr_outlets(physiological):
+    model, config = physiological
+    rcr = [b for b in config["boundary_conditions"] if b["bc_type"] == "RCR"]
+    assert sorted(b["bc_name"] for b in rcr) == sorted(b.name for b in model.data.beds)
+    femoral = bc(config, "r_profundis_bed")["bc_values"]
+    bed = next(b for b in model.data.beds if b.name == "r_profundis_bed")
+    p = model.data.parameters  # beds.csv R1 + R2 and C, times the model's bed scales (blocks/bed.py)
+    total = units.resistance_si_to_pa_s_per_ml(bed.r1_pa_s_per_m3 + bed.r2_pa_s_per_m3) * p["bed_resistance_scale"].value
+    c = units.compliance_si_to_ml_per_pa(bed.c_m3_per_pa) * p["bed_compliance_scale"].value
+    assert femoral["Rp"] + femoral["Rd"] == pytest.approx(10 * total, rel=1e-9)
+    assert femoral["C"] == pytest.approx(0.1 * c, rel=1e-9)
+    notes = " ".join(config["hemospice"]["approximations"])
+    assert "elastic_walls" in notes and "womersley_viscous_loss" in notes and "open_loop" in notes
+
+
+def test_network_is_connected_once(physiological, paper):
+    for _, config in (paper, physiological):
+        ids = [v["vessel_id"] for v in config["vessels"]]
+        assert ids == list(range(len(ids)))
+        inlets = [i for j in config["junctions"] for i in j["inlet_vessels"]]
+        outlets = [i for j in config["junctions"] for i in j["outlet_vessels"]]
+        bcs = [v.get("boundary_conditions", {}) for v in config["vessels"]]
+        for vid, b in zip(ids, bcs):  # each vessel: its inlet from a junction or the inflow, its outlet into one or a BC
+            assert (vid in outlets) + ("inlet" in b) == 1, vid
+            assert (vid in inlets) + ("outlet" in b) == 1, vid
+        named = [b["outlet"] for b in bcs if "outlet" in b] + [b["inlet"] for b in bcs if "inlet" in b]
+        assert sorted(named) == sorted(b["bc_name"] for b in config["boundary_conditions"])
+
+
+def test_stenosis_coefficient_is_young_tsai_on_the_first_compartment():
+    model = Model.physiological().with_stenosis("r_femoral", 70)
+    config = svzerod.to_config(synthetic_tree(model))
+    first = vessel(config, "r_femoral_1")["zero_d_element_values"]["stenosis_coefficient"]
+    # Kt rho / (2 A0^2) (A0/A1 - 1)^2: A1 = 0.3 A0, Kt = 1.52 (model.csv)
+    a0 = model.vessel("r_femoral").properties.area_m2  # untapered at the middle of a whole-length stenosis: check
+    rho = model.data.density_kg_m3
+    taper = model.vessel("r_femoral").properties.taper_area_ratio
+    a_mid = a0 * (1 + (taper ** 0.5 - 1) * 0.5) ** 2
+    by_hand = 1.52 * rho / (2 * a_mid ** 2) * (1 / 0.3 - 1) ** 2 * 1e-11
+    assert first == pytest.approx(by_hand, rel=1e-9)
+    others = [v["zero_d_element_values"]["stenosis_coefficient"] for v in config["vessels"]
+              if v["vessel_name"] != "r_femoral_1"]
+    assert not any(others)
+
+
+def test_text_is_deterministic_json_with_its_mark(paper):
+    model, config = paper
+    text = svzerod.dumps(config)
+    assert text == svzerod.dumps(svzerod.to_config(synthetic_tree(model)))
+    assert text.startswith(svzerod.MARK) and text.endswith("}\n")
+    assert json.loads(text) == config
+    assert config["hemospice"]["units"]["pressure"] == "dyn/cm^2"
+    inflow = bc(config, "INFLOW")["bc_values"]
+    assert inflow["t"][0] == 0.0 and inflow["t"][-1] == pytest.approx(PERIOD) and inflow["Q"][0] == inflow["Q"][-1]
+
+
+def test_open_loop_circuit_passes_the_circuit_check(physiological):
+    model, _ = physiological
+    tree = synthetic_tree(model.with_stenosis("r_femoral", 70))
+    circuit = open_tree.circuit(tree, 100, 2)
+    check(circuit)
+    names = {e.name for e in circuit.elements()}
+    assert "B_r_femoral_1_stenosis" in names and "I_inflow" in names
+    inflow = next(e for e in circuit.elements() if e.name == "I_inflow")
+    assert inflow.pwl[-1][0] == pytest.approx(2 * PERIOD) and len(inflow.pwl) == 201
+    assert math.isclose(inflow.pwl[0][1], open_tree.CONSISTENT.amp_per_si * tree.inflow_m3_s[0])
