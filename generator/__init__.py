@@ -9,6 +9,7 @@ The Python API (docs/architecture.md has the layers):
     sol.pressure_mmhg("asc_aorta"), sol.flow_ml_s("r_femoral"), sol.time_s
     sol.metrics.aorta_systolic_mmhg; sol.to_dataframe(); sol.plot(); sol.save("results")
     hs.compare(model, stiff); hs.sweep(model, "stenosis.r_int_carotid.area_reduction_percent", [0, 50, 70])
+    hs.to_svzerod(model)                            # svZeroDSolver's configuration (docs/svzerod.md)
 
 Names are imported on first use (PEP 562), so ``import generator`` costs nothing.
 """
@@ -24,6 +25,7 @@ _EXPORTS = {
     "simulate": "generator.simulation.solution",
     "Solution": "generator.simulation.solution",
     "Metrics": "generator.simulation.solution",
+    "to_svzerod": ("generator.formats.svzerod", "export"),
     "compare": "generator.studies.compare",
     "compare_scenario": "generator.studies.compare",
     "Comparison": "generator.studies.compare",

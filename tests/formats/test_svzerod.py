@@ -144,3 +144,9 @@ def test_open_loop_circuit_passes_the_circuit_check(physiological):
     inflow = next(e for e in circuit.elements() if e.name == "I_inflow")
     assert inflow.pwl[-1][0] == pytest.approx(2 * PERIOD) and len(inflow.pwl) == 201
     assert math.isclose(inflow.pwl[0][1], open_tree.CONSISTENT.amp_per_si * tree.inflow_m3_s[0])
+
+
+def test_public_api_name():
+    import generator as hs
+
+    assert hs.to_svzerod is svzerod.export
