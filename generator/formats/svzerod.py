@@ -164,3 +164,102 @@ def run(config: dict):
         raise InputError([Problem("svzerod", "svZeroDSolver's Python package is not installed",
                                   allowed="pip install svzerod (or 'hemospice[test]')")]) from None
     return svzerod.simulate({k: v for k, v in config.items() if k != "hemospice"})
+
+
+# --- import: a configuration back into the open-loop tree -------------------------------------------
+SUPPORTED = {"vessels": ("BloodVessel",), "junctions": ("NORMAL_JUNCTION",), "boundary_conditions": ("FLOW", "RCR")}
+
+
+def _unsupported(config: dict) -> list[Problem]:
+    kinds = {"vessels": "zero_d_element_type", "junctions": "junction_type", "boundary_conditions": "bc_type"}
+    problems = []
+    for key, field in kinds.items():
+        for item in config.get(key, []):
+            kind = item.get(field, "NORMAL_JUNCTION" if key == "junctions" else None)
+            if kind not in SUPPORTED[key]:
+                problems.append(Problem(f"svZeroDSolver {key}", f"block type not supported by the import", value=str(kind),
+                                        allowed=", ".join(SUPPORTED[key])))
+    for key in sorted(set(config) - {"vessels", "junctions", "boundary_conditions", "simulation_parameters",
+                                      "description", "hemospice"}):
+        problems.append(Problem("svZeroDSolver configuration", "section not supported by the import", value=key,
+                                allowed="vessels, junctions, boundary_conditions, simulation_parameters"))
+    flows = [b for b in config.get("boundary_conditions", []) if b.get("bc_type") == "FLOW"]
+    if len(flows) != 1:
+        problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs exactly one FLOW inflow",
+                                value=str(len(flows)), allowed="1"))
+    return problems
+
+
+def _nodes(config: dict) -> dict[tuple[int, str], str]:
+    """(vessel id, "in" | "out") -> node name: a junction's name joins its vessels' ends; a zero vessel
+    (R = C = L = 0, no stenosis) joins its own two ends."""
+    parent: dict[str, str] = {}
+
+    def find(n: str) -> str:
+        while parent.setdefault(n, n) != n:
+            n = parent[n]
+        return n
+
+    def join(a: str, b: str) -> None:
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
+
+    for j in config.get("junctions", []):
+        name = j["junction_name"][2:] if j["junction_name"].startswith("J_") else j["junction_name"]
+        for vid in j["inlet_vessels"]:
+            join(name, f"{vid}:out")
+        for vid in j["outlet_vessels"]:
+            join(name, f"{vid}:in")
+    for v in config["vessels"]:
+        if not any(v["zero_d_element_values"].get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient")):
+            join(f"{v['vessel_id']}:in", f"{v['vessel_id']}:out")
+    names: dict[str, str] = {}
+    for n in list(parent):  # a node is named by a junction when it has one, else by a vessel end
+        root = find(n)
+        if ":" not in n and (root not in names or ":" in names[root]):
+            names[root] = n
+        names.setdefault(root, n.replace(":", "_"))
+    return {(v["vessel_id"], end): names[find(f"{v['vessel_id']}:{end}")] if f"{v['vessel_id']}:{end}" in parent
+            else f"{v['vessel_name']}_{end}" for v in config["vessels"] for end in ("in", "out")}
+
+
+def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
+    """An svZeroDSolver configuration of vessels (``BloodVessel``), ``NORMAL_JUNCTION``s, one ``FLOW``
+    inflow and ``RCR`` outlets as hemospice's open-loop tree (SI; its deck: ``open_tree.circuit``); zero
+    vessels join their two ends. Other blocks: an InputError naming each."""
+    problems = _unsupported(config)
+    if problems:
+        raise InputError(problems)
+    nodes = _nodes(config)
+    bcs = {b["bc_name"]: b for b in config["boundary_conditions"]}
+    segments, outlets, inflow_node = [], [], None
+    for v in config["vessels"]:
+        vid, values = v["vessel_id"], v["zero_d_element_values"]
+        a, b = nodes[(vid, "in")], nodes[(vid, "out")]
+        ends = v.get("boundary_conditions", {})
+        if "inlet" in ends:
+            inflow_node = a
+        if "outlet" in ends:
+            rcr = bcs[ends["outlet"]]["bc_values"]
+            outlets.append(open_tree.Outlet(ends["outlet"], b, rcr["Rp"] / units.CGS_PER_SI["resistance"],
+                                            rcr["C"] / units.CGS_PER_SI["compliance"],
+                                            rcr["Rd"] / units.CGS_PER_SI["resistance"], rcr["Pd"] / units.CGS_PER_SI["pressure"]))
+        if a != b:
+            segments.append(open_tree.Segment(
+                v["vessel_name"], v["vessel_name"].rsplit("_", 1)[0], a, b,
+                values.get("R_poiseuille", 0.0) / units.CGS_PER_SI["resistance"],
+                values.get("C", 0.0) / units.CGS_PER_SI["compliance"], values.get("L", 0.0) / units.CGS_PER_SI["inertance"],
+                values.get("stenosis_coefficient", 0.0) / units.CGS_PER_SI["stenosis_coefficient"]))
+    rename = {inflow_node: root}
+    segments = [open_tree.Segment(s.name, s.vessel, rename.get(s.inlet, s.inlet), rename.get(s.outlet, s.outlet), s.r, s.c,
+                                  s.l, s.s) for s in segments]
+    order = list(bcs)  # the outlets in the file's order of boundary conditions
+    outlets = [open_tree.Outlet(o.name, rename.get(o.node, o.node), o.rp, o.c, o.rd, o.pd)
+               for o in sorted(outlets, key=lambda o: order.index(o.name))]
+    flow = next(b for b in config["boundary_conditions"] if b["bc_type"] == "FLOW")["bc_values"]
+    meta = config.get("hemospice", {})
+    source = meta["model"] if "model" in meta else "svzerod"  # the model a hemospice export names, else the format
+    return open_tree.OpenTree(source, root, tuple(segments), tuple(outlets),
+                              tuple(float(t) for t in flow["t"]),
+                              tuple(q / units.CGS_PER_SI["flow"] for q in flow["Q"]), tuple(meta.get("approximations", ())))

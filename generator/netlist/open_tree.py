@@ -209,28 +209,43 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
 
 
 def after_r(s: Segment) -> str:
-    """The node after a segment's R: its inflow is (v(inlet) - v(this)) / R."""
-    return f"{s.name}_r" if s.s > 0 else f"{s.name}_c"
+    """The node after a segment's R: its inflow is (v(inlet) - v(this)) / R (R > 0)."""
+    return f"{s.name}_r" if s.s > 0 or s.r <= 0 else f"{s.name}_c"
+
+
+def _short(name: str, a: str, b: str) -> Element:
+    return Element(name, (a, b), value=0.0)  # a 0 V source: a zero R or L of an imported file, and its meter
 
 
 def segment_elements(s: Segment, conv: units.Convention) -> list[Element]:
-    """R, the stenosis loss (a B source of the current through R), C and L of one segment."""
+    """R, the stenosis loss (a B source of the segment's inflow), C and L of one segment; a zero R or L
+    is a 0 V source, a zero C left out (an imported file's R-only vessel)."""
     r_node, c_node = after_r(s), f"{s.name}_c"
-    out = [Element(f"R_{s.name}", (s.inlet, r_node), conv.ohm(s.r))]
+    if s.r > 0:
+        out = [Element(f"R_{s.name}", (s.inlet, r_node), conv.ohm(s.r))]
+        i = f"((v({s.inlet})-v({r_node}))/{number(conv.ohm(s.r))})"
+    else:
+        out = [_short(f"V_{s.name}_r", s.inlet, r_node)]
+        i = f"i(V_{s.name}_r)"
     if s.s > 0:
         k_v = conv.volt_per_pa * s.s / conv.amp_per_si ** 2
-        i = f"((v({s.inlet})-v({r_node}))/{number(conv.ohm(s.r))})"
         out.append(Element(f"B_{s.name}_stenosis", (r_node, c_node), expr=f"V={number(k_v)}*abs({i})*{i}"))
-    out.append(Element(f"C_{s.name}", (c_node, GROUND), conv.farad(s.c)))
-    out.append(Element(f"L_{s.name}", (c_node, s.outlet), conv.henry(s.l)))
+    elif r_node != c_node:
+        out.append(_short(f"V_{s.name}_c", r_node, c_node))
+    if s.c > 0:
+        out.append(Element(f"C_{s.name}", (c_node, GROUND), conv.farad(s.c)))
+    out.append(Element(f"L_{s.name}", (c_node, s.outlet), conv.henry(s.l)) if s.l > 0
+               else _short(f"V_{s.name}_l", c_node, s.outlet))
     return out
 
 
 def outlet_elements(o: Outlet, conv: units.Convention) -> list[Element]:
-    """Rp (left out when 0), C and Rd of an outlet, draining into a DC source of Pd."""
+    """Rp, C and Rd of an outlet (each left out when 0), draining into a DC source of Pd."""
     wk, pd = f"{o.name}_wk", f"{o.name}_pd"
     out = [Element(f"R_{o.name}_p", (o.node, wk), conv.ohm(o.rp))] if o.rp > 0 else []
     wk = wk if o.rp > 0 else o.node
-    return out + [Element(f"C_{o.name}", (wk, GROUND), conv.farad(o.c)),
-                  Element(f"R_{o.name}_d", (wk, pd), conv.ohm(o.rd)),
+    out += [Element(f"C_{o.name}", (wk, GROUND), conv.farad(o.c))] if o.c > 0 else []
+    if o.rd <= 0:
+        return out + [Element(f"V_{o.name}_pd", (wk, GROUND), value=conv.volt(o.pd))]
+    return out + [Element(f"R_{o.name}_d", (wk, pd), conv.ohm(o.rd)),
                   Element(f"V_{o.name}_pd", (pd, GROUND), value=conv.volt(o.pd))]

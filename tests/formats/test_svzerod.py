@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from generator.errors import InputError
 from generator.formats import svzerod
 from generator.model import units
 from generator.model.model import Model
@@ -150,3 +151,69 @@ def test_public_api_name():
     import generator as hs
 
     assert hs.to_svzerod is svzerod.export
+
+
+def structure(tree: open_tree.OpenTree):
+    """Each segment's upstream segments and each outlet's feeding segments, by name (node names of
+    terminal ends are not part of svZeroDSolver's file)."""
+    feeding = {}
+    for s in tree.segments:
+        feeding.setdefault(s.outlet, []).append(s.name)
+    ups = {s.name: sorted(feeding.get(s.inlet, [])) + (["<inflow>"] if s.inlet == tree.root else []) for s in tree.segments}
+    return ups, {o.name: sorted(feeding.get(o.node, [])) for o in tree.outlets}
+
+
+@pytest.mark.parametrize("make", [Model.default, lambda: Model.physiological().with_stenosis("r_femoral", 70)],
+                         ids=["paper", "physiological_stenosis"])
+def test_export_then_import_gives_the_same_elements(make):
+    tree = synthetic_tree(make())
+    back = svzerod.to_tree(svzerod.to_config(tree))
+    assert [s.name for s in back.segments] == [s.name for s in tree.segments]
+    for a, b in zip(tree.segments, back.segments):
+        assert (b.r, b.c, b.l, b.s) == pytest.approx((a.r, a.c, a.l, a.s), rel=1e-9, abs=0), a.name
+    assert [o.name for o in back.outlets] == [o.name for o in tree.outlets]
+    for a, b in zip(tree.outlets, back.outlets):
+        assert (b.rp, b.c, b.rd, b.pd) == pytest.approx((a.rp, a.c, a.rd, a.pd), rel=1e-9, abs=0), a.name
+    assert structure(back) == structure(tree)
+    assert back.inflow_m3_s == pytest.approx(tree.inflow_m3_s, rel=1e-9, abs=1e-15)
+    assert back.approximations == tree.approximations
+
+
+def test_import_names_each_block_it_does_not_support():
+    config = svzerod.to_config(synthetic_tree(Model.default()))
+    config["vessels"][3]["zero_d_element_type"] = "BloodVesselCRL"
+    config["boundary_conditions"].append({"bc_name": "OUT2", "bc_type": "CORONARY", "bc_values": {}})
+    config["valves"] = []
+    with pytest.raises(InputError) as exc:
+        svzerod.to_tree(config)
+    text = str(exc.value)
+    assert "block type not supported by the import" in text and "BloodVesselCRL" in text and "CORONARY" in text
+    assert "section not supported by the import" in text and "valves" in text
+
+
+def hand_made_case(q_cm3_s=2.2):
+    """Constant flow -> one R-only vessel -> RCR (cgs): R = 100, Rp = 1000, C = 1e-4, Rd = 1000, Pd = 0."""
+    return {"boundary_conditions": [{"bc_name": "INFLOW", "bc_type": "FLOW", "bc_values": {"Q": [q_cm3_s] * 3, "t": [0.0, 0.5, 1.0]}},
+                                    {"bc_name": "OUT", "bc_type": "RCR", "bc_values": {"Rp": 1000.0, "C": 1e-4, "Rd": 1000.0, "Pd": 0.0}}],
+            "junctions": [], "simulation_parameters": {"number_of_cardiac_cycles": 5, "number_of_time_pts_per_cardiac_cycle": 101},
+            "vessels": [{"vessel_id": 0, "vessel_name": "branch0_seg0", "zero_d_element_type": "BloodVessel",
+                         "boundary_conditions": {"inlet": "INFLOW", "outlet": "OUT"},
+                         "zero_d_element_values": {"R_poiseuille": 100.0}}]}
+
+
+@pytest.mark.simulator
+def test_an_imported_r_only_vessel_makes_a_deck_with_the_steady_pressure_by_hand(tmp_path):
+    from generator.run import engines
+    from generator.netlist import text
+
+    tree = svzerod.to_tree(hand_made_case())
+    (seg,) = tree.segments
+    assert (seg.r, seg.c, seg.l) == (pytest.approx(1e7), 0.0, 0.0)  # 100 dyn s/cm^5 = 1e7 Pa s/m^3
+    circuit = open_tree.circuit(tree, 100, 5)
+    check(circuit)
+    deck = tmp_path / "case.cir"
+    deck.write_text(text.write(circuit))
+    raw = engines.run_cli(deck, tmp_path, "case", progress=False)
+    # after 5 tau (Rd C = 0.1 s) of constant flow: P_in = Q (R + Rp + Rd) + Pd = 2.2 x 2100 = 4620 dyn/cm^2
+    p_mmhg = open_tree.CONSISTENT.pressure_mmhg(raw["v(aortic_root)"][-1])
+    assert p_mmhg == pytest.approx(4620 / 1333.22387415, rel=1e-6)
