@@ -167,7 +167,8 @@ def run(config: dict):
 
 
 # --- import: a configuration back into the open-loop tree -------------------------------------------
-SUPPORTED = {"vessels": ("BloodVessel",), "junctions": ("NORMAL_JUNCTION",), "boundary_conditions": ("FLOW", "RCR")}
+SUPPORTED = {"vessels": ("BloodVessel",), "junctions": ("NORMAL_JUNCTION",),
+             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE")}
 
 
 def _unsupported(config: dict) -> list[Problem]:
@@ -183,6 +184,13 @@ def _unsupported(config: dict) -> list[Problem]:
                                       "description", "hemospice"}):
         problems.append(Problem("svZeroDSolver configuration", "section not supported by the import", value=key,
                                 allowed="vessels, junctions, boundary_conditions, simulation_parameters"))
+    for b in config.get("boundary_conditions", []):
+        values = b.get("bc_values", {})
+        if b.get("bc_type") in ("RCR", "RESISTANCE", "PRESSURE") and any(
+                isinstance(v, list) and len(set(v)) > 1 for k, v in values.items() if k != "t"):
+            problems.append(Problem(f"svZeroDSolver boundary condition {b.get('bc_name')}",
+                                    "a time-varying outlet is not supported by the import", value=str(b.get("bc_type")),
+                                    allowed="constant RCR, RESISTANCE or PRESSURE values"))
     flows = [b for b in config.get("boundary_conditions", []) if b.get("bc_type") == "FLOW"]
     if len(flows) != 1:
         problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs exactly one FLOW inflow",
@@ -205,11 +213,13 @@ def _nodes(config: dict) -> dict[tuple[int, str], str]:
         if ra != rb:
             parent[max(ra, rb)] = min(ra, rb)
 
+    by_name = {v["vessel_name"]: v["vessel_id"] for v in config["vessels"]}
     for j in config.get("junctions", []):
         name = j["junction_name"][2:] if j["junction_name"].startswith("J_") else j["junction_name"]
-        for vid in j["inlet_vessels"]:
+        # vessels by id (inlet_vessels) or by name (inlet_blocks)
+        for vid in j.get("inlet_vessels", [by_name[n] for n in j.get("inlet_blocks", [])]):
             join(name, f"{vid}:out")
-        for vid in j["outlet_vessels"]:
+        for vid in j.get("outlet_vessels", [by_name[n] for n in j.get("outlet_blocks", [])]):
             join(name, f"{vid}:in")
     for v in config["vessels"]:
         if not any(v["zero_d_element_values"].get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient")):
@@ -224,9 +234,20 @@ def _nodes(config: dict) -> dict[tuple[int, str], str]:
             else f"{v['vessel_name']}_{end}" for v in config["vessels"] for end in ("in", "out")}
 
 
+def _outlet(bc: dict, node: str) -> open_tree.Outlet:
+    """An RCR, RESISTANCE (R to Pd) or constant PRESSURE (P held) outlet, SI."""
+    v = {k: (x[0] if isinstance(x, list) else x) for k, x in bc["bc_values"].items()}
+    r, c, p = (units.CGS_PER_SI[k] for k in ("resistance", "compliance", "pressure"))
+    if bc["bc_type"] == "RCR":
+        return open_tree.Outlet(bc["bc_name"], node, v["Rp"] / r, v["C"] / c, v["Rd"] / r, v["Pd"] / p)
+    if bc["bc_type"] == "RESISTANCE":
+        return open_tree.Outlet(bc["bc_name"], node, 0.0, 0.0, v["R"] / r, v["Pd"] / p)
+    return open_tree.Outlet(bc["bc_name"], node, 0.0, 0.0, 0.0, v["P"] / p)
+
+
 def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
     """An svZeroDSolver configuration of vessels (``BloodVessel``), ``NORMAL_JUNCTION``s, one ``FLOW``
-    inflow and ``RCR`` outlets as hemospice's open-loop tree (SI; its deck: ``open_tree.circuit``); zero
+    inflow and constant ``RCR``, ``RESISTANCE`` or ``PRESSURE`` outlets as hemospice's open-loop tree (SI; its deck: ``open_tree.circuit``); zero
     vessels join their two ends. Other blocks: an InputError naming each."""
     problems = _unsupported(config)
     if problems:
@@ -241,10 +262,7 @@ def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
         if "inlet" in ends:
             inflow_node = a
         if "outlet" in ends:
-            rcr = bcs[ends["outlet"]]["bc_values"]
-            outlets.append(open_tree.Outlet(ends["outlet"], b, rcr["Rp"] / units.CGS_PER_SI["resistance"],
-                                            rcr["C"] / units.CGS_PER_SI["compliance"],
-                                            rcr["Rd"] / units.CGS_PER_SI["resistance"], rcr["Pd"] / units.CGS_PER_SI["pressure"]))
+            outlets.append(_outlet(bcs[ends["outlet"]], b))
         if a != b:
             segments.append(open_tree.Segment(
                 v["vessel_name"], v["vessel_name"].rsplit("_", 1)[0], a, b,

@@ -233,6 +233,7 @@ def _model_study_lines(ds, with_model_study) -> list[str]:
     if with_model_study:
         lines += physiological_convergence_lines(physiological_convergence())
         lines += verification_svzerod.lines()
+        lines += verification_svzerod.cases_lines()
     return lines
 
 

@@ -5,6 +5,7 @@ solver's CPU time a beat at equal accuracy."""
 
 from __future__ import annotations
 
+from generator import resources
 from generator.formats import svzerod
 from generator.model.model import Model
 from generator.studies import side_by_side as sbs
@@ -75,3 +76,39 @@ def lines(results: list[sbs.SideBySide] | None = None) -> list[str]:
             "svZeroDSolver: this process's time in `svzerod.simulate`, its result table included). Measured on",
             "this project's shared 2-core machine: the numbers vary by about half from run to run.", ""]
     return out + timing_lines(results)
+
+
+CASES_TITLE = "## svZeroDSolver's own test cases"
+# the suite's cases as data, in a checkout only (tests/data/svzerod_cases/SOURCE.md)
+CASES_DIR = resources.CHECKOUT / "tests" / "data" / "svzerod_cases" if resources.CHECKOUT is not None else None
+
+
+def cases_lines(cases_dir=None, rows: list[dict] | None = None) -> list[str]:
+    """The section on svZeroDSolver's suite (``studies.svzerod_cases``): every case with its verdict."""
+    from generator.studies import svzerod_cases
+
+    if rows is None and (cases_dir or CASES_DIR) is None:
+        return [CASES_TITLE, "", "Not in an installed package: the cases are data of the checkout's tests/.", ""]
+    rows = rows if rows is not None else svzerod_cases.run_all(cases_dir or CASES_DIR)
+    ran = [r for r in rows if "ngspice" in r]
+    passed = [r for r in ran if r["verdict"] == "pass"]
+    out = [CASES_TITLE, "",
+           "svZeroDSolver's test suite (`tests/data/svzerod_cases/`: its `tests/cases/*.json` and stored results, BSD-3-Clause,",
+           "source commit in `SOURCE.md`). Every case the import reads (`generator.formats.svzerod.to_tree`: `BloodVessel`,",
+           "`NORMAL_JUNCTION`, one `FLOW`, constant `RCR`, `RESISTANCE` or `PRESSURE`) runs as hemospice's open-loop deck in",
+           f"ngspice (at least {svzerod_cases.MIN_STEPS} steps a cycle, ten a stored point) and is compared with the stored result on",
+           "its last cycle: the largest difference of each quantity over every vessel, relative to that quantity's largest",
+           f"magnitude; pass within {svzerod_cases.TOLERANCE:g}. The last column is svZeroDSolver run here against its own stored",
+           f"result. {len(ran)} of {len(rows)} cases run, {len(passed)} pass.", "",
+           "| case | blocks | pressure (in / out) | flow (in / out) | svZeroDSolver here | verdict |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        if "ngspice" in r:
+            d = r["ngspice"]
+            cells = (f"{d['pressure_in']:.2g} / {d['pressure_out']:.2g} | {d['flow_in']:.2g} / {d['flow_out']:.2g} | "
+                     f"{r['svzerod']:.2g}")
+        else:
+            cells = " | | "
+        out.append(f"| {r['case']} | {r['blocks']} | {cells} | {r['verdict']} |")
+    return out + ["", "Where a run case differs: `pulsatileFlow_bifurcationR_RCR_cycle_error` stores svZeroDSolver's run at 5 points a",
+                  "cycle (the deck runs 1000), `pulsatileFlow_CStenosis_steadyPressure*` a vessel of C and a stenosis alone",
+                  "(R = L = 0) whose outflow svZeroDSolver stores at 501 points a cycle; not investigated further.", ""]

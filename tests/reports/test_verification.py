@@ -108,7 +108,7 @@ def test_paper_convention_compartment_count(dataset):
 
 def _without_model_study(text: str) -> str:
     for title in ("## Compartments per vessel in the default model", "## Convergence of the physiological model",
-                  "## Side by side with svZeroDSolver"):
+                  "## Side by side with svZeroDSolver", "## svZeroDSolver's own test cases"):
         head, sep, rest = text.partition(title)
         if sep:
             text = head + rest[rest.index("\n## "):].lstrip("\n")

@@ -1,0 +1,140 @@
+"""svZeroDSolver's own test cases as a peer check: each case (a JSON configuration with stored results)
+whose blocks the import reads (``formats.svzerod.to_tree``) is run in ngspice through hemospice's
+open-loop deck and compared with svZeroDSolver's stored results, and with svZeroDSolver run here.
+
+The case's last cycle is compared (both start differently: svZeroDSolver from its steady solution,
+the deck from rest; the cases run until their transients have gone): for each vessel the largest
+difference of pressure_in, pressure_out, flow_in and flow_out, relative to the largest magnitude of
+that quantity in the stored results. A case passes when every difference is within ``TOLERANCE``.
+A case with only mean values stored (``output_mean_only``) compares the means of the last cycle.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from generator.errors import InputError
+from generator.formats import svzerod
+from generator.io.scratch import private_folder
+from generator.model import units
+from generator.netlist import open_tree, text
+from generator.netlist.circuit import check
+from generator.run import engines
+
+TOLERANCE = 1e-3  # of the quantity's largest magnitude
+QUANTITIES = ("pressure_in", "pressure_out", "flow_in", "flow_out")
+MIN_STEPS = 1000  # deck steps a cycle at least (and ten a stored point)
+
+
+def blocks(config: dict) -> list[str]:
+    kinds = [v.get("zero_d_element_type") for v in config.get("vessels", [])]
+    kinds += [j.get("junction_type", "NORMAL_JUNCTION") for j in config.get("junctions", [])]
+    kinds += [b.get("bc_type") for b in config.get("boundary_conditions", [])]
+    kinds += [k for k in ("valves", "chambers", "closed_loop_blocks", "external_solver_coupling_blocks") if k in config]
+    return sorted(set(map(str, kinds)))
+
+
+def _last_cycle(frame, period: float):
+    t_end = float(frame["time"].max())
+    start = max(0.0, t_end - period)
+    part = frame[frame["time"] >= start - 1e-9 * max(1.0, t_end)]
+    return part, start, t_end
+
+
+def deck_series(tree: open_tree.OpenTree, steps: int, beats: int) -> tuple[np.ndarray, dict]:
+    """ngspice's run of the tree: time and, by segment name, its four quantities (cgs)."""
+    conv, cgs = open_tree.CONSISTENT, units.CGS_PER_SI
+    circuit = open_tree.circuit(tree, steps, beats)
+    check(circuit)
+    with private_folder(prefix="hemospice-svzcase-", what="temporary directory") as tmp:
+        deck = tmp / "case.cir"
+        deck.write_text(text.write(circuit))
+        raw = engines.run_cli(deck, tmp, "case", progress=False)
+    def current(element: str) -> np.ndarray:  # ngspice names a branch current i(x) (or x#branch)
+        key = f"i({element.lower()})"
+        return raw[key] if key in raw else raw[f"{element.lower()}#branch"]
+
+    out = {}
+    for s in tree.segments:
+        pressure = lambda node: conv.pressure_mmhg(raw[f"v({node.lower()})"]) * units.PA_PER_MMHG * cgs["pressure"]
+        flow = lambda amps: conv.flow_ml_s(amps)  # ml/s = cm^3/s
+        q_in = (flow((raw[f"v({s.inlet.lower()})"] - raw[f"v({open_tree.after_r(s).lower()})"]) / conv.ohm(s.r))
+                if s.r > 0 else flow(current(f"V_{s.name}_r")))
+        q_out = flow(current(f"L_{s.name}") if s.l > 0 else current(f"V_{s.name}_l"))
+        out[s.name] = {"pressure_in": pressure(s.inlet), "pressure_out": pressure(s.outlet),
+                       "flow_in": q_in, "flow_out": q_out}
+    return raw["time"], out
+
+
+def compare_frames(tree, stored, series: dict, t_series: np.ndarray, beats: int) -> dict[str, float]:
+    """The largest relative difference of each quantity over the stored last cycle (or its means)."""
+    period = tree.period_s
+    last, start, _ = _last_cycle(stored, period)
+    worst = {q: 0.0 for q in QUANTITIES}
+    t0 = (beats - 1) * period
+    mean_only = stored.groupby("name").size().max() == 1
+    for name, rows in last.groupby("name"):
+        if name not in series:
+            continue  # a zero vessel: joined into a node
+        for q in QUANTITIES:
+            ref = rows[q].to_numpy(dtype=float)
+            scale = max(float(np.max(np.abs(stored[q].to_numpy(dtype=float)))), 1e-30)
+            if mean_only:
+                m = (t_series >= t0 - 1e-12) & (t_series <= t0 + period + 1e-12)
+                got = np.array([np.trapezoid(series[name][q][m], t_series[m]) / period])
+            else:
+                got = np.interp(t0 + rows["time"].to_numpy(dtype=float) - start, t_series, series[name][q])
+            worst[q] = max(worst[q], float(np.max(np.abs(got - ref))) / scale)
+    return worst
+
+
+def svzerod_vs_stored(here, stored) -> float:
+    """svZeroDSolver run here against its stored result: the largest relative difference of the
+    quantities both have (nan when the tables differ in shape)."""
+    common = [q for q in QUANTITIES if q in here.columns and q in stored.columns]
+    if not common or len(here) != len(stored):
+        return float("nan")
+    return max(float(np.max(np.abs(here[q].to_numpy(dtype=float) - stored[q].to_numpy(dtype=float))))
+               / max(float(np.max(np.abs(stored[q].to_numpy(dtype=float)))), 1e-30) for q in common)
+
+
+def run_case(case: Path, results_dir: Path, with_svzerod: bool = True) -> dict:
+    """One case's row: its blocks, verdict and largest relative differences."""
+    config = json.loads(Path(case).read_text())
+    row = {"case": Path(case).stem, "blocks": ", ".join(blocks(config))}
+    try:
+        tree = svzerod.to_tree(config)
+    except InputError as exc:
+        row["verdict"] = "not run: " + "; ".join(sorted({f"{p.message} ({p.value})" for p in exc.problems}))
+        return row
+    import pandas as pd
+
+    result = Path(results_dir) / f"result_{row['case']}.json"
+    if not result.exists():
+        row["verdict"] = "not run: no stored result"
+        return row
+    stored = pd.read_json(result)
+    missing = [q for q in ("name", "time") + QUANTITIES if q not in stored.columns or stored[q].isna().any()]
+    if missing:
+        row["verdict"] = "not compared: the stored result has no " + ", ".join(missing) + " (an output option)"
+        return row
+    params = config.get("simulation_parameters", {})
+    pts = int(params.get("number_of_time_pts_per_cardiac_cycle", 101))
+    beats = max(int(params.get("number_of_cardiac_cycles", 1)), math.ceil(float(stored["time"].max()) / tree.period_s - 1e-6))
+    steps = max(MIN_STEPS, 10 * (pts - 1))
+    t, series = deck_series(tree, steps, beats)
+    row["ngspice"] = compare_frames(tree, stored, series, t, beats)
+    if with_svzerod:
+        row["svzerod"] = svzerod_vs_stored(svzerod.run(config), stored)
+    ok = all(v <= TOLERANCE for v in row["ngspice"].values())
+    row["verdict"] = "pass" if ok else "differs"
+    return row
+
+
+def run_all(cases_dir: Path, with_svzerod: bool = True) -> list[dict]:
+    cases_dir = Path(cases_dir)
+    return [run_case(c, cases_dir / "results", with_svzerod) for c in sorted((cases_dir / "cases").glob("*.json"))]

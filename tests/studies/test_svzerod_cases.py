@@ -1,0 +1,39 @@
+"""svZeroDSolver's own test cases (tests/data/svzerod_cases/, BSD-3-Clause, SOURCE.md) as a peer check
+(generator/studies/svzerod_cases.py): every case gets a verdict; the cases the import reads run in
+ngspice and agree with svZeroDSolver's stored results."""
+
+import pytest
+
+from conftest import ROOT
+from generator.studies import svzerod_cases as sc
+from simulators import require_ngspice
+
+pytestmark = pytest.mark.simulator
+pytest.importorskip("svzerod")
+
+CASES = ROOT / "tests" / "data" / "svzerod_cases"
+
+
+@pytest.fixture(scope="module")
+def rows():
+    require_ngspice()
+    return {r["case"]: r for r in sc.run_all(CASES)}
+
+
+def test_every_case_of_the_suite_has_a_verdict(rows):
+    assert set(rows) == {p.stem for p in (CASES / "cases").glob("*.json")}
+    assert len(rows) >= 40
+    assert all(r["verdict"] for r in rows.values())
+    assert "BloodVesselCRL" in rows["pulsatileFlow_CRL"]["verdict"]  # unsupported blocks are named
+
+
+def test_at_least_eight_cases_run_and_the_steady_and_rcr_ones_pass(rows):
+    ran = [r for r in rows.values() if "ngspice" in r]
+    assert len(ran) >= 8
+    expected = [c for c in rows if c.startswith("steadyFlow_") and "ngspice" in rows[c]] + [
+        "pulsatileFlow_R_RCR", "pulsatileFlow_R_RCR_variable"]
+    assert len(expected) >= 8
+    failed = {c: (rows[c]["verdict"], rows[c]["ngspice"]) for c in expected if rows[c]["verdict"] != "pass"}
+    assert not failed, failed
+    # svZeroDSolver run here reproduces its own stored results
+    assert all(rows[c]["svzerod"] < 1e-6 for c in expected)
