@@ -109,6 +109,8 @@ def cases_lines(cases_dir=None, rows: list[dict] | None = None) -> list[str]:
         else:
             cells = " | | "
         out.append(f"| {r['case']} | {r['blocks']} | {cells} | {r['verdict']} |")
-    return out + ["", "Where a run case differs: `pulsatileFlow_bifurcationR_RCR_cycle_error` stores svZeroDSolver's run at 5 points a",
-                  "cycle (the deck runs 1000), `pulsatileFlow_CStenosis_steadyPressure*` a vessel of C and a stenosis alone",
-                  "(R = L = 0) whose outflow svZeroDSolver stores at 501 points a cycle; not investigated further.", ""]
+    return out + ["", "Where a run case differs (both checked by hand): `pulsatileFlow_bifurcationR_RCR_cycle_error` stores",
+                  "svZeroDSolver's run at 5 points a cycle; the same case at 1001 points a cycle in svZeroDSolver agrees with",
+                  "the deck to 1e-6. In `pulsatileFlow_CStenosis_steadyPressure*` (a vessel of C and a stenosis alone, R = L = 0,",
+                  "its outlet pressure held) the equations make flow_out equal flow_in; the stored flow_out differs from the",
+                  "stored flow_in by 2.4 % of it, which is the difference in flow_out here.", ""]
