@@ -1,0 +1,283 @@
+"""svZeroDSolver's configuration (SimVascular's open 0D solver, ``pip install svzerod``): the export.
+
+The open-loop tree of a model (``generator.netlist.open_tree``: its compartments, its beds as
+RCR outlets, the aortic-valve flow of a hemospice solution as the inflow) as svZeroDSolver's JSON
+configuration, in cgs units as SimVascular writes them (dyn/cm^2, cm^3/s, dyn s/cm^5, dyn s^2/cm^5,
+cm^5/dyn, dyn s^2/cm^8; svZeroDSolver itself is unit-agnostic). The mapping (docs/svzerod.md):
+
+* a compartment -> a ``BloodVessel`` (``R_poiseuille``, ``C``, ``L``, ``stenosis_coefficient``);
+* a node of the tree where segments meet -> a ``NORMAL_JUNCTION`` (equal pressures, flows summed);
+* a bed (the paper model: its arteriole node) -> an ``RCR`` boundary condition (``Rp``, ``C``, ``Rd``,
+  ``Pd``) on the outlet of its vessel's segment, or of a zero vessel (R = C = L = 0) at a node where it
+  branches off or where several vessels end;
+* the inflow -> a ``FLOW`` boundary condition (``Q``, ``t`` over one beat) at the root.
+
+What hemospice has and svZeroDSolver cannot express is listed in the file under
+``hemospice.approximations``. The text is deterministic: sorted keys, every number to 10
+significant digits (``generator.io.files.number``).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from generator._version import __version__
+from generator.errors import InputError, Problem
+from generator.io.files import number
+from generator.model import units
+from generator.model.model import Model
+from generator.netlist import open_tree
+from generator.simulation.solution import Solution, simulate
+
+FORMAT = "svzerod"
+INFLOW_POINTS = 500  # samples of the inflow over one beat (the paper model's step)
+UNITS = {"pressure": "dyn/cm^2", "flow": "cm^3/s", "resistance": "dyn s/cm^5", "inertance": "dyn s^2/cm^5",
+         "compliance": "cm^5/dyn", "stenosis_coefficient": "dyn s^2/cm^8", "time": "s"}
+DEFAULT_BEATS = 10
+DEFAULT_STEPS_PER_BEAT = 1000
+
+
+def cgs(kind: str, value_si: float) -> float:
+    """A value in cgs, rounded to the file's 10 significant digits."""
+    return float(number(value_si * units.CGS_PER_SI[kind]))
+
+
+def venous_site(model: Model) -> str:
+    """Where the outlets drain in the closed loop: the venules (beds), else the capillaries' outlet."""
+    return "venules" if model.data.beds else "capillaries"
+
+
+def tree_of(model: Model, solution: Solution | None = None, points: int = INFLOW_POINTS) -> open_tree.OpenTree:
+    """The open-loop tree of ``model`` with its inflow and outlet pressure from ``solution`` (simulated
+    when None): the aortic-valve flow over the last beat, the mean venous pressure."""
+    sol = solution if solution is not None else simulate(model)
+    q_m3_s = sol.flow_ml_s("aortic") * units.M3_PER_ML
+    t, q = open_tree.periodic_inflow(sol.time_s, q_m3_s, sol.period_s, points)
+    pd = units.mmhg_to_pa(float(np.mean(sol.pressure_mmhg(venous_site(model)))))
+    return open_tree.build(model, t, q, pd)
+
+
+def _vessel(vid: int, s: open_tree.Segment, bcs: dict[str, str]) -> dict:
+    values = {"R_poiseuille": cgs("resistance", s.r), "C": cgs("compliance", s.c), "L": cgs("inertance", s.l),
+              "stenosis_coefficient": cgs("stenosis_coefficient", s.s)}
+    out = {"vessel_id": vid, "vessel_name": s.name, "vessel_length": 1.0, "zero_d_element_type": "BloodVessel",
+           "zero_d_element_values": values}
+    if bcs:
+        out["boundary_conditions"] = bcs
+    return out
+
+
+def _zero(vid: int, name: str, bcs: dict[str, str]) -> dict:
+    return _vessel(vid, open_tree.Segment(name, "", "", "", 0.0, 0.0, 0.0), bcs)
+
+
+def _network(tree: open_tree.OpenTree) -> tuple[list[dict], list[dict]]:
+    """Vessels (segments, then the zero vessels that carry an outlet or the inflow) and junctions."""
+    into: dict[str, list[int]] = {}
+    out_of: dict[str, list[int]] = {}
+    for i, s in enumerate(tree.segments):
+        into.setdefault(s.outlet, []).append(i)
+        out_of.setdefault(s.inlet, []).append(i)
+    at_node: dict[str, list[open_tree.Outlet]] = {}
+    for o in tree.outlets:
+        at_node.setdefault(o.node, []).append(o)
+    bcs: dict[int, dict[str, str]] = {}
+    vessels_extra: list[tuple[str, dict[str, str]]] = []
+    if len(out_of.get(tree.root, [])) == 1:
+        bcs[out_of[tree.root][0]] = {"inlet": "INFLOW"}
+    else:
+        vessels_extra.append((f"{tree.root}_inflow", {"inlet": "INFLOW"}))
+    for node, outs in at_node.items():
+        if len(outs) == 1 and len(into.get(node, [])) == 1 and not out_of.get(node):
+            bcs.setdefault(into[node][0], {})["outlet"] = outs[0].name
+        else:
+            vessels_extra += [(f"{o.name}_carrier", {"outlet": o.name}) for o in outs]
+    vessels = [_vessel(i, s, bcs.get(i, {})) for i, s in enumerate(tree.segments)]
+    extra_id = {}
+    for name, bc in vessels_extra:
+        extra_id[name] = len(vessels)
+        vessels.append(_zero(len(vessels), name, bc))
+    junctions = []
+    nodes = list(dict.fromkeys([s.inlet for s in tree.segments] + [s.outlet for s in tree.segments]))
+    for node in nodes:
+        inlets = list(into.get(node, []))
+        outlets = list(out_of.get(node, []))
+        if node == tree.root and f"{tree.root}_inflow" in extra_id:
+            inlets.append(extra_id[f"{tree.root}_inflow"])
+        outlets += [extra_id[f"{o.name}_carrier"] for o in at_node.get(node, []) if f"{o.name}_carrier" in extra_id]
+        if inlets and outlets:
+            junctions.append({"junction_name": f"J_{node}", "junction_type": "NORMAL_JUNCTION",
+                              "inlet_vessels": inlets, "outlet_vessels": outlets})
+    return vessels, junctions
+
+
+def to_config(tree: open_tree.OpenTree, steps_per_beat: int = DEFAULT_STEPS_PER_BEAT,
+              beats: int = DEFAULT_BEATS) -> dict:
+    """svZeroDSolver's configuration of the open-loop tree: ``beats`` beats from rest (every
+    pressure and flow 0, as hemospice's open-loop deck starts), ``steps_per_beat`` time steps a beat,
+    the last beat written."""
+    vessels, junctions = _network(tree)
+    bcs = [{"bc_name": "INFLOW", "bc_type": "FLOW",
+            "bc_values": {"Q": [cgs("flow", q) for q in tree.inflow_m3_s], "t": [float(number(t)) for t in tree.inflow_time_s]}}]
+    bcs += [{"bc_name": o.name, "bc_type": "RCR",
+             "bc_values": {"Rp": cgs("resistance", o.rp), "C": cgs("compliance", o.c), "Rd": cgs("resistance", o.rd),
+                           "Pd": cgs("pressure", o.pd)}} for o in tree.outlets]
+    return {
+        "hemospice": {"model": tree.model_name, "version": __version__, "units": UNITS,
+                      "units_note": "cgs, as SimVascular writes svZeroDSolver files (svZeroDSolver is unit-agnostic)",
+                      "approximations": list(tree.approximations),
+                      "periodic": "the inflow is one beat; svZeroDSolver repeats it (its cardiac cycle = the last t)"},
+        "simulation_parameters": {"number_of_cardiac_cycles": beats, "number_of_time_pts_per_cardiac_cycle":
+                                  steps_per_beat + 1, "output_all_cycles": False, "steady_initial": False},
+        "boundary_conditions": bcs, "junctions": junctions, "vessels": vessels}
+
+
+def export(model: Model, solution: Solution | None = None, steps_per_beat: int = DEFAULT_STEPS_PER_BEAT,
+           beats: int = DEFAULT_BEATS) -> dict:
+    """``model`` as svZeroDSolver's configuration (``to_config`` of ``tree_of``)."""
+    if not isinstance(model, Model):
+        raise InputError([Problem("export", "expects a generator.Model (for example Model.default())",
+                                  value=type(model).__name__)])
+    return to_config(tree_of(model, solution), steps_per_beat, beats)
+
+
+MARK = '{"hemospice": '  # the file's first line starts so (what --overwrite guards)
+
+
+def dumps(config: dict) -> str:
+    """The file's text: the ``hemospice`` metadata on the first line, then the rest with sorted keys
+    and a two-space indent, a final newline (byte-identical for one config)."""
+    meta = json.dumps(config["hemospice"], sort_keys=True, allow_nan=False)
+    rest = json.dumps({k: v for k, v in config.items() if k != "hemospice"}, sort_keys=True, indent=2,
+                      allow_nan=False)
+    return f"{MARK}{meta},{rest[1:]}\n"
+
+
+def run(config: dict):
+    """svZeroDSolver's result of ``config`` (its DataFrame: name, time, flow_in, flow_out, pressure_in,
+    pressure_out); an InputError when the ``svzerod`` package is missing."""
+    try:
+        import svzerod
+    except ImportError:
+        raise InputError([Problem("svzerod", "svZeroDSolver's Python package is not installed",
+                                  allowed="pip install svzerod (or 'hemospice[test]')")]) from None
+    return svzerod.simulate({k: v for k, v in config.items() if k != "hemospice"})
+
+
+# --- import: a configuration back into the open-loop tree -------------------------------------------
+SUPPORTED = {"vessels": ("BloodVessel",), "junctions": ("NORMAL_JUNCTION",),
+             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE")}
+
+
+def _unsupported(config: dict) -> list[Problem]:
+    kinds = {"vessels": "zero_d_element_type", "junctions": "junction_type", "boundary_conditions": "bc_type"}
+    problems = []
+    for key, field in kinds.items():
+        for item in config.get(key, []):
+            kind = item.get(field, "NORMAL_JUNCTION" if key == "junctions" else None)
+            if kind not in SUPPORTED[key]:
+                problems.append(Problem(f"svZeroDSolver {key}", f"block type not supported by the import", value=str(kind),
+                                        allowed=", ".join(SUPPORTED[key])))
+    for key in sorted(set(config) - {"vessels", "junctions", "boundary_conditions", "simulation_parameters",
+                                      "description", "hemospice"}):
+        problems.append(Problem("svZeroDSolver configuration", "section not supported by the import", value=key,
+                                allowed="vessels, junctions, boundary_conditions, simulation_parameters"))
+    for b in config.get("boundary_conditions", []):
+        values = b.get("bc_values", {})
+        if b.get("bc_type") in ("RCR", "RESISTANCE", "PRESSURE") and any(
+                isinstance(v, list) and len(set(v)) > 1 for k, v in values.items() if k != "t"):
+            problems.append(Problem(f"svZeroDSolver boundary condition {b.get('bc_name')}",
+                                    "a time-varying outlet is not supported by the import", value=str(b.get("bc_type")),
+                                    allowed="constant RCR, RESISTANCE or PRESSURE values"))
+    flows = [b for b in config.get("boundary_conditions", []) if b.get("bc_type") == "FLOW"]
+    if len(flows) != 1:
+        problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs exactly one FLOW inflow",
+                                value=str(len(flows)), allowed="1"))
+    return problems
+
+
+def _nodes(config: dict) -> dict[tuple[int, str], str]:
+    """(vessel id, "in" | "out") -> node name: a junction's name joins its vessels' ends; a zero vessel
+    (R = C = L = 0, no stenosis) joins its own two ends."""
+    parent: dict[str, str] = {}
+
+    def find(n: str) -> str:
+        while parent.setdefault(n, n) != n:
+            n = parent[n]
+        return n
+
+    def join(a: str, b: str) -> None:
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
+
+    by_name = {v["vessel_name"]: v["vessel_id"] for v in config["vessels"]}
+    for j in config.get("junctions", []):
+        name = j["junction_name"][2:] if j["junction_name"].startswith("J_") else j["junction_name"]
+        # vessels by id (inlet_vessels) or by name (inlet_blocks)
+        for vid in j.get("inlet_vessels", [by_name[n] for n in j.get("inlet_blocks", [])]):
+            join(name, f"{vid}:out")
+        for vid in j.get("outlet_vessels", [by_name[n] for n in j.get("outlet_blocks", [])]):
+            join(name, f"{vid}:in")
+    for v in config["vessels"]:
+        if not any(v["zero_d_element_values"].get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient")):
+            join(f"{v['vessel_id']}:in", f"{v['vessel_id']}:out")
+    names: dict[str, str] = {}
+    for n in list(parent):  # a node is named by a junction when it has one, else by a vessel end
+        root = find(n)
+        if ":" not in n and (root not in names or ":" in names[root]):
+            names[root] = n
+        names.setdefault(root, n.replace(":", "_"))
+    return {(v["vessel_id"], end): names[find(f"{v['vessel_id']}:{end}")] if f"{v['vessel_id']}:{end}" in parent
+            else f"{v['vessel_name']}_{end}" for v in config["vessels"] for end in ("in", "out")}
+
+
+def _outlet(bc: dict, node: str) -> open_tree.Outlet:
+    """An RCR, RESISTANCE (R to Pd) or constant PRESSURE (P held) outlet, SI."""
+    v = {k: (x[0] if isinstance(x, list) else x) for k, x in bc["bc_values"].items()}
+    r, c, p = (units.CGS_PER_SI[k] for k in ("resistance", "compliance", "pressure"))
+    if bc["bc_type"] == "RCR":
+        return open_tree.Outlet(bc["bc_name"], node, v["Rp"] / r, v["C"] / c, v["Rd"] / r, v["Pd"] / p)
+    if bc["bc_type"] == "RESISTANCE":
+        return open_tree.Outlet(bc["bc_name"], node, 0.0, 0.0, v["R"] / r, v["Pd"] / p)
+    return open_tree.Outlet(bc["bc_name"], node, 0.0, 0.0, 0.0, v["P"] / p)
+
+
+def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
+    """An svZeroDSolver configuration of vessels (``BloodVessel``), ``NORMAL_JUNCTION``s, one ``FLOW``
+    inflow and constant ``RCR``, ``RESISTANCE`` or ``PRESSURE`` outlets as hemospice's open-loop tree (SI; its deck: ``open_tree.circuit``); zero
+    vessels join their two ends. Other blocks: an InputError naming each."""
+    problems = _unsupported(config)
+    if problems:
+        raise InputError(problems)
+    nodes = _nodes(config)
+    bcs = {b["bc_name"]: b for b in config["boundary_conditions"]}
+    segments, outlets, inflow_node = [], [], None
+    for v in config["vessels"]:
+        vid, values = v["vessel_id"], v["zero_d_element_values"]
+        a, b = nodes[(vid, "in")], nodes[(vid, "out")]
+        ends = v.get("boundary_conditions", {})
+        if "inlet" in ends:
+            inflow_node = a
+        if "outlet" in ends:
+            outlets.append(_outlet(bcs[ends["outlet"]], b))
+        if a != b:
+            segments.append(open_tree.Segment(
+                v["vessel_name"], v["vessel_name"].rsplit("_", 1)[0], a, b,
+                values.get("R_poiseuille", 0.0) / units.CGS_PER_SI["resistance"],
+                values.get("C", 0.0) / units.CGS_PER_SI["compliance"], values.get("L", 0.0) / units.CGS_PER_SI["inertance"],
+                values.get("stenosis_coefficient", 0.0) / units.CGS_PER_SI["stenosis_coefficient"]))
+    rename = {inflow_node: root}
+    segments = [open_tree.Segment(s.name, s.vessel, rename.get(s.inlet, s.inlet), rename.get(s.outlet, s.outlet), s.r, s.c,
+                                  s.l, s.s) for s in segments]
+    order = list(bcs)  # the outlets in the file's order of boundary conditions
+    outlets = [open_tree.Outlet(o.name, rename.get(o.node, o.node), o.rp, o.c, o.rd, o.pd)
+               for o in sorted(outlets, key=lambda o: order.index(o.name))]
+    flow = next(b for b in config["boundary_conditions"] if b["bc_type"] == "FLOW")["bc_values"]
+    meta = config.get("hemospice", {})
+    source = meta["model"] if "model" in meta else "svzerod"  # the model a hemospice export names, else the format
+    return open_tree.OpenTree(source, root, tuple(segments), tuple(outlets),
+                              tuple(float(t) for t in flow["t"]),
+                              tuple(q / units.CGS_PER_SI["flow"] for q in flow["Q"]), tuple(meta.get("approximations", ())))
