@@ -5,7 +5,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 SIMS   := $(VENV)/.simulators-stamp
 
-.PHONY: all physiology simulate test test-fast check-install elements netlists benchmark cohorts golden validation verification compare gallery setup clean help
+.PHONY: all physiology simulate test test-fast check-install browser screenshot elements netlists benchmark cohorts golden validation verification compare gallery setup clean help
 SCENARIO ?= scenarios/carotid_stenosis_70.toml
 MODEL ?= paper
 all: simulate
@@ -26,6 +26,7 @@ help:
 	@echo "make verification regenerate docs/verification.md and its figures"
 	@echo "make compare SCENARIO=scenarios/x.toml   base against scenario (results/compare/x/)"
 	@echo "make gallery    every scenario on both models, directions checked, beside published figures (docs/gallery.md)"
+	@echo "make screenshot the interactive page's browser test, writing docs/serve.png and docs/serve-timing.md"
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -36,7 +37,11 @@ $(SIMS): scripts/install-simulators.sh | $(STAMP)
 	bash scripts/install-simulators.sh
 	@touch $@
 
-setup: $(STAMP) $(SIMS)
+# Chromium and chromedriver for the interactive page's browser test (a warning where they cannot be installed)
+browser:
+	@bash scripts/install-browser.sh
+
+setup: $(STAMP) $(SIMS) browser
 
 elements: $(STAMP)
 	$(PY) -m generator elements
@@ -78,6 +83,10 @@ benchmark: setup
 
 test: setup
 	$(PY) -m pytest -q
+
+# the browser test, writing docs/serve.png and docs/serve-timing.md (a plain make test writes them into a tmp folder)
+screenshot: setup
+	HEMOSPICE_WRITE_DOCS=1 $(PY) -m pytest -q tests/app/test_browser.py
 
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -m "not simulator and not slow"

@@ -9,6 +9,7 @@ The Python API (docs/architecture.md has the layers):
     sol.pressure_mmhg("asc_aorta"), sol.flow_ml_s("r_femoral"), sol.time_s
     sol.metrics.aorta_systolic_mmhg; sol.to_dataframe(); sol.plot(); sol.save("results")
     hs.compare(model, stiff); hs.sweep(model, "stenosis.r_int_carotid.area_reduction_percent", [0, 50, 70])
+    hs.explore("physiological")                     # the interactive page in a notebook (Panel; hemospice serve)
 
 Names are imported on first use (PEP 562), so ``import generator`` costs nothing.
 """
@@ -34,6 +35,7 @@ _EXPORTS = {
     "sensitivity": ("generator.studies.sensitivity", "run"),
     "LocalExecutor": "generator.run.executor",
     "DaskExecutor": "generator.run.executor",
+    "explore": ("generator.app", "explorer"),  # the interactive page as a Panel layout (pip install 'hemospice[serve]')
     "HemospiceError": "generator.errors",
     "InputError": "generator.errors",
     "SimulationError": "generator.errors",

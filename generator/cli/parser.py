@@ -16,6 +16,7 @@ from generator.cli.commands import (
     cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_gallery, cmd_generate, cmd_netlists, cmd_physiology,
     cmd_plot, cmd_sensitivity, cmd_simulate, cmd_summarise, cmd_sweep, cmd_validate, cmd_verify,
 )
+from generator.cli.serve import add_serve_command
 from generator.model.model import MODELS
 from generator.run import engines
 
@@ -30,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     _model_commands(sub)
     _study_and_report_commands(sub)
     _comparison_and_results_commands(sub)
+    add_serve_command(sub)
     return parser
 
 

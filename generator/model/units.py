@@ -179,3 +179,15 @@ def convention(name: str) -> Convention:
     raise InputError([Problem(
         "option --convention", f"unknown unit convention{suggest(shown(name), CONVENTIONS)}",
         value=shown(name), allowed=", ".join(CONVENTIONS))])
+
+
+SECONDS_PER_MINUTE = 60.0
+
+
+def hz_to_bpm(hz: float) -> float:
+    """A heart rate in Hz as beats per minute (the interactive page shows bpm; the model takes Hz)."""
+    return hz * SECONDS_PER_MINUTE
+
+
+def bpm_to_hz(bpm: float) -> float:
+    return bpm / SECONDS_PER_MINUTE

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from generator.errors import InputError, Problem, SimulationError
+from generator.errors import HemospiceError, InputError, Problem, SimulationError
 from generator.io import rawfile
 from generator.io.numbers import NotANumber, real_number, shown
 from generator.io.ranges import Range
@@ -39,6 +39,7 @@ DEFAULT_TIMEOUT_S = 300.0
 # once); beyond a day is refused as a mistake (threading's waits overflow near 1e9 s)
 TIMEOUT_RANGE = Range(0.0, 86_400.0, unit="s")
 PROGRESS_AFTER_S = 2.0
+CANCEL_POLL_S = 0.02  # how often a run given a ``cancel`` event looks at it (ngspice is killed within this)
 LIBNGSPICE_CANDIDATES = (
     "/usr/lib/x86_64-linux-gnu/libngspice.so.0",
     "/usr/lib/aarch64-linux-gnu/libngspice.so.0",
@@ -106,11 +107,23 @@ def parent_death_signal(signum: int):
     return lambda: prctl(PR_SET_PDEATHSIG, int(signum), 0, 0, 0)
 
 
+class Cancelled(HemospiceError):
+    """A run stopped because its ``cancel`` event was set (the interactive page's stale runs)."""
+
+
+def check_cancel(cancel) -> None:
+    """Raise ``Cancelled`` when ``cancel`` (a ``threading.Event`` or None) is set."""
+    if cancel is not None and cancel.is_set():
+        raise Cancelled("cancelled")
+
+
 def run_cli(deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DEFAULT_TIMEOUT_S,
-            progress: bool = True) -> rawfile.RawData:
+            progress: bool = True, cancel: threading.Event | None = None) -> rawfile.RawData:
     """Run ngspice in batch mode on ``deck`` (unchanged); raw and log go to ``workdir/name.*``.
-    ngspice is stopped once ``timeout_s`` (TIMEOUT_RANGE) has passed, however small it is."""
+    ngspice is stopped once ``timeout_s`` (TIMEOUT_RANGE) has passed, however small it is, or
+    within ``CANCEL_POLL_S`` of ``cancel`` being set (then ``Cancelled`` is raised)."""
     timeout_s = check_timeout(timeout_s)
+    check_cancel(cancel)
     exe = ngspice_path()
     workdir.mkdir(parents=True, exist_ok=True)
     raw, log = workdir / f"{name}.raw", workdir / f"{name}.log"
@@ -130,7 +143,7 @@ def run_cli(deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DE
                                 stdin=subprocess.DEVNULL, cwd=workdir, env=env,
                                 preexec_fn=parent_death_signal(signal.SIGKILL))
         try:
-            finished = _wait(proc, start, timeout_s, progress)
+            finished = _wait(proc, start, timeout_s, progress, cancel)
         except BaseException:
             if proc.poll() is None:
                 proc.kill()
@@ -149,10 +162,12 @@ def run_cli(deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DE
     return rawfile.read(raw)
 
 
-def _wait(proc: subprocess.Popen, start: float, timeout_s: float, progress: bool) -> bool:
+def _wait(proc: subprocess.Popen, start: float, timeout_s: float, progress: bool,
+          cancel: threading.Event | None = None) -> bool:
     """Wait for ``proc`` until ``start + timeout_s``: True when it ended, False when the time
     passed first (then it is killed). Each wait lasts the time remaining, or until the next
-    progress second: never longer, however small the timeout."""
+    progress second (or ``CANCEL_POLL_S`` with a ``cancel`` event: set, it is killed and
+    ``Cancelled`` raised): never longer, however small the timeout."""
     # a thread blocks in wait(): the loop wakes the moment ngspice ends (Popen.wait with a
     # timeout polls with sleeps of up to 50 ms, a tenth of a whole run of the paper model)
     waiter = threading.Thread(target=proc.wait, daemon=True)
@@ -161,9 +176,15 @@ def _wait(proc: subprocess.Popen, start: float, timeout_s: float, progress: bool
     try:
         while True:
             next_tick = start + max(PROGRESS_AFTER_S, shown + 1.0) if progress else deadline
+            if cancel is not None:
+                next_tick = min(next_tick, time.monotonic() + CANCEL_POLL_S)
             waiter.join(max(0.0, min(deadline, next_tick) - time.monotonic()))
             if not waiter.is_alive():
                 return True
+            if cancel is not None and cancel.is_set():
+                proc.kill()
+                proc.wait()
+                raise Cancelled("cancelled")
             elapsed = time.monotonic() - start
             if elapsed >= timeout_s:
                 proc.kill()
@@ -374,21 +395,23 @@ class Engine:
     name = ""
 
     def run(self, deck: Path, workdir: Path, name: str = "deck", timeout_s: float = DEFAULT_TIMEOUT_S,
-            progress: bool = True) -> rawfile.RawData:
+            progress: bool = True, cancel: threading.Event | None = None) -> rawfile.RawData:
+        """``cancel``: a run stops (``Cancelled``) when it is set: before it starts, or (ngspice) while it runs."""
         raise NotImplementedError
 
 
 class NgspiceCLI(Engine):
     name = "ngspice"
 
-    def run(self, deck, workdir, name="deck", timeout_s=DEFAULT_TIMEOUT_S, progress=True):
-        return run_cli(deck, workdir, name, timeout_s, progress)
+    def run(self, deck, workdir, name="deck", timeout_s=DEFAULT_TIMEOUT_S, progress=True, cancel=None):
+        return run_cli(deck, workdir, name, timeout_s, progress, cancel)
 
 
 class PySpiceShared(Engine):
     name = "pyspice"
 
-    def run(self, deck, workdir, name="deck", timeout_s=DEFAULT_TIMEOUT_S, progress=True):
+    def run(self, deck, workdir, name="deck", timeout_s=DEFAULT_TIMEOUT_S, progress=True, cancel=None):
+        check_cancel(cancel)  # libngspice in-process cannot be stopped halfway: only before it starts
         return run_pyspice(deck, timeout_s)
 
 

@@ -37,6 +37,8 @@ the run folder.
 
 from __future__ import annotations
 
+import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -147,15 +149,32 @@ def mpe_weights(states: list[np.ndarray]) -> np.ndarray:
     return g
 
 
+@dataclass(frozen=True)
+class Run:
+    """One simulator run of ``solve``, as it ends (what ``on_run`` is given): its number (from 1),
+    its beats, circuit, layout and vectors, and its last beat against the one before."""
+
+    number: int
+    beats: int
+    circuit: Circuit
+    layout: Layout
+    raw: RawData
+    periodicity: Periodicity
+    final: bool  # the run whose state ``solve`` returns
+
+
 def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
           backend: str = "ngspice", timeout_s: float = engines.DEFAULT_TIMEOUT_S,
           max_runs: int = MAX_RUNS, progress: bool = True, start: dict[str, float] | None = None,
-          tolerance: float = 1.0) -> SteadyState:
+          tolerance: float = 1.0, on_run: Callable[[Run], None] | None = None,
+          cancel: threading.Event | None = None) -> SteadyState:
     """Simulate to the periodic steady state (module docstring).
 
     ``start``: a known state to start from (the steady state of a scenario's base), matched by
     element name; None: the model's stored periodic state (``initial_state.start_state``);
     ``{}``: the mean-flow state. ``tolerance``: the criterion's tolerances times this.
+    ``on_run``: called with each ``Run`` as it ends (the interactive page draws its beats);
+    ``cancel``: set, the solve stops (``engines.Cancelled``): between runs, and ngspice within a run.
     """
     workdir.mkdir(parents=True, exist_ok=True)
     steps_per_beat = Experiment(steps_per_beat=steps_per_beat).steps(model.default_steps_per_beat)
@@ -177,29 +196,19 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
                                              diode_library=library)
             layout = replace(layout, start=started)
         check(circuit)
-        deck_path = workdir / f"steady_{k}.cir"
-        deck_path.write_text(write(circuit), encoding="utf-8")
-        try:
-            raw = simulator.run(deck_path, workdir, name=f"steady_{k}", timeout_s=timeout_s, progress=progress)
-        except SimulationError as exc:
-            if not circuit.node_ic or "initial timepoint" not in str(exc):
-                raise
-            # a valve conducting at the start: ngspice can fail at its first time point with
-            # every node's .ic (measured once in 640 runs of the physiological model); the
-            # capacitor and inductor ICs alone still hold the whole state
-            state = {n: v for n, v in state.items() if not n.startswith("v(")}
-            circuit, layout = assemble.build(model, Experiment(beats, steps_per_beat), state=state,
-                                             diode_library=library)
-            layout = replace(layout, start=started)
-            deck_path.write_text(write(circuit), encoding="utf-8")
-            raw = simulator.run(deck_path, workdir, name=f"steady_{k}", timeout_s=timeout_s, progress=progress)
+        circuit, layout, raw = _run_deck(simulator, model, circuit, layout, state, k, beats, steps_per_beat, library,
+                                         workdir, dict(timeout_s=timeout_s, progress=progress, cancel=cancel))
         total += beats
         step = layout.period_s / steps_per_beat
         per = periodicity(raw, circuit, layout, beats, step)
         history.append({"run": k, "beats": beats, "max_beat_change_mmhg": per.max_beat_change_mmhg,
                         "worst_node": per.worst_node, "max_stroke_change": per.max_stroke_change,
                         "flow_imbalance": per.flow_imbalance})
-        if per.meets(tolerance) or k == max_runs:
+        last = per.meets(tolerance) or k == max_runs
+        if on_run is not None:
+            on_run(Run(k, beats, circuit, layout, raw, per, last))
+        engines.check_cancel(cancel)
+        if last:
             final = results.format_state(results.state_at(raw, circuit, beats * layout.period_s))
             log_file = workdir / f"steady_{k}.log"
             log = log_file.read_text(errors="replace") if log_file.exists() else ""
@@ -221,3 +230,24 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
         state = results.format_state(dict(zip(keys, x_star)))
         sequence, beats = [state], CHECK_BEATS
     raise AssertionError("unreachable")
+
+
+def _run_deck(simulator, model: Model, circuit: Circuit, layout: Layout, state: dict[str, float], k: int, beats: int,
+              steps_per_beat: int, library: str, workdir: Path, how: dict) -> tuple[Circuit, Layout, RawData]:
+    """Run ``circuit`` as ``steady_<k>.cir``; returns the circuit run (another one after the retry
+    below), its layout and its vectors."""
+    deck_path = workdir / f"steady_{k}.cir"
+    deck_path.write_text(write(circuit), encoding="utf-8")
+    try:
+        return circuit, layout, simulator.run(deck_path, workdir, name=f"steady_{k}", **how)
+    except SimulationError as exc:
+        if not circuit.node_ic or "initial timepoint" not in str(exc):
+            raise
+    # a valve conducting at the start: ngspice can fail at its first time point with
+    # every node's .ic (measured once in 640 runs of the physiological model); the
+    # capacitor and inductor ICs alone still hold the whole state
+    state = {n: v for n, v in state.items() if not n.startswith("v(")}
+    retried, new_layout = assemble.build(model, Experiment(beats, steps_per_beat), state=state, diode_library=library)
+    new_layout = replace(new_layout, start=layout.start)
+    deck_path.write_text(write(retried), encoding="utf-8")
+    return retried, new_layout, simulator.run(deck_path, workdir, name=f"steady_{k}", **how)
