@@ -190,6 +190,9 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
     state.update({f"v({n})": v for n, v in circuit.node_ic})
     sequence: list[dict[str, float]] = [state] if started == "known" else []
     total, history = 0, []
+    how = dict(timeout_s=timeout_s, progress=progress)  # an engine's run takes cancel only when it is given
+    if cancel is not None:
+        how["cancel"] = cancel
     for k in range(1, max_runs + 1):
         if k > 1 or beats != CHECK_BEATS:  # (the first circuit is the one built above)
             circuit, layout = assemble.build(model, Experiment(beats, steps_per_beat), state=state,
@@ -197,7 +200,7 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
             layout = replace(layout, start=started)
         check(circuit)
         circuit, layout, raw = _run_deck(simulator, model, circuit, layout, state, k, beats, steps_per_beat, library,
-                                         workdir, dict(timeout_s=timeout_s, progress=progress, cancel=cancel))
+                                         workdir, how)
         total += beats
         step = layout.period_s / steps_per_beat
         per = periodicity(raw, circuit, layout, beats, step)
