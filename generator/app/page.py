@@ -86,7 +86,7 @@ class Explorer:
         self.reset = w.Button(name="reset to the model", button_type="default")
         self.reset.on_click(lambda event: self._reset())
         for c in (self.heart_rate, self.stiffness, self.stenosis_vessel, self.stenosis_percent, self.valve,
-                  self.lesion, self.valve_r, self.peripheral, self.contractility):
+                  self.valve_r, self.peripheral, self.contractility):
             c.param.watch(self._changed, "value")
         for key, c in vars(self).copy().items():  # a class to find each control by (the browser test)
             if isinstance(c, pn.widgets.Widget):
@@ -118,10 +118,15 @@ class Explorer:
             self._quiet = False
 
     def _lesion_changed(self, event) -> None:
-        if not self._quiet:
-            self._quiet = True
+        """Another lesion: its own default severity, then one run (not one for each of the two values)."""
+        if self._quiet:
+            return
+        self._quiet = True
+        try:
             self.valve_r.value = settings.LESION_DEFAULT_PA_S_PER_ML[event.new]
+        finally:
             self._quiet = False
+        self._changed(event)
 
     def _reset(self) -> None:
         self._set_controls(settings.defaults(self.base))
@@ -154,7 +159,7 @@ class Explorer:
         start = dict(self.shown.solution.final_state) if self.shown is not None else None
         generation = self.runner.submit(model, start)
         self.submitted_at[generation] = time.monotonic()
-        self.generation = generation
+        self.generation, self.submitted = generation, model  # the model of the newest job
         self.times = {}
         self._status("running", "")
         self.downloads_enabled(False)

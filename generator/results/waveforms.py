@@ -162,3 +162,20 @@ def state_at(raw: RawData, circuit: Circuit, t: float) -> dict[str, float]:
 def format_state(state: dict[str, float]) -> dict[str, float]:
     """State values rounded to the netlist's number format, so a written deck reproduces them."""
     return {k: float(number(v)) for k, v in state.items()}
+
+
+def states_at(raw: RawData, circuit: Circuit, times: list[float]) -> list[dict[str, float]]:
+    """``state_at`` at each of ``times``, every vector interpolated once for all of them (the same
+    numbers: the steady solve's beat-end states, five at a time)."""
+    t_raw = _vector(raw, "time")
+    t = np.asarray(times, dtype=float)
+    columns: dict[str, np.ndarray] = {}
+    for node in circuit.nodes():
+        if node != GROUND:
+            columns[f"v({node})"] = np.interp(t, t_raw, node_voltage(raw, node))
+    for e in circuit.elements():
+        if e.kind == "C":
+            columns[e.name] = np.interp(t, t_raw, node_voltage(raw, e.nodes[0]) - node_voltage(raw, e.nodes[1]))
+        elif e.kind == "L":
+            columns[e.name] = np.interp(t, t_raw, _vector(raw, f"i({e.name})"))
+    return [{k: float(v[j]) for k, v in columns.items()} for j in range(len(t))]

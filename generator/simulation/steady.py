@@ -218,8 +218,8 @@ def solve(model: Model, workdir: Path, steps_per_beat: int | None = None,
             return SteadyState(circuit, layout, raw, beats, total, k, per, history, final, log)
         # beat-end states, node voltages included: a run continued from its last one is the same
         # beat map, so the states of consecutive runs form one sequence
-        sequence += [results.format_state(results.state_at(raw, circuit, j * layout.period_s))
-                     for j in range(1, beats + 1)]
+        sequence += [results.format_state(x) for x in
+                     results.states_at(raw, circuit, [j * layout.period_s for j in range(1, beats + 1)])]
         if len(sequence) < MPE_STATES:
             state, beats = sequence[-1], MPE_STATES - len(sequence)
             continue

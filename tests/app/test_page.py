@@ -55,3 +55,23 @@ def test_a_change_runs_and_a_bad_value_is_a_message(paper_page):
     page.heart_rate.value = 250.0  # 4.17 Hz: beyond 0.5 to 3.5 Hz
     assert page.alert.visible and "heart rate" in page.alert.object and "Traceback" not in page.alert.object
     assert "data-stage='error'" in page.status.object
+
+
+def test_another_valve_lesion_runs_once_with_its_own_severity(paper_page):
+    page = paper_page
+    page.heart_rate.value = settings_defaults(page).heart_rate_bpm  # back from the refused value
+    page.stiffness.value = 1.0
+    page.valve.value = "mitral"
+    assert page.submitted.changes == ("mitral valve stenosis: + 20 Pa s/ml",)
+    generation = page.generation
+    page.lesion.value = "regurgitation"
+    assert page.generation == generation + 1 and page.valve_r.value == 150
+    assert page.submitted.changes == ("mitral valve regurgitation: leak of 150 Pa s/ml",)
+    _until(page, "steady")
+    assert page.shown.solution.model.changes == ("mitral valve regurgitation: leak of 150 Pa s/ml",)
+
+
+def settings_defaults(page):
+    from generator.app import settings
+
+    return settings.defaults(page.base)

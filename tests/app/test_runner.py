@@ -16,6 +16,7 @@ from generator.errors import HemospiceError
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist import assemble
+from generator.results import waveforms as results
 from generator.run import engines
 from generator.simulation import steady
 from simulators import require_ngspice
@@ -55,6 +56,9 @@ def test_the_steady_solve_gives_each_run_as_it_ends(physio, tmp_path):
     assert [r.final for r in runs] == [False] * (ss.runs - 1) + [True]
     assert [r.beats for r in runs] == [h["beats"] for h in ss.history]
     assert runs[-1].periodicity == ss.periodicity and runs[-1].raw is ss.raw
+    first, T = runs[0], runs[0].layout.period_s  # the beat-end states, read in one pass: the same numbers
+    assert results.states_at(first.raw, first.circuit, [T, 2 * T]) == [
+        results.state_at(first.raw, first.circuit, t) for t in (T, 2 * T)]
 
 
 def test_the_runner_streams_a_transient_beat_then_the_steady_state_of_simulate(physio, base):
