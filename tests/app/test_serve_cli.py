@@ -41,3 +41,16 @@ def test_the_page_is_served_with_the_given_options(monkeypatch, capsys):
     assert [{k: v for k, v in c.items() if k != "ready"} for c in calls] == [
         {"host": "127.0.0.1", "port": 5, "model_name": "paper", "open_browser": False}]
     assert "the interactive page is at http://127.0.0.1:5/" in capsys.readouterr().out
+
+
+def test_hs_explore_is_there_without_importing_panel_until_called():
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import sys, generator as hs; f = hs.explore; import generator.cli.parser; "
+            "print(f.__module__, 'panel' in sys.modules, 'bokeh' in sys.modules)")
+    root = Path(__file__).resolve().parents[2]
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True,
+                         env={"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin"})
+    assert out.stdout.split() == ["generator.app", "False", "False"], out.stderr
