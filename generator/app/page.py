@@ -20,6 +20,7 @@ import io
 import queue
 import time
 
+import numpy as np
 import panel as pn
 from bokeh.models import ColumnDataSource
 from bokeh.palettes import Category10_10
@@ -29,6 +30,7 @@ from generator.app import numbers, runner, settings
 from generator.errors import HemospiceError
 
 POLL_MS = 50
+DRAW_POINTS = 600  # instants a drawn beat has (1.4 ms apart in a beat of 0.82 s)
 DEFAULT_SITES = ("left_ventricle", "asc_aorta", "r_radial", "r_femoral")
 STAGE_TEXT = {"transient": "first beat after the change (transient, not yet steady)",
               "run": "converging to the periodic steady state", "steady": "periodic steady state",
@@ -186,7 +188,6 @@ class Explorer:
             f.legend.label_text_font_size = "8pt"
         self.numbers = pn.pane.HTML(numbers.table_html(self.base.variant.name, None, None), sizing_mode="stretch_width")
         self.status = pn.pane.HTML("", sizing_mode="stretch_width")
-        self.spinner = pn.indicators.LoadingSpinner(value=True, size=22)
         self.alert = pn.pane.Alert("", alert_type="danger", visible=False, sizing_mode="stretch_width")
         self.results_download = pn.widgets.FileDownload(callback=self._results_file, filename="hemospice_results.zip",
                                                         label="results set (zip)", button_type="primary", disabled=True)
@@ -213,7 +214,7 @@ class Explorer:
             self.stenosis_percent, "### Valve lesion", self.valve, self.lesion, self.valve_r,
             "### Show", self.sites, self.reset, "### Download what is shown", self.results_download,
             self.deck_download, width=330)
-        figures = pn.Column(pn.Row(self.spinner, self.status), self.alert, pn.pane.Bokeh(self.pressure_fig),
+        figures = pn.Column(pn.Row(self.status), self.alert, pn.pane.Bokeh(self.pressure_fig),
                             pn.Row(pn.pane.Bokeh(self.flow_fig), pn.pane.Bokeh(self.pv_fig)),
                             "### Key numbers against their reference bands", self.numbers, sizing_mode="stretch_width")
         title = pn.pane.Markdown("## hemospice: the circulation as a SPICE circuit\nChange a control: the first "
@@ -228,10 +229,13 @@ class Explorer:
 
     def _status(self, stage: str, detail: str) -> None:
         running = stage in ("running", "transient", "run")
-        self.spinner.value = running
         t = self.times
         attrs = " ".join(f"data-{k.replace('_', '-')}='{v:.3f}'" for k, v in t.items())
+        # a still mark, not an animated spinner: a spinner's repainting took a core of this 2-core machine
+        # in headless Chromium (the steady state drawn after 9.7 s with it, 4.4 s without)
+        color = "#b26a00" if running else "#c62828" if stage == "error" else "#1a7f37"
         self.status.object = (f"<span id='hs-status' data-generation='{self.generation}' data-stage='{stage}' {attrs}>"
+                              f"<span style='color:{color}'>&#9679;</span> "
                               f"<b>{'running: ' if running else ''}{STAGE_TEXT[stage]}</b> {detail}</span>")
 
     def poll(self) -> None:
@@ -280,19 +284,27 @@ class Explorer:
             self.sites.value = [s for s in DEFAULT_SITES if s in sites]
         chosen = [s for s in self.sites.value if s in sites]
         colors = [Category10_10[i % 10] for i in range(len(chosen))]
-        self.p_src.data = {"xs": [beat.time_s for s in chosen], "ys": [beat.pressure_mmhg(s) for s in chosen],
-                           "color": colors, "label": chosen}
-        self.f_src.data = {"x": beat.time_s, "y": beat.aortic_flow_ml_s()}
-        self.pv_src.data = {"x": beat.lv_volume_ml(), "y": beat.pressure_mmhg("left_ventricle")}
+        self._draw(beat, chosen, colors, self.p_src, self.f_src, self.pv_src)
         if base is not None:
             on = [(s, c) for s, c in zip(chosen, colors) if s in base.sites()]
-            self.p_base.data = {"xs": [base.time_s for _ in on], "ys": [base.pressure_mmhg(s) for s, _ in on],
-                                "color": [c for _, c in on], "label": [s for s, _ in on]}
-            self.f_base.data = {"x": base.time_s, "y": base.aortic_flow_ml_s()}
-            self.pv_base.data = {"x": base.lv_volume_ml(), "y": base.pressure_mmhg("left_ventricle")}
+            self._draw(base, [s for s, _ in on], [c for _, c in on], self.p_base, self.f_base, self.pv_base)
         summary = u.solution.summary if u.solution is not None else None
         baseline = self.baseline.solution.summary if self.baseline is not None else None
         self.numbers.object = numbers.table_html(self.base.variant.name, summary, baseline)
+
+    @staticmethod
+    def _draw(beat: runner.Beat, sites, colors, pressures, flow, pv) -> None:
+        """A beat into the figures' sources, on DRAW_POINTS instants (the simulator's own points are
+        thousands a beat: sent to the browser and drawn each time, they slowed the page)."""
+        t = np.linspace(beat.time_s[0], beat.time_s[-1], DRAW_POINTS)
+
+        def on(y):
+            return np.interp(t, beat.time_s, y)
+
+        pressures.data = {"xs": [t] * len(sites), "ys": [on(beat.pressure_mmhg(s)) for s in sites],
+                          "color": list(colors), "label": list(sites)}
+        flow.data = {"x": t, "y": on(beat.aortic_flow_ml_s())}
+        pv.data = {"x": on(beat.lv_volume_ml()), "y": on(beat.pressure_mmhg("left_ventricle"))}
 
     def close(self) -> None:
         self.runner.cancel()

@@ -47,6 +47,7 @@ from generator.simulation.solution import Solution, summarise
 BACKEND = "ngspice"  # the command-line engine: a cancelled run is killed halfway (PySpice's cannot be)
 PREVIEW_STEPS = 200  # steps of the first beat: 0.1 s of ngspice for the physiological model (1000 a beat: 0.3 s)
 STAGES = ("transient", "run", "steady", "error")
+DRAW_STEPS = 400  # a run's last beat as drawn: on this many steps
 
 
 @dataclass(frozen=True)
@@ -204,7 +205,8 @@ class Runner:
         with self._lock:
             job.ran = True
         if not run.final:  # the final run's beat comes with the steady state
-            self._send(job, "run", beat=last_beat(run.raw, run.circuit, run.layout, run.beats), run=run.number)
+            step = run.layout.period_s / DRAW_STEPS  # a grid: every vector on the simulator's points took longer
+            self._send(job, "run", beat=last_beat(run.raw, run.circuit, run.layout, run.beats, step), run=run.number)
 
 
 def results_zip(sol: Solution, figures: bool = True) -> bytes:

@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
 FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync", "--window-size=1400,1500")
-POLL_S = 0.02
+POLL_S = 0.05  # the browser test's own polls cost the 2-core machine's CPU too: not more often
 WAIT_S = 120.0  # the longest wait for a result (a loaded machine); a timeout is a failure, never a timing check
 FACTOR = 1.5  # the peripheral resistance the test sets
 # the page starts the changed model from the state it showed (the base's steady state), simulate from
