@@ -75,3 +75,19 @@ def settings_defaults(page):
     from generator.app import settings
 
     return settings.defaults(page.base)
+
+
+def test_switching_the_model_resets_the_controls_and_the_baseline():
+    require_ngspice()
+    page = hs.explore("physiological").explorer
+    try:
+        _until(page, "steady")
+        assert not page.contractility.disabled
+        page.peripheral.value = 1.2
+        page.model_select.value = "paper"
+        assert page.peripheral.value == 1.0 and page.contractility.disabled and page.submitted.changes == ()
+        _until(page, "steady")
+        assert page.shown.solution.model.variant.name == "paper" and page.baseline is page.shown
+        assert "118 - 122" in page.numbers.object  # the paper's bands now
+    finally:
+        page.close()
