@@ -162,7 +162,7 @@ def _severe(driver) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def change(server, browser):
+def change(browser, server):  # the browser first: where it is missing, no server is started
     """Load the page, wait for the base model's steady state, change the peripheral resistance;
     the times from the change (client side: this process's clock around the browser's polls)."""
     browser.get(server)
