@@ -29,6 +29,7 @@ MODULES: dict[str, Extra] = {
     "pyarrow": Extra("studies", "Parquet tables"),
     "SALib": Extra("studies", "sensitivity analysis"),
     "distributed": Extra("studies", "the Dask engine"),
+    "panel": Extra("serve", "the interactive page"),
 }
 
 

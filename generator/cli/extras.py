@@ -26,6 +26,7 @@ def _engine(args: argparse.Namespace) -> list[str]:
 NEEDS: dict[str, Needs] = {
     "cohort": lambda args: ["pyarrow"],  # its parts are Parquet whatever --format says
     "sensitivity": lambda args: ["SALib", "pyarrow"],  # the samples and indices; runs.parquet
+    "serve": lambda args: ["panel"],  # the interactive page
 }
 
 

@@ -17,6 +17,7 @@ from generator.cli.commands import (
     cmd_physiology, cmd_plot, cmd_scenarios, cmd_sensitivity, cmd_simulate, cmd_summarise, cmd_sweep, cmd_validate,
     cmd_verify,
 )
+from generator.cli.serve import add_serve_command
 from generator.model import parameter_paths
 from generator.model.model import MODELS
 from generator.run import engines
@@ -49,6 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     _model_commands(sub)
     _study_and_report_commands(sub)
     _comparison_and_results_commands(sub)
+    add_serve_command(sub)
     return parser
 
 
