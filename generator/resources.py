@@ -1,4 +1,4 @@
-"""Where the files that ship with hemospice are: data, scenarios, the diode library.
+"""Where the files that ship with hemospice are: data, scenarios, the diode library, the summary's schema.
 
 In a source checkout they are the repository's own top-level folders (``data/``,
 ``scenarios/``, ``models/diodes.lib``, ``netlists/``); in an installed package
@@ -15,6 +15,8 @@ from __future__ import annotations
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
+#: the JSON Schema (draft 2020-12) of summary.json, package data in a checkout and an installed package alike
+SUMMARY_SCHEMA = PACKAGE_DIR / "schemas" / "summary.schema.json"
 _CHECKOUT = PACKAGE_DIR.parent
 _INSTALLED = PACKAGE_DIR / "_resources"
 

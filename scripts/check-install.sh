@@ -42,12 +42,17 @@ from generator import resources
 assert resources.CHECKOUT is None, resources.CHECKOUT  # the installed package, not the repository
 assert resources.DIODE_LIBRARY.is_file() and (resources.DATA_DIR / "vessels.csv").is_file()
 assert len(list(resources.SCENARIO_DIR.glob("*.toml"))) >= 6
+schema = json.loads(resources.SUMMARY_SCHEMA.read_text())  # shipped as package data
+assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema" and "pwv_cf_m_s" in schema["properties"]
 s = json.loads(Path("results/summary.json").read_text())
 assert s["steady_state"] is True, s["max_beat_change_mmhg"]
 assert abs(s["aorta_systolic_mmhg"] - 120) < 3 and abs(s["cardiac_output_ml_s"] - 100) < 3, s
 print("installed hemospice", hs.__version__, "from", resources.PACKAGE_DIR)
 PY
 ngspice -b -r "$WORK/deck.raw" results/deck.cir > "$WORK/deck.log" 2>&1 || { tail "$WORK/deck.log" >&2; exit 1; }
+# the results set runs wherever it is copied: diodes.lib lies beside deck.cir
+mkdir -p "$WORK/a/b/c" && cp -r results "$WORK/a/b/c/"
+ngspice -b -r "$WORK/deep.raw" "$WORK/a/b/c/results/deck.cir" > "$WORK/deep.log" 2>&1 || { tail "$WORK/deep.log" >&2; exit 1; }
 [[ "$(ls "$WORK/empty" | tr '\n' ' ')" == "results results-physiological " ]] \
     || { echo "check-install: wrote outside its results folders: $(ls "$WORK/empty")" >&2; exit 1; }
 echo "check-install: ok (pip install of the sdist outside the repository; hemospice simulate from an empty folder)"

@@ -36,6 +36,34 @@ def _refuse(*args, **kwargs):
     pytest.fail("this test runs a simulator but lacks @pytest.mark.simulator")
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _summaries_checked_as_written():
+    """Every summary written in this process is validated against summary.schema.json (summary_schema.py)."""
+    import summary_schema
+    from generator.results import metrics
+
+    writer = metrics.summary_json
+    metrics.summary_json = summary_schema.checking(writer)
+    yield
+    metrics.summary_json = writer
+
+
+@pytest.fixture(autouse=True)
+def _summaries_conform():
+    """After each test: the summaries it wrote conform to the schema (and the repository's results/, when a
+    subprocess wrote a set there that its manifest vouches for)."""
+    import time
+
+    import summary_schema
+
+    start, state = time.time() - 1, summary_schema.STATE
+    yield
+    found, state["problems"] = list(state["problems"]), []
+    found += summary_schema.check_files(summary_schema.vouched_summaries(ROOT / "results", start))
+    if found:
+        pytest.fail("summary.json does not conform to generator/schemas/summary.schema.json: " + " | ".join(found[:3]))
+
+
 @pytest.fixture(scope="session")
 def dataset() -> data.DataSet:
     return data.load()

@@ -93,9 +93,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     guard_results(args, args.results, model_inputs(model))
     sol = simulate(model, backend=args.backend, steps_per_beat=args.steps_per_beat, timeout_s=args.timeout,
                    progress=True)
-    sol.save(args.results, figures=not args.no_figures)
+    sol.save(args.results, figures=not args.no_figures, waveforms=args.waveforms)
     print(key_table(sol.summary, _target_bands(sol.summary)))
-    print(f"results in {args.results}: summary.json, waveforms.csv, deck.cir, provenance.json"
+    print(f"results in {args.results}: summary.json, waveforms.csv, deck.cir (with diodes.lib), provenance.json"
           + (", figures (*.png)" if not args.no_figures else ""))
     return _warn_of(sol.summary)
 
@@ -148,11 +148,11 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
     # every file verified against MANIFEST.txt before use, but the figures plot draws again
     rs = results_set.load(args.results, redrawn=frozenset(plots.FIGURES + plots.PHYSIOLOGY_FIGURES))
-    summary, w = rs.summary(), rs.waveforms()
-    options = rs.model_options()  # each of its type, or refused by its key
+    summary, options = rs.summary(), rs.model_options()  # each of its type, or refused by its key
     args.model = options.pop("model", variants.DEFAULT.name)
     model = model_from_args(args, **options)
     _, layout = assemble.build(model, state={})
+    w = rs.waveforms(layout)  # the named sites mapped back to the nodes the figures read
     try:
         # the figures listed beside the verified files; the manifest never vouches for a file plot did not write
         results_set.add_figures(rs, lambda stage: plots.write_figures(w, layout, summary, model.data, stage))

@@ -82,6 +82,8 @@ def _model_commands(sub) -> None:
     p.add_argument("--timeout", type=timeout_seconds, default=engines.DEFAULT_TIMEOUT_S,
                    help=f"seconds allowed per simulator run, {engines.TIMEOUT_RANGE.text()} (default: %(default)s)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--waveforms", default="sites", choices=("sites", "all"),
+                   help="waveforms.csv: the named sites, in columns with units (default), or every node")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_simulate)
 

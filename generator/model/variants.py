@@ -110,6 +110,9 @@ class Variant:
     vessel_beds = False  # resistance changes act on per-bed Windkessels, not on the arteriole block
     elastance_ventricles = False  # the ventricles are time-varying elastances (contractility acts)
     deck_note: tuple[str, ...] = ()  # header lines of its decks
+    # the longest comment line of its decks, "* " included (netlist.blocks.base.source_line); None: the data's
+    # source notes as written (the paper decks, committed byte for byte: their longest comment is 299 characters)
+    deck_comment_limit: int | None = None
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
@@ -242,6 +245,7 @@ class Physiological(Variant):
     vessel_beds = True
     elastance_ventricles = True
     deck_note = ("physiological model: B sources (ngspice, LTspice, Xyce syntax; not gnucap) drive the ventricles",)
+    deck_comment_limit = 150
 
     def identity(self, convention: str) -> str:
         return self.name

@@ -20,6 +20,8 @@ class Layout:
     convention: str
     vessel_node: dict[str, str] = field(default_factory=dict)  # vessel, bed or block -> node of its pressure
     vessel_flow: dict[str, str] = field(default_factory=dict)  # vessel -> element of its inflow
+    vessel_inlet: dict[str, str] = field(default_factory=dict)  # vessel -> node it leaves its parent at (the root)
+    vessel_outflow: dict[str, str] = field(default_factory=dict)  # vessel -> element of its last compartment
     valve_meter: dict[str, str] = field(default_factory=dict)  # valve -> 0 V source
     ventricle_cap: dict[str, str] = field(default_factory=dict)  # chamber -> series capacitor
     ventricle_source: dict[str, str] = field(default_factory=dict)  # chamber -> PWL source
@@ -49,6 +51,6 @@ class Layout:
 
 
 #: the Layout fields a block may fill (each a mapping, or a set for heart_elements)
-PROBE_FIELDS = ("vessel_node", "vessel_flow", "valve_meter", "ventricle_cap", "ventricle_source",
-                "capacitor_group", "heart_elements", "ventricle_v0_ml", "ventricle_emin", "bed_meter", "bed_attach",
-                "outlet_distance_m")
+PROBE_FIELDS = ("vessel_node", "vessel_flow", "vessel_inlet", "vessel_outflow", "valve_meter", "ventricle_cap",
+                "ventricle_source", "capacitor_group", "heart_elements", "ventricle_v0_ml", "ventricle_emin",
+                "bed_meter", "bed_attach", "outlet_distance_m")

@@ -57,21 +57,29 @@ class Waveforms:
         return Waveforms(self.time_s[m], {k: v[m] for k, v in self.series.items()})
 
     def to_csv(self) -> str:
-        """CSV with a time_s column and one column per waveform, sorted names, fixed format."""
+        """CSV with a time_s column and one column per waveform, sorted names, fixed format
+        (every waveform under its internal name: ``waveforms.csv`` of ``save(waveforms="all")``)."""
         names = sorted(self.series)
+        return self.table_csv(["time_s"] + names, [self.time_s] + [self.series[n] for n in names])
+
+    @staticmethod
+    def table_csv(header: list[str], columns: list, digits: int = 9) -> str:
+        """CSV of ``columns`` (time first) under ``header``: the time as f"{x:.9g}", each value with
+        ``digits`` significant digits."""
         out = io.StringIO()
-        w = csv.writer(out, lineterminator="\n")
-        w.writerow(["time_s"] + names)
-        table = np.column_stack([self.time_s] + [self.series[n] for n in names])
-        line = ",".join(["%.9g"] * table.shape[1])  # the same text as f"{x:.9g}", a row at a time
+        csv.writer(out, lineterminator="\n").writerow(header)
+        table = np.column_stack(columns)
+        line = ",".join(["%.9g"] + [f"%.{digits}g"] * (table.shape[1] - 1))  # as f"{x:.9g}", a row at a time
         out.writelines(line % tuple(row) + "\n" for row in table.tolist())
         return out.getvalue()
 
     @staticmethod
     def from_csv(text: str) -> "Waveforms":
+        """A waveforms.csv read back, its columns by their headers (``time_s`` or ``time (s)`` first:
+        internal names or named sites, ``generator.results.sites``)."""
         rows = list(csv.reader(io.StringIO(text)))
-        if not rows or not rows[0] or rows[0][0] != "time_s":
-            raise SimulationError("not a hemospice waveform CSV (first column must be time_s)")
+        if not rows or not rows[0] or rows[0][0] not in TIME_COLUMNS:
+            raise SimulationError("not a hemospice waveform CSV (first column must be time_s or 'time (s)')")
         width = len(rows[0])
         if len(rows) < 3 or any(len(r) != width for r in rows[1:]):
             raise SimulationError("not a complete hemospice waveform CSV (rows of unequal length or too few)")
@@ -87,6 +95,7 @@ class Waveforms:
         return Waveforms(data[:, 0], {n: data[:, i + 1] for i, n in enumerate(rows[0][1:])})
 
 
+TIME_COLUMNS = ("time_s", "time (s)")  # every node under its internal name; the named sites
 _ASCII_NUMBERS = re.compile(r"[!-^`-~\r\n]*")  # printable ASCII without blanks and '_' (1_0)
 
 

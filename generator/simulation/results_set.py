@@ -29,9 +29,11 @@ from typing import Callable
 from generator.errors import HemospiceError
 from generator.io import reading
 from generator.io.files import move_in, staged_files, staging
+from generator.results import sites
 from generator.results.waveforms import Waveforms
 from generator.model import provenance, variants
 from generator.simulation import set_format
+from generator.simulation.publish import DIODE_LIBRARY
 from generator.simulation.solution import MANIFEST, PROVENANCE, RESULT_FILES
 
 FILE_LIST = "files (SHA-256):\n"
@@ -216,10 +218,13 @@ class ResultsSet:
             options[key] = value
         return options
 
-    def waveforms(self) -> Waveforms:
+    def waveforms(self, layout=None) -> Waveforms:
+        """waveforms.csv as written; with the ``layout`` of the set's model, under the internal names a
+        figure reads (``sites.internal``: a file of named sites mapped back, one of every node as it is)."""
         path = self.folder / "waveforms.csv"
         try:
-            return Waveforms.from_csv(self.text("waveforms.csv"))
+            w = Waveforms.from_csv(self.text("waveforms.csv"))
+            return w if layout is None else sites.internal(w, layout)
         except (ValueError, IndexError) as exc:
             raise HemospiceError(f"{path} is not a complete hemospice waveform file ({exc}); {AGAIN}") from None
         except HemospiceError as exc:
@@ -243,7 +248,7 @@ def add_figures(rs: ResultsSet, draw: Callable[[Path], object]) -> list[str]:
     with staging(rs.folder, "results folder") as stage:
         draw(stage)
         drawn = {f.name: f.read_bytes() for f in staged_files(stage)}  # the stage's owner file is not drawn
-        own = set(REQUIRED) | {"ngspice.log", MANIFEST}
+        own = set(REQUIRED) | {"ngspice.log", MANIFEST, DIODE_LIBRARY}
         if set(drawn) - RESULT_FILES or set(drawn) & own:
             raise RuntimeError(f"figures may not be named {sorted(set(drawn) - RESULT_FILES | set(drawn) & own)}")
         manifest, _ = verify(rs.folder, skip=frozenset(drawn))

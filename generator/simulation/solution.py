@@ -16,9 +16,10 @@ as they were and removes its staging folder.
 
 Files of a results set (docs/summary-schema.md):
     summary.json        metrics of the last steady beat
-    waveforms.csv       the last ``KEEP_BEATS`` beats, time from the start of the first
+    waveforms.csv       the last ``KEEP_BEATS`` beats, time from the start of the first: the named
+                        sites (``generator.results.sites``), or every node (``save(waveforms="all")``)
     deck.cir            the model started from the periodic state found (IC= values): every
-                        beat it simulates is the steady beat
+                        beat it simulates is the steady beat; it includes diodes.lib, beside it
     ngspice.log         the simulator's log of the final run (ngspice command-line backend)
     provenance.json     what made it (``Solution.fingerprint``, ``generator.model.provenance``): the
                         code, every data file by content hash, the model's content and changes, the
@@ -34,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from generator.errors import HemospiceError, InputError, Problem, suggest
-from generator.io.files import atomic_write_text, move_in, number, staged_files, staging
+from generator.io.files import atomic_write_text
 from generator.io.frozen import digest as sha256_of, frozen
 from generator.io.scratch import private_folder
 from generator.model import periodic_state, provenance, units, variants
@@ -43,17 +44,17 @@ from generator.model.options import Experiment
 from generator.netlist import assemble, compartments
 from generator.netlist.initial_state import stored_volume_ml
 from generator.netlist.layout import Layout
-from generator.netlist.text import write as netlist_text
 from generator.results import metrics
 from generator.results import waveforms as results
 from generator.run.engines import check_timeout, DEFAULT_TIMEOUT_S
-from generator.simulation import plausibility, steady
-from generator.simulation.set_format import PROVENANCE, check_readable_sizes, manifest_head
+from generator.simulation import plausibility, publish, steady
+from generator.simulation.set_format import PROVENANCE
 
 KEEP_BEATS = 2
-MANIFEST = "MANIFEST.txt"
+MANIFEST = publish.MANIFEST
 # every file a results set may hold: what a save does not write again is removed
-RESULT_FILES = frozenset({"summary.json", "waveforms.csv", "deck.cir", "ngspice.log", MANIFEST, PROVENANCE,
+RESULT_FILES = frozenset({"summary.json", "waveforms.csv", "deck.cir", publish.DIODE_LIBRARY, "ngspice.log", MANIFEST,
+                          PROVENANCE,
                           "right_ventricle.png", "left_ventricle.png", "ascending_aorta.png", "pressure_path.png",
                           "terminal_flows.png", "aortic_root.png", "paths.png", "flow_shares.png", "pv_loop.png"})
 
@@ -364,49 +365,23 @@ class Solution:
         ax.grid(alpha=0.3)
         return fig
 
-    def _manifest(self, stage: Path) -> str:
-        from generator._version import __version__
+    def deck(self, folder: Path | str | None = None, beats: int = steady.FIRST_RUN_BEATS) -> str:
+        """The netlist of the model started from its periodic state; it includes ``diodes.lib`` by its own
+        name (``publish``). ``folder``: also written there, as deck.cir with diodes.lib beside it."""
+        text = publish.deck_text(self, beats)
+        if folder is not None:
+            Path(folder).mkdir(parents=True, exist_ok=True)
+            atomic_write_text(Path(folder) / publish.DIODE_LIBRARY, publish.library_text())
+            atomic_write_text(Path(folder) / "deck.cir", text)
+        return text
 
-        lines = [manifest_head(self.summary, __version__, self.model.variant.name, self.model.changes,
-                               self.fingerprint["digest"]) + "files (SHA-256):"]
-        lines += [f"{_sha256(f)}  {f.name}" for f in staged_files(stage) if f.name != MANIFEST]
-        return "\n".join(lines) + "\n"
-
-    def deck(self, folder: Path | str, beats: int = steady.FIRST_RUN_BEATS) -> str:
-        """The netlist of the model started from its periodic state, its .include relative to ``folder``."""
-        experiment = Experiment(beats, self.summary["steps_per_beat"])
-        periodic, _ = assemble.build(self.model, experiment, state=self.steady.final_state,
-                                     diode_library=assemble.include_path(folder))
-        return netlist_text(periodic)
-
-    def save(self, folder: Path | str, figures: bool = True) -> Path:
-        """Publish the complete results set into ``folder`` (module docstring); returns it.
+    def save(self, folder: Path | str, figures: bool = True, waveforms: str = "sites") -> Path:
+        """Publish the complete results set into ``folder`` (module docstring; ``publish.save``); returns it.
         The folder then holds this run's set and nothing of an earlier one: files of a results
         set that this run does not write (figures after ``figures=False``, ngspice.log after the
-        PySpice backend) are removed; ``MANIFEST.txt`` lists the set with a SHA-256 of each file."""
-        folder = Path(folder)
-        self.check_unchanged()
-        with staging(folder, "results folder") as stage:
-            files = {"summary.json": metrics.summary_json(self.summary), "waveforms.csv": self.beats.to_csv(),
-                     "deck.cir": self.deck(folder), PROVENANCE: provenance.text(self.fingerprint)}
-            if self.steady.log:
-                files["ngspice.log"] = self.steady.log
-            check_readable_sizes(files)
-            for name, text in files.items():
-                atomic_write_text(stage / name, text)
-            if figures:
-                from generator.results import plots
-
-                plots.write_figures(self.beats, self.layout, self.summary, self.model.data, stage)
-            atomic_write_text(stage / MANIFEST, self._manifest(stage))
-            move_in(stage, folder, stale=RESULT_FILES, last=MANIFEST)
-        return folder
-
-
-def _sha256(path: Path) -> str:
-    import hashlib
-
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+        PySpice backend) are removed; ``MANIFEST.txt`` lists the set with a SHA-256 of each file.
+        ``waveforms``: ``"sites"`` (the named sites, ``generator.results.sites``) or ``"all"`` (every node)."""
+        return publish.save(self, Path(folder), figures, waveforms, steady.FIRST_RUN_BEATS, RESULT_FILES)
 
 
 def simulate(model: Model, *, backend: str = "ngspice", steps_per_beat: int | None = None,

@@ -55,9 +55,10 @@ def test_simulate_from_a_package_in_a_folder_with_spaces_and_non_ascii(backend, 
     results = work / f"results {backend} ü"
     summary = json.loads((results / "summary.json").read_text(encoding="utf-8"))
     assert summary["steady_state"] is True
-    # the package copy ran (not the checkout), its library named through the folders with spaces
+    # the package copy ran (not the checkout); the set holds its library beside the deck, included by its own name
     deck = (results / "deck.cir").read_text(encoding="utf-8")
-    assert '.include "../../hemospice ü/models/diodes.lib"\n' in deck
+    assert ".include diodes.lib\n" in deck
+    assert (results / "diodes.lib").read_bytes() == (package / "models" / "diodes.lib").read_bytes()
     assert not list(tmp.iterdir())  # the work folders under TMPDIR removed
 
 

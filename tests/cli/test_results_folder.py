@@ -30,7 +30,7 @@ def test_two_runs_into_one_folder_do_not_interleave(tmp_path):
     header = (out / "waveforms.csv").read_text().splitlines()[0]
     # every published file comes from the same run: the deck's convention is the summary's
     assert f"({summary['convention']} convention)" in deck.splitlines()[0]
-    assert len(list(out.glob(".run-*"))) == 0 and header.startswith("time_s,")
+    assert len(list(out.glob(".run-*"))) == 0 and header.startswith("time (s),")
     n_points = len((out / "waveforms.csv").read_text().splitlines()) - 1
     steps = Model.default(convention=summary["convention"]).default_steps_per_beat
     assert n_points >= 2 * steps  # the waveforms of that same run (its own time step)
@@ -47,7 +47,7 @@ def test_results_set_is_one_run_whole(tmp_path):
     assert not list(out.glob("*.png"))
     manifest = (out / "MANIFEST.txt").read_text()
     listed = {line.split()[-1] for line in manifest.split("files (SHA-256):\n", 1)[1].splitlines()}
-    assert listed == {"summary.json", "waveforms.csv", "deck.cir", "ngspice.log", "provenance.json"}
+    assert listed == {"summary.json", "waveforms.csv", "deck.cir", "diodes.lib", "ngspice.log", "provenance.json"}
     # a folder where a file should go: refused before anything moves
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     (out / "pressure_path.png").mkdir()

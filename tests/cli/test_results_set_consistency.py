@@ -47,7 +47,9 @@ def summarise(folder, capsys):
 
 def test_save_refuses_a_waveform_file_summarise_would_refuse(saved, tmp_path, monkeypatch, capsys):
     _, sol = saved
-    size = len(sol.beats.to_csv().encode())
+    from generator.results import sites
+
+    size = len(sites.to_csv(sol.beats, sol.layout).encode())  # the named sites, as save writes them by default
     monkeypatch.setitem(set_format.MAX_READ_BYTES, "waveforms.csv", size - 1)
     with pytest.raises(hs.HemospiceError) as err:
         sol.save(tmp_path / "big", figures=False)

@@ -198,6 +198,10 @@ def test_make_simulate_model_physiological_writes_the_set(tmp_path, capsys):
     proc = subprocess.run(["ngspice", "-b", "-r", str(tmp_path / "o.raw"), str(out / "deck.cir")], cwd=tmp_path,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-2000:]
+    # a person reads its comments: none longer than the variant's limit (issue 22: up to 2 391 characters)
+    long = [line for line in (out / "deck.cir").read_text().splitlines()
+            if line.startswith("*") and len(line) > hs.Model.physiological().variant.deck_comment_limit]
+    assert not long, long[0][:200]
 
 
 def test_young_tsai_coefficient_by_hand(model):

@@ -58,9 +58,9 @@ def test_default_run_reaches_steady_state(default_run):
 
 def test_waveforms_csv_has_physiological_names(default_run):
     header = (default_run / "waveforms.csv").read_text().splitlines()[0].split(",")
-    assert header[0] == "time_s"
-    assert "pressure:asc_aorta_out" in header and "flow:V_flow_aortic" in header
-    assert "flow:L_r_femoral_1" in header and "volume:left_ventricle" in header
+    assert header[0] == "time (s)"
+    assert "asc_aorta outlet pressure (mmHg)" in header and "aortic valve flow (ml/s)" in header
+    assert "r_femoral inlet flow (ml/s)" in header and "left_ventricle volume (ml)" in header
 
 
 def test_deck_in_results_reproduces_the_steady_beat(default_run, tmp_path):

@@ -30,7 +30,7 @@ from generator.io.files import number
 from generator.model import units
 from generator.model.variants import Step
 from generator.netlist import compartments
-from generator.netlist.blocks.base import Block, Built, Context
+from generator.netlist.blocks.base import Block, Built, Context, source_line
 from generator.netlist.circuit import GROUND, Element, Section
 
 
@@ -75,10 +75,11 @@ def bed_section(ctx: Context, bed, outlet: str, built: Built) -> Section:
     why = (f"characteristic impedance of {bed.attach_to}: {number(units.resistance_si_to_pa_s_per_ml(z0))}" if ends
            else "its own, a side branch: beds.csv R1 x bed_resistance_scale")
     return Section(f"bed {name} at {where}: three-element Windkessel", [
-        f"R1 = {number(units.resistance_si_to_pa_s_per_ml(r1))} Pa s/ml ({why}), R2 = "
+        f"R1 = {number(units.resistance_si_to_pa_s_per_ml(r1))} Pa s/ml, R2 = "
         f"{number(units.resistance_si_to_pa_s_per_ml(total - r1))} Pa s/ml, C = "
-        f"{number(units.compliance_si_to_ml_per_pa(c))} ml/Pa (beds.csv R1 + R2 x bed_resistance_scale, "
-        "C x bed_compliance_scale)", f"source: {bed.source}"], els)
+        f"{number(units.compliance_si_to_ml_per_pa(c))} ml/Pa",
+        f"R1: {why}; R1 + R2: beds.csv x bed_resistance_scale; C: beds.csv x bed_compliance_scale",
+        source_line(ctx, bed.source, ("beds",), name)], els)
 
 
 class Beds(Block):

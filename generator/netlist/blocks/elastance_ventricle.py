@@ -28,7 +28,7 @@ from __future__ import annotations
 from generator.io.files import number
 from generator.model import heart, units
 from generator.model.variants import Step
-from generator.netlist.blocks.base import Block, Built, Context
+from generator.netlist.blocks.base import Block, Built, Context, source_line
 from generator.netlist.circuit import GROUND, Element, Section
 
 
@@ -51,11 +51,11 @@ class ElastanceVentricle(Block):
         pressure = Element(f"B_{node}", (node, GROUND), expr=f"V={elastance}*(v({vol})-{number(v0)})")
         fill = Element(f"B_{node}_fill", (GROUND, vol), expr=f"I=i(V_flow_{inflow})-i(V_flow_{outflow})")
         sec = Section(f"{node.replace('_', ' ')}: time-varying elastance, P = E(t) (V - V0)", [
-            f"Ees = {number(ees)} mmHg/ml, Emin = {number(emin)} mmHg/ml, V0 = {number(v0)} ml; E(t) double Hill "
-            f"(Mynard et al. 2012): tau1 = {number(e.tau1_s)} s, tau2 = {number(e.tau2_s)} s, m1 = {number(e.m1)}, "
-            f"m2 = {number(e.m2)}, k = {number(k)}",
+            f"Ees = {number(ees)} mmHg/ml, Emin = {number(emin)} mmHg/ml, V0 = {number(v0)} ml",
+            f"E(t) double Hill (Mynard et al. 2012): tau1 = {number(e.tau1_s)} s, tau2 = {number(e.tau2_s)} s, "
+            f"m1 = {number(e.m1)}, m2 = {number(e.m2)}, k = {number(k)}",
             f"the volume (ml) is the voltage of {cap.name} (1 ml per volt), filled by the net valve flow",
-            f"source: {e.source}"], [pressure, cap, fill])
+            source_line(ctx, e.source, ("elastance",), f"rows of chamber {chamber}")], [pressure, cap, fill])
         built = Built([sec])
         built.probe("ventricle_cap", chamber, cap.name)
         built.probe("ventricle_source", chamber, pressure.name)

@@ -25,7 +25,7 @@ from typing import Mapping
 from generator.io.files import number
 from generator.model import units
 from generator.model.variants import Step
-from generator.netlist.blocks.base import Block, Built, Context
+from generator.netlist.blocks.base import Block, Built, Context, source_line
 from generator.netlist.circuit import GROUND, Element, Section
 
 
@@ -65,7 +65,7 @@ class Lumped(Block):
             f"R = {number(units.resistance_si_to_pa_s_per_ml(b.r_pa_s_per_m3))} Pa s/ml, "
             f"L = {number(units.inertance_si_to_pa_s2_per_ml(b.l_pa_s2_per_m3))} Pa s2/ml, "
             f"C = {number(units.compliance_si_to_ml_per_pa(b.c_m3_per_pa))} ml/Pa",
-            f"source: {b.source}"])
+            source_line(ctx, b.source, ("blocks",), step.name)])
         sec.elements = chain(step.name, inlet, outlet, conv.ohm(b.r_pa_s_per_m3), conv.henry(b.l_pa_s2_per_m3),
                              conv.farad(b.c_m3_per_pa), ctx.ic, bool(step.get("valve_fed", False)),
                              bool(step.get("c_at_inlet", False)))

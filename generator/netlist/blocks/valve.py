@@ -25,7 +25,7 @@ from __future__ import annotations
 from generator.io.files import number
 from generator.model import units
 from generator.model.variants import Step
-from generator.netlist.blocks.base import Block, Built, Context
+from generator.netlist.blocks.base import Block, Built, Context, source_line
 from generator.netlist.circuit import Element, Section
 
 SUBCIRCUIT_MODELS = ("D120NQ045", "QSCH5545")  # models/diodes.lib .subckt names
@@ -64,7 +64,7 @@ class Valve(Block):
         leak = model.valve_leak_r_of(valve)
         elements = valve_elements(valve, v.model, str(step.get("upstream")), str(step.get("downstream")),
                                   conv.ohm(series) if series else None, conv.ohm(leak) if leak else None)
-        notes = [f"source: {v.source}"]
+        notes = [source_line(ctx, v.source, ("valves",), f"{valve_set} {valve}")]
         if series:
             notes.append(f"valve stenosis: + {number(units.resistance_si_to_pa_s_per_ml(series))} Pa s/ml in series")
         if leak:

@@ -43,7 +43,7 @@ from generator.io.files import number
 from generator.model import physics, units
 from generator.model.variants import Step
 from generator.netlist import compartments
-from generator.netlist.blocks.base import Block, Built, Context
+from generator.netlist.blocks.base import Block, Built, Context, source_line
 from generator.netlist.circuit import GROUND, Element, Section
 
 
@@ -129,8 +129,9 @@ def young_tsai_elements(vessel, inlet: str, ds, conv: units.Convention) -> list[
     return [meter, loss]
 
 
-def vessel_comments(v, whole: physics.RLC, n: int) -> list[str]:
-    """The comment lines of a vessel's section: its geometry and wall, its whole R, L, C, its sources."""
+def vessel_comments(ctx: Context, v, whole: physics.RLC, n: int) -> list[str]:
+    """The comment lines of a vessel's section: its geometry and wall, its whole R, L, C, its sources
+    (``source_line``: the vessel's rows of the data files that make it)."""
     p = v.properties
     return [
         f"A = {number(p.area_m2 / units.M2_PER_CM2)} cm2"
@@ -143,9 +144,18 @@ def vessel_comments(v, whole: physics.RLC, n: int) -> list[str]:
         f"L = {number(units.inertance_si_to_pa_s2_per_ml(whole.l_pa_s2_per_m3))} Pa s2/ml, "
         f"C = {number(units.compliance_si_to_ml_per_pa(whole.c_m3_per_pa))} ml/Pa; "
         f"{n} compartment{'s' if n > 1 else ''}; parent: {v.parent or 'aortic valve'}",
-        f"source: {p.source}; tree: {v.source}"] + (
+        source_line(ctx, f"{p.source}; tree: {v.source}",
+                    tuple(r for r in ("vessels", "geometry", "wave_speeds", "topology") if r in ctx.data.files),
+                    v.name)] + (
         [f"scenario: segments (length fraction, area factor) {v.segments}, resistance x {number(v.r_factor)}"]
         if v.segments != ((1.0, 1.0),) or v.r_factor != 1.0 else [])
+
+
+def wall_note(wall_class: str, taus: list[float]) -> str:
+    """The Kelvin-Voigt wall's line: its relaxation time, one value when every compartment has it."""
+    ms = [number(t * units.MS_PER_S) for t in taus]
+    times = ms[0] if len(set(ms)) == 1 else f"{ms[0]} (first compartment) to {ms[-1]} (last)"
+    return f"Kelvin-Voigt wall ({wall_class}): relaxation time {times} ms"
 
 
 def tree_order(ds) -> list:
@@ -188,12 +198,12 @@ class ArterialTree(Block):
             p = v.properties
             origin = f"Table 1 row {p.table1_row}" if p.table1_row else "no Table 1 row"
             sec = Section(f"vessel {v.name} ({origin}{', mirrored from ' + p.vessel if v.mirrored else ''})",
-                          vessel_comments(v, compartments.vessel_rlc(ds, v), n))
+                          vessel_comments(ctx, v, compartments.vessel_rlc(ds, v), n))
+            built.probe("vessel_inlet", v.name, inlet)  # before a stenosis' loss: where the parent ends
             loss = young_tsai_elements(v, inlet, ds, conv) if self.losses else []
             if loss:
-                sec.comments.append("Young-Tsai stenosis: the expansion loss Kt rho / (2 A0^2) (A0/A1 - 1)^2 |Q| Q "
-                                    "as a B source behind a flow meter (the viscous term is formula (1) on the "
-                                    "narrowed part)")
+                sec.comments += ["Young-Tsai stenosis: expansion loss Kt rho / (2 A0^2) (A0/A1 - 1)^2 |Q| Q, a B source "
+                                 "behind a flow meter", "(its viscous term is formula (1) on the narrowed part)"]
                 inlet = loss[-1].nodes[1]
             taus = compartments.wall_relaxation_times(ds, v, n)
             sec.elements = loss + chain(v.name, inlet, outlet,
@@ -203,12 +213,12 @@ class ArterialTree(Block):
                                         valve_fed=v.parent is None, pi=self.pi)
             sec.comments += self.choice_notes(ctx, omega)
             if taus[0] > 0:
-                sec.comments.append(f"Kelvin-Voigt wall ({ds.walls[v.name].wall_class}): relaxation time "
-                                    + ", ".join(f"{number(t * units.MS_PER_S)}" for t in taus) + " ms by compartment")
+                sec.comments.append(wall_note(ds.walls[v.name].wall_class, taus))
             for e in sec.elements:
                 if e.kind == "C":
                     built.probe("capacitor_group", e.name, "systemic_arterial")
             built.probe("vessel_flow", v.name, f"L_{v.name}_1")
+            built.probe("vessel_outflow", v.name, f"L_{v.name}_{n}")
             # pressure of a vessel: its outlet; a terminal vessel whose outlet is the shared arteriole
             # node: its last internal node (n > 1) or its inlet (n = 1)
             shared = outlet != f"{v.name}_out"
@@ -235,5 +245,5 @@ class WaveTree(ArterialTree):
         return [f"inertance: {ds.inertance}" + (
             f" (Womersley's, at {number(omega / (2 * math.pi))} Hz)" if ds.inertance == "womersley" else "")
             + f"; viscous loss: {ds.viscous_loss}" + (
-            " (L = rho l / A in series with R_x || L_x, matching Womersley's impedance at the heart rate)"
+            " (rho l / A, then R_x || L_x: Womersley's impedance at the heart rate)"
             if ds.viscous_loss == "womersley" else "")]
