@@ -30,7 +30,6 @@ from pathlib import Path
 
 import numpy as np
 
-from generator import resources
 from generator.errors import HemospiceError
 from generator.io.scratch import private_folder
 from generator.model import provenance
@@ -41,7 +40,7 @@ from generator.netlist.circuit import check
 from generator.netlist.text import write
 from generator.results import waveforms as results
 from generator.run import engines
-from generator.simulation import steady
+from generator.simulation import publish, steady
 from generator.simulation.solution import Solution, summarise
 
 BACKEND = "ngspice"  # the command-line engine: a cancelled run is killed halfway (PySpice's cannot be)
@@ -219,8 +218,7 @@ def results_zip(sol: Solution, figures: bool = True) -> bytes:
 def deck_zip(sol: Solution) -> bytes:
     """The SPICE deck of ``sol`` (its model from its periodic state) and the diode library it
     includes, side by side: ``ngspice -b deck.cir`` runs where the two are unpacked."""
-    library = resources.DIODE_LIBRARY
-    return _zip({"deck.cir": sol.deck(library.parent).encode("utf-8"), library.name: library.read_bytes()})
+    return _zip({"deck.cir": sol.deck().encode("utf-8"), publish.DIODE_LIBRARY: publish.library_text().encode("utf-8")})
 
 
 def _zip(files: dict[str, bytes]) -> bytes:

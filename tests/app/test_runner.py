@@ -11,6 +11,7 @@ import zipfile
 import pytest
 
 import generator as hs
+from generator import resources
 from generator.app import runner
 from generator.errors import HemospiceError
 from generator.model.model import Model
@@ -117,8 +118,10 @@ def test_an_error_is_a_message_not_a_traceback(physio, monkeypatch, error, messa
 
 def test_the_downloads_are_the_results_set_and_a_deck_that_runs_beside_its_library(base, tmp_path):
     names = zipfile.ZipFile(io.BytesIO(runner.results_zip(base, figures=False))).namelist()
-    assert {"hemospice/summary.json", "hemospice/deck.cir", "hemospice/MANIFEST.txt"} <= set(names)
+    assert {"hemospice/summary.json", "hemospice/deck.cir", "hemospice/diodes.lib", "hemospice/MANIFEST.txt"} <= set(names)
+    shipped = sorted(p.name for p in resources.DIODE_LIBRARY.parent.iterdir())
     z = zipfile.ZipFile(io.BytesIO(runner.deck_zip(base)))
+    assert sorted(p.name for p in resources.DIODE_LIBRARY.parent.iterdir()) == shipped  # nothing written there
     assert sorted(z.namelist()) == ["hemospice/deck.cir", "hemospice/diodes.lib"]
     z.extractall(tmp_path)
     assert ".include diodes.lib" in (tmp_path / "hemospice" / "deck.cir").read_text()

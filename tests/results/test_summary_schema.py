@@ -13,13 +13,13 @@ import summary_schema
 from conftest import ROOT
 from generator import resources
 from generator.results import metrics
-from generator.simulation import solution
+from generator.simulation import summary
 
 
 @pytest.fixture(scope="module")
 def documents():
     """summary.json of each model as written, from a synthetic beat of its circuit (no simulator)."""
-    return {name: json.loads(metrics.summary_json(solution._synthetic_summary(model)))
+    return {name: json.loads(metrics.summary_json(summary._synthetic_summary(model)))
             for name, model in (("paper", hs.Model.default()), ("physiological", hs.Model.physiological()))}
 
 
@@ -36,7 +36,8 @@ def test_every_field_of_both_models_is_described_with_its_type(documents):
     for name, doc in documents.items():
         assert summary_schema.problems(doc) == [], name
         assert set(doc) <= set(schema["properties"]), set(doc) - set(schema["properties"])
-    assert set(documents["physiological"]) == set(schema["properties"])  # the physiological model writes every one
+    # the physiological model writes every one but not_in_this_tree (a tree without some of Table 1's sites)
+    assert set(documents["physiological"]) == set(schema["properties"]) - {"not_in_this_tree"}
     # what both write is required, but the carotid-femoral PWV, which a tree without its two vessels lacks (--data)
     assert set(schema["required"]) == set(documents["paper"]) - {"pwv_cf_m_s", "pwv_cf_path_m", "pwv_cf_delay_s",
                                                                   "pwv_cf_sites"}
