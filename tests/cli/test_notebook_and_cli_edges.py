@@ -1,6 +1,8 @@
 """Issue 22's first rough edges: one-line reprs a notebook can show (repr(sol) was 177 338 characters,
 repr(model) 39 795), and `summarise RESULTS` / `plot RESULTS` positional ("unrecognized arguments")."""
 
+import re
+
 import pytest
 
 import generator as hs
@@ -64,7 +66,10 @@ def test_the_licence_and_the_citation_agree_with_the_package():
     paper = cff["references"][0]
     assert paper["title"] == "Exact Modeling of Cardiovascular System Using Lumped Method"
     assert [a["family-names"] for a in paper["authors"]] == ["Ghasemalizadeh", "Mirzaee", "Firoozabadi", "Hassani"]
-    assert "LICENSE" in (ROOT / "MANIFEST.in").read_text()
+    assert "LICENSE" in (ROOT / "MANIFEST.in").read_text() and "CHANGELOG.md" in (ROOT / "MANIFEST.in").read_text()
+    # the changelog's newest version is this one, with a date: a version bump without its entry fails here
+    newest = re.search(r"^## \[(\d+\.\d+\.\d+)\] - (\d{4}-\d{2}-\d{2})", (ROOT / "CHANGELOG.md").read_text(), re.M)
+    assert newest is not None and newest.group(1) == __version__, newest
 
 
 @pytest.mark.parametrize("call, message", [
