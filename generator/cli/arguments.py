@@ -145,6 +145,13 @@ def number_list(text: str) -> list[float]:
     return out
 
 
+class NumberLists(argparse.Action):
+    """``--values 0,50,70`` and ``--values 0 50 70`` (nargs="+", each word a ``number_list``): one flat list."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        setattr(namespace, self.dest, [x for words in values for x in words])
+
+
 def add_engine_arguments(p: argparse.ArgumentParser, jobs_help: str = "worker processes (local engine, or the "
                          "local Dask cluster; default: the cores)") -> None:
     from generator.run.executor import MAX_JOBS

@@ -10,7 +10,7 @@ from generator import resources
 from generator._version import __version__
 from generator.cli.arguments import (
     add_engine_arguments, add_experiment_arguments, add_model_arguments, add_overwrite_argument, add_steps_argument,
-    DOCS_DIR, number_list, RESULTS_DIR, timeout_seconds,
+    DOCS_DIR, number_list, NumberLists, RESULTS_DIR, timeout_seconds,
 )
 from generator.cli.commands import (
     cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_export, cmd_gallery, cmd_generate, cmd_netlists,
@@ -181,9 +181,10 @@ def _comparison_and_results_commands(sub) -> None:
                    help="a parameter path (generator/model/parameter_paths.py), e.g. "
                         "stenosis.r_int_carotid.area_reduction_percent: a number of the scenario's changes, or any "
                         "model parameter on top of them (heart_rate_hz, vessel.thoracic_aorta.youngs_modulus_mpa)")
-    p.add_argument("--values", required=True, type=number_list, help="comma-separated values")
+    p.add_argument("--values", required=True, nargs="+", type=number_list, action=NumberLists,
+                   help="its values, comma- or space-separated (0,50,70 or 0 50 70)")
     p.add_argument("--parameter2", help="a second parameter path (two-parameter grid)")
-    p.add_argument("--values2", type=number_list, help="its comma-separated values")
+    p.add_argument("--values2", nargs="+", type=number_list, action=NumberLists, help="its values, as --values")
     add_model_arguments(p)
     p.add_argument("--results", type=Path, help="output folder (default: results/sweep/<scenario>)")
     add_engine_arguments(p)

@@ -34,3 +34,14 @@ def test_sweep_arguments_that_make_no_sense(capsys):
     assert cli.main(["generate", "-o", "/tmp/x.cir", "--compartments-for", "r_femoral=3",
                      "--compartments-for", "r_femoral=9"]) == 2
     assert "a vessel given twice (value 'r_femoral')" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("words", [["0", "50", "70"], ["0,50,70"], ["0,50", "70"], ["-0.5", "1.5e-3"]])
+def test_sweep_values_comma_or_space_separated(words):
+    """`hemospice sweep ... --values 0 50 70` stopped with 'unrecognized arguments: 50 70'."""
+    from generator.cli.parser import build_parser
+
+    argv = ["sweep", "carotid_stenosis_70", "--parameter", "p", "--values", *words, "--parameter2", "q", "--values2", *words]
+    args = build_parser().parse_args(argv)
+    expected = [float(x) for w in words for x in w.split(",")]
+    assert args.values == args.values2 == expected and args.scenario == "carotid_stenosis_70"
