@@ -12,7 +12,8 @@ the numbers are every int, float, true/false and null of the summary (``numeric_
 comparisons, sweeps, cohorts and scenario expectations may name), not its text or its lists (the
 impedance's harmonics, the steady-state history: ``sol.summary``). A group of the summary (``valves``,
 ``vessels``, ``terminal_bed_flow_ml_s``, ...) is an attribute too: its nested, read-only mapping.
-An unknown name raises ``AttributeError`` (attribute) or ``KeyError`` (item) naming the closest names.
+An unknown name raises ``AttributeError`` (attribute) or ``KeyError`` (item) naming the closest names; a metric
+a tree of other vessels cannot give (summary.json's ``not_in_this_tree``) names the sites it lacks.
 """
 
 from __future__ import annotations
@@ -68,6 +69,11 @@ class Metrics(Mapping):
         return (_rebuilt, (self._values, self._paths, self._groups))
 
     def _unknown(self, name: object) -> str:
+        absent = self._groups.get("not_in_this_tree", {})  # a tree of other vessels (docs/trees.md)
+        for path, why in absent.items():
+            if str(name) in (path, flat_name(path)):
+                return (f"no number {str(name)!r} in summary.json: {why} (summary.json 'not_in_this_tree'; "
+                        "docs/trees.md, 'Named sites')")
         close = closest(str(name), self._values)
         hint = f"; closest: {', '.join(close)}" if close else ""
         return f"no number {str(name)!r} in summary.json ({len(self._values)} numbers, list(sol.metrics) names them{hint})"
