@@ -198,7 +198,13 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
     beats: dict[str, Beat] = {}
     beds: tuple[Bed, ...] = ()
     elastance: dict[str, Elastance] = {}
-    if variant.vessel_beds:
+    if variant.vessel_beds and not files["beds"].exists():  # a tree of one's own without its beds (docs/trees.md)
+        terminals = sorted({v.name for v in tree} - {v.parent for v in tree})
+        problems.append(Problem(str(files["beds"]), "no such file: the physiological model needs a three-element "
+                                f"Windkessel bed (R1, R2, C) on every terminal vessel ({', '.join(terminals[:5])}"
+                                f"{' ...' if len(terminals) > 5 else ''}), in the format of the shipped "
+                                "data/physiological/beds.csv (docs/trees.md); or --model paper, which needs none"))
+    elif variant.vessel_beds:
         beds = load_beds(files["beds"], [v.name for v in tree], problems)
         attached = {b.attach_to for b in beds}
         parents = {v.parent for v in tree}

@@ -192,3 +192,14 @@ def test_the_adan56_tree_simulates_to_a_periodic_steady_state(tmp_path):
     assert s["steady_state"] is True and s["plausibility"]["plausible"] is True
     assert len(s["bed_flow_ml_s"]) == 31 and min(s["bed_flow_ml_s"].values()) > 0
     assert 60 < s["aortic_root_diastolic_mmhg"] < s["aortic_root_systolic_mmhg"] < 160
+
+
+def test_the_physiological_model_on_a_tree_without_beds_says_what_to_give(tree_copy):
+    """It said only 'physiological/beds.csv: cannot read the file: missing'."""
+    shutil.rmtree(tree_copy / "physiological")
+    msg = problems_of(tree_copy, physiological=True)
+    assert (f"{tree_copy / 'physiological' / 'beds.csv'}: no such file: the physiological model needs a three-element "
+            "Windkessel bed (R1, R2, C) on every terminal vessel (left, right), in the format of the shipped "
+            "data/physiological/beds.csv (docs/trees.md); or --model paper, which needs none") in msg
+    assert "cannot read the file" not in msg and msg.startswith("1 problem in the input"), msg
+    Model.load(tree_copy)  # the paper model needs no beds
