@@ -55,6 +55,10 @@ from generator.simulation.summary import (  # noqa: F401 (named here for the stu
     KEEP_BEATS, measured_period_s, metric_paths, null_or_yes_no_paths, numeric_paths, summarise)
 
 MANIFEST = "MANIFEST.txt"
+CHAMBER_VALVES = {  # flow_ml_s of a chamber (LV, ...): the flows through its valves, in and out
+    "left_ventricle": "flow_ml_s('mitral') in, flow_ml_s('aortic') out",
+    "right_ventricle": "flow_ml_s('tricuspid') in, flow_ml_s('pulmonary') out",
+    "left_atrium": "flow_ml_s('mitral') out", "right_atrium": "flow_ml_s('tricuspid') out"}
 # every file a results set may hold: what a save does not write again is removed
 RESULT_FILES = frozenset({"summary.json", "waveforms.csv", "deck.cir", "ngspice.log", MANIFEST, PROVENANCE,
                           "right_ventricle.png", "left_ventricle.png", "ascending_aorta.png", "pressure_path.png",
@@ -187,7 +191,10 @@ class Solution:
         if site in self.layout.valve_meter:
             return w.flow(self.layout.valve_meter[site])
         choices = list(self.layout.vessel_flow) + list(self.layout.valve_meter)
-        raise InputError([Problem("solution", f"unknown vessel or valve{suggest(str(given), choices)}{sites.note(given)}",
+        valve = CHAMBER_VALVES.get(sites.resolve(given, CHAMBER_VALVES))  # a chamber: the flows through its valves
+        through = f" (a chamber's flows are its valves': {valve})" if valve else ""
+        raise InputError([Problem("solution", f"unknown vessel or valve{suggest(str(given), choices)}{sites.note(given)}"
+                                  f"{through}",
                                   value=str(given),
                                   allowed="a vessel or a valve (aortic, mitral, tricuspid, pulmonary)")])
 

@@ -171,8 +171,13 @@ def test_abbreviations_name_the_sites_of_a_solution(runs):
     assert (sol.pressure_mmhg("pa") == sol.pressure_mmhg("pulm_root")).all()
     assert (sol.volume_ml("RV") == sol.volume_ml("right_ventricle")).all()
     assert (sol.flow_ml_s("Ao") == sol.flow_ml_s("asc_aorta")).all()
-    with pytest.raises(InputError, match="unknown vessel or valve; LV is left_ventricle, the left ventricle"):
+    with pytest.raises(InputError, match=r"unknown vessel or valve; LV is left_ventricle, the left ventricle \(a "
+                                         r"chamber's flows are its valves': flow_ml_s\('mitral'\) in, "
+                                         r"flow_ml_s\('aortic'\) out\)"):
         sol.flow_ml_s("LV")
+    with pytest.raises(InputError, match=r"flow_ml_s\('tricuspid'\) out\)"):
+        sol.flow_ml_s("RA")
+    assert sol.flow_ml_s("aortic").max() > 300  # what it points to: the ejection
     with pytest.raises(InputError, match=r"unknown site \(did you mean 'r_femoral'\?\)"):
         sol.pressure_mmhg("r_femorl")
 
@@ -209,3 +214,22 @@ def test_a_comparison_is_a_dataframe_and_an_html_table(runs):
     assert df.attrs["warnings"] == c.warnings
     html = c._repr_html_()
     assert "faster &lt;heart&gt;" in html and "<table" in html and "r_femoral systolic pressure" in html
+
+
+def test_a_metric_a_tree_of_other_vessels_cannot_give_names_the_sites_it_lacks():
+    """A tree of one's own (docs/trees.md): sol.metrics.pwv_cf_m_s said only 'no number', though
+    summary.json's not_in_this_tree says why."""
+    from pathlib import Path
+
+    summary = _synthetic_summary(hs.Model.load(Path(__file__).parents[1] / "data" / "user_tree"))
+    assert summary["not_in_this_tree"]["pwv_cf_m_s"] == "not in this tree: r_common_carotid, r_common_iliac"
+    m = Metrics(summary)
+    why = r"no number 'pwv_cf_m_s' in summary.json: not in this tree: r_common_carotid, r_common_iliac"
+    with pytest.raises(AttributeError, match=why):
+        m.pwv_cf_m_s
+    with pytest.raises(KeyError, match=why):
+        m["pwv_cf_m_s"]
+    with pytest.raises(KeyError, match="not in this tree: r_radial"):
+        m["amplification_mmhg.radial"]
+    with pytest.raises(AttributeError, match="closest: aorta_systolic_mmhg"):  # a misspelt one as before
+        m.aorta_systolic
