@@ -44,9 +44,13 @@ def compartments_for_pair(text: str) -> tuple[str, int]:
         raise argparse.ArgumentTypeError(f"N must be a whole number in ASCII digits in {text!r}") from None
 
 
+DATA_HELP = ("folder of the data files (default: the shipped data, hemospice's own data/, not a data/ of the current "
+             "folder; a tree of your own: vessels.csv and topology.csv, docs/trees.md)")
+
+
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("model")
-    g.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
+    g.add_argument("--data", type=Path, default=resources.DATA_DIR, help=DATA_HELP)
     g.add_argument("--vessels", type=Path, help="vessel table (default: DATA/vessels.csv)")
     g.add_argument("--topology", type=Path, help="vessel tree (default: DATA/topology.csv)")
     g.add_argument("--model", default="paper", choices=MODELS,

@@ -45,3 +45,13 @@ def test_sweep_values_comma_or_space_separated(words):
     args = build_parser().parse_args(argv)
     expected = [float(x) for w in words for x in w.split(",")]
     assert args.values == args.values2 == expected and args.scenario == "carotid_stenosis_70"
+
+
+@pytest.mark.parametrize("command", ["simulate", "export", "plot", "calibrate"])
+def test_the_data_option_says_its_default_is_the_shipped_data(command, capsys):
+    """'(default: data/)' read, from an empty folder, as a data/ of the current folder."""
+    with pytest.raises(SystemExit):
+        cli.main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--data DATA folder of the data files (default: the shipped data, hemospice's own data/, not a data/ of " \
+           "the current folder; a tree of your own: vessels.csv and topology.csv, docs/trees.md)" in text
