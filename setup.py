@@ -14,7 +14,8 @@ from setuptools.command.build_py import build_py
 
 ROOT = Path(__file__).resolve().parent
 SHIPPED = {"data": ("*.csv",), "data/physiological": ("*.csv",), "data/periodic_state": ("*.csv",),
-           "data/physiological/periodic_state": ("*.csv",), "data/cohorts": ("*.csv",), "scenarios": ("*.toml", "*.csv"),
+           "data/physiological/periodic_state": ("*.csv",), "data/cohorts": ("*.csv",),
+           "data/trees/adan56": ("*.csv", "*.md"), "data/trees/adan56/physiological": ("*.csv",), "scenarios": ("*.toml", "*.csv"),
            "cohorts": ("*.toml",), "models": ("diodes.lib",)}
 
 

@@ -29,6 +29,7 @@ _ROOT = CHECKOUT if CHECKOUT is not None else _INSTALLED
 
 DATA_DIR = _ROOT / "data"
 PHYSIOLOGICAL_DIR = DATA_DIR / "physiological"  # the physiological model's own files (an overlay)
+TREES_DIR = DATA_DIR / "trees"  # other trees in data/'s format, by name for --data (adan56; docs/trees.md)
 SCENARIO_DIR = _ROOT / "scenarios"
 COHORT_DIR = _ROOT / "cohorts"  # cohort and sensitivity-study files (hemospice cohort / sensitivity NAME)
 DIODE_LIBRARY = _ROOT / "models" / "diodes.lib"

@@ -45,12 +45,22 @@ def compartments_for_pair(text: str) -> tuple[str, int]:
 
 
 DATA_HELP = ("folder of the data files (default: the shipped data, hemospice's own data/, not a data/ of the current "
-             "folder; a tree of your own: vessels.csv and topology.csv, docs/trees.md)")
+             "folder; a tree of your own: vessels.csv and topology.csv, docs/trees.md), or a shipped tree's name "
+             "(adan56)")
+
+
+def data_folder(text: str) -> Path:
+    """``--data``: a folder as given, or a shipped tree by its name (``adan56``: ``resources.TREES_DIR``, inside
+    the package when installed) where no such folder is in the current one."""
+    path = Path(text)
+    if not path.exists() and text and "/" not in text and os.sep not in text and (resources.TREES_DIR / text).is_dir():
+        return resources.TREES_DIR / text
+    return path
 
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("model")
-    g.add_argument("--data", type=Path, default=resources.DATA_DIR, help=DATA_HELP)
+    g.add_argument("--data", type=data_folder, default=resources.DATA_DIR, help=DATA_HELP)
     g.add_argument("--vessels", type=Path, help="vessel table (default: DATA/vessels.csv)")
     g.add_argument("--topology", type=Path, help="vessel tree (default: DATA/topology.csv)")
     g.add_argument("--model", default="paper", choices=MODELS,

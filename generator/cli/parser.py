@@ -10,7 +10,7 @@ from generator import resources
 from generator._version import __version__
 from generator.cli.arguments import (
     add_engine_arguments, add_experiment_arguments, add_model_arguments, add_overwrite_argument, add_steps_argument,
-    DATA_HELP, DOCS_DIR, number_list, NumberLists, RESULTS_DIR, timeout_seconds,
+    data_folder, DATA_HELP, DOCS_DIR, number_list, NumberLists, RESULTS_DIR, timeout_seconds,
 )
 from generator.cli.commands import (
     cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_export, cmd_gallery, cmd_generate, cmd_netlists,
@@ -125,7 +125,7 @@ def _model_commands(sub) -> None:
 def _study_and_report_commands(sub) -> None:
     """calibrate, validate, gallery, physiology, verify."""
     p = sub.add_parser("calibrate", help="fit the values the paper leaves open to its targets")
-    p.add_argument("--data", type=Path, default=resources.DATA_DIR, help=DATA_HELP)
+    p.add_argument("--data", type=data_folder, default=resources.DATA_DIR, help=DATA_HELP)
     p.add_argument("--model", default="paper", choices=MODELS,
                    help="paper (its targets, data/paper_targets.csv) or physiological (data/physiological/targets.csv)")
     p.add_argument("--write", action="store_true",
@@ -136,7 +136,7 @@ def _study_and_report_commands(sub) -> None:
     p.set_defaults(func=cmd_calibrate)
 
     p = _maintenance_parser(sub, "validate")
-    p.add_argument("--data", type=Path, default=resources.DATA_DIR, help=DATA_HELP)
+    p.add_argument("--data", type=data_folder, default=resources.DATA_DIR, help=DATA_HELP)
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "validation.md")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_overwrite_argument(p)
@@ -155,7 +155,7 @@ def _study_and_report_commands(sub) -> None:
     p.set_defaults(func=cmd_physiology)
 
     p = _maintenance_parser(sub, "verify")
-    p.add_argument("--data", type=Path, default=resources.DATA_DIR, help=DATA_HELP)
+    p.add_argument("--data", type=data_folder, default=resources.DATA_DIR, help=DATA_HELP)
     p.add_argument("-o", "--output", type=Path, default=DOCS_DIR / "verification.md")
     p.add_argument("--quick", action="store_true", help="skip the default-model compartment study")
     add_overwrite_argument(p)
@@ -201,7 +201,7 @@ def _comparison_and_results_commands(sub) -> None:
 
     p = sub.add_parser("plot", help="redraw the figures of a results folder")
     add_results_folder_arguments(p)
-    p.add_argument("--data", type=Path, default=resources.DATA_DIR, help=DATA_HELP)
+    p.add_argument("--data", type=data_folder, default=resources.DATA_DIR, help=DATA_HELP)
     add_fixed_model_argument(p, "the results folder's")
     p.set_defaults(func=cmd_plot)
 

@@ -1,5 +1,7 @@
 """Arguments refused by the command line before anything runs, each with its option named."""
 
+from pathlib import Path
+
 import pytest
 
 from conftest import ROOT
@@ -54,4 +56,21 @@ def test_the_data_option_says_its_default_is_the_shipped_data(command, capsys):
         cli.main([command, "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "--data DATA folder of the data files (default: the shipped data, hemospice's own data/, not a data/ of " \
-           "the current folder; a tree of your own: vessels.csv and topology.csv, docs/trees.md)" in text
+           "the current folder; a tree of your own: vessels.csv and topology.csv, docs/trees.md), or a shipped tree's name (adan56)" in text
+
+
+def test_data_takes_a_shipped_tree_by_its_name(tmp_path, monkeypatch):
+    """Installed, ADAN56 sat in no folder a user could name; --data adan56 finds the shipped one (resources.TREES_DIR),
+    a folder of that name in the current one wins, and a path is taken as given."""
+    from generator import resources
+    from generator.cli.arguments import data_folder
+    from generator.cli.parser import build_parser
+
+    monkeypatch.chdir(tmp_path)
+    assert (resources.TREES_DIR / "adan56" / "vessels.csv").is_file()
+    args = build_parser().parse_args(["simulate", "--data", "adan56", "--model", "physiological"])
+    assert args.data == resources.TREES_DIR / "adan56"
+    assert cli.arguments.model_from_args(args).vessel_names[0] == "aortic_arch_i"
+    (tmp_path / "adan56").mkdir()
+    assert data_folder("adan56") == Path("adan56")  # the user's own folder of that name
+    assert data_folder("nothing_here") == Path("nothing_here") and data_folder("x/adan56") == Path("x/adan56")
