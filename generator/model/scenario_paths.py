@@ -98,8 +98,9 @@ def split(raw: dict, model: Model, paths: list[str]) -> tuple[list[str], list[st
             continue
         close = meant(raw, path)
         if close is not None:
-            raise InputError([Problem("option --parameter", "a change is named by what it changes, not by its "
-                                      f"position in the scenario file (did you mean '{close}'?)", value=shown(path),
+            why = ("a parameter is named by its flat name" if path in parameter_paths.RENAMED else  # heart_rate.hz
+                   "a change is named by what it changes, not by its position in the scenario file")
+            raise InputError([Problem("option --parameter", f"{why} (did you mean '{close}'?)", value=shown(path),
                                       allowed=", ".join(own(raw)) + ", or any parameter path on top "
                                       "(generator/model/parameter_paths.py)")])
         parameter_paths.check(model, path)

@@ -283,6 +283,10 @@ def test_a_sweep_path_on_a_scenario_is_its_own_number_or_a_change_on_top(dataset
     with pytest.raises(InputError, match=r"not by its position in the scenario file \(did you mean "
                                          r"'stenosis.r_int_carotid.area_reduction_percent'\?\)"):
         scenario_paths.split(raw, model, ["stenosis.0.area_reduction_percent"])
+    with pytest.raises(InputError) as info:  # a scenario table's key, not a position: said so
+        scenario_paths.split(raw, model, ["heart_rate.hz"])
+    assert "a parameter is named by its flat name (did you mean 'heart_rate_hz'?)" in str(info.value)
+    assert "position" not in str(info.value)
     with pytest.raises(InputError, match="unknown vessel .did you mean 'r_femoral'"):
         scenario_paths.split(raw, model, ["stenosis.r_femorl.area_reduction_percent"])
 
