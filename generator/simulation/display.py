@@ -213,6 +213,7 @@ def _physiological_key_table(s: dict, bands: dict[str, tuple[float, float]]) -> 
     lines += [f"{label:<30}{value:>18}   {b}" for label, value, b in rows]
     rf = ", ".join(f"{v} {s['valves'][v]['regurgitant_fraction'] * 100:.2f} %" for v in metrics.VALVES)
     lines.append(f"regurgitant fractions: {rf}")
-    lines.append("output to: " + ", ".join(f"{g} {v:.1f} %" for g, v in s["flow_share_percent"].items()))
+    if s["flow_share_percent"]:  # a tree of other vessels has no flow groups (docs/trees.md): no empty line
+        lines.append("output to: " + ", ".join(f"{g} {v:.1f} %" for g, v in s["flow_share_percent"].items()))
     lines.append(_steady_line(s))
     return "\n".join(lines)

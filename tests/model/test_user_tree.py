@@ -203,3 +203,15 @@ def test_the_physiological_model_on_a_tree_without_beds_says_what_to_give(tree_c
             "data/physiological/beds.csv (docs/trees.md); or --model paper, which needs none") in msg
     assert "cannot read the file" not in msg and msg.startswith("1 problem in the input"), msg
     Model.load(tree_copy)  # the paper model needs no beds
+
+
+def test_the_key_table_of_a_tree_without_flow_groups_has_no_empty_output_line():
+    """summarise on ADAN56 printed 'output to: ' and nothing after it (the tree has no flow_groups.csv)."""
+    from generator.simulation.display import key_table
+    from generator.simulation.summary import _synthetic_summary
+
+    adan = _synthetic_summary(Model.named("physiological", data_dir=ADAN56))
+    assert adan["flow_share_percent"] == {}
+    assert "output to" not in key_table(adan) and "carotid-femoral PWV (m/s)       not in this tree" in key_table(adan)
+    table1 = key_table(_synthetic_summary(Model.physiological()))
+    assert "\noutput to: " in table1 and "output to: \n" not in table1
