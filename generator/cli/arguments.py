@@ -53,8 +53,11 @@ def data_folder(text: str) -> Path:
     """``--data``: a folder as given, or a shipped tree by its name (``adan56``: ``resources.TREES_DIR``, inside
     the package when installed) where no such folder is in the current one."""
     path = Path(text)
-    if not path.exists() and text and "/" not in text and os.sep not in text and (resources.TREES_DIR / text).is_dir():
-        return resources.TREES_DIR / text
+    try:
+        if not path.exists() and text and "/" not in text and os.sep not in text and (resources.TREES_DIR / text).is_dir():
+            return resources.TREES_DIR / text
+    except OSError:  # a name too long, ...: the path as given, refused where it is read (cli/system_errors.py)
+        pass
     return path
 
 
