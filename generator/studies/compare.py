@@ -203,6 +203,11 @@ def check_sites(model: Model, sites) -> tuple[str, ...]:
 def compare(base: Model, changed: Model, sites: Iterable[str] = ("asc_aorta",), title: str = "") -> Comparison:
     """Simulate both models to their periodic steady states and compare them at ``sites``
     (vessels, beds or blocks)."""
+    for which, given in (("base", base), ("changed", changed)):  # before either run: a scenario is not a model
+        if isinstance(given, scenario.Scenario):
+            raise InputError([Problem("compare", f"the {which} is a scenario, not a model: a scenario against its "
+                                      "base is hs.compare_scenario(model, scenario)", value=f"Scenario({given.name!r})",
+                                      allowed="two generator.Model (the base and the changed one)")])
     sites = check_sites(base, sites)
     base_solution = simulate(base)
     return Comparison(base_solution, simulate(changed, start=base_solution.final_state), sites,

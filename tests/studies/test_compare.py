@@ -1,5 +1,7 @@
 """Comparisons and sweeps: their expectations' metric paths checked before anything runs."""
 
+import pytest
+
 from generator import cli
 from generator.model.model import Model
 
@@ -66,3 +68,18 @@ def test_a_swept_scenario_is_read_once_as_a_scenario_is(tmp_path):
                                         progress=False)
     assert sc.name == "x" and len(result.rows) == 1
     assert "'area_reduction_percent' out of range (value '100.0' %)" in result.rows[0]["error"]
+
+
+def test_compare_given_a_scenario_names_compare_scenario_before_any_run(monkeypatch):
+    """hs.compare(model, hs.load_scenario(...)) simulated the base, then said only 'expects a generator.Model'."""
+    import generator as hs
+    from generator.studies import compare as compare_module
+
+    monkeypatch.setattr(compare_module, "simulate", lambda *a, **k: pytest.fail("simulated before the check"))
+    model, sc = hs.Model.default(), hs.load_scenario("carotid_stenosis_70")
+    for args, which in (((model, sc), "changed"), ((sc, model), "base")):
+        with pytest.raises(hs.InputError) as info:
+            hs.compare(*args)
+        assert (f"compare: the {which} is a scenario, not a model: a scenario against its base is "
+                "hs.compare_scenario(model, scenario) (value \"Scenario('70 % stenosis of the right internal carotid "
+                "artery')\"); allowed: two generator.Model") in str(info.value)
