@@ -226,12 +226,19 @@ class ResultsSet:
             raise HemospiceError(f"{path}: {exc}; {AGAIN}") from None
 
 
+OTHER_SETS = (("comparison.csv", "a comparison (comparison.csv, summary_base.json, summary_scenario.json)"),
+              ("sweep.csv", "a sweep (sweep.csv)"), ("cohort.parquet", "a cohort (cohort.parquet)"))
+
+
 def load(folder: Path | str, redrawn: frozenset[str] = frozenset()) -> ResultsSet:
     """The verified results set in ``folder`` (``verify``); the figures in ``redrawn`` (``plot``
     draws them again) are not read: ``add_figures`` replaces them."""
     folder = Path(folder)
     if not os.path.lexists(folder / "summary.json") and not os.path.lexists(folder / MANIFEST):
-        raise HemospiceError(f"no {folder / 'summary.json'}: run 'hemospice simulate' first")
+        kind = next((k for name, k in OTHER_SETS if os.path.lexists(folder / name)), None)
+        raise HemospiceError(f"no {folder / 'summary.json'}: " + (f"{folder} is {kind}, not one run's results "
+                             "(summarise and plot read what 'hemospice simulate' writes)" if kind else
+                             "run 'hemospice simulate' first"))
     return ResultsSet(folder, *verify(folder, skip=frozenset(redrawn) - set(REQUIRED)))
 
 

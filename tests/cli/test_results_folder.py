@@ -110,3 +110,14 @@ def test_summarise_refuses_a_hand_made_folder(tmp_path, capsys):
     assert "does not list summary.json" in capsys.readouterr().err
     assert cli.main(["summarise", "--results", str(tmp_path / "nothing")]) == 2
     assert "summary.json: run 'hemospice simulate' first" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name, kind", [("comparison.csv", "a comparison"), ("sweep.csv", "a sweep"),
+                                        ("cohort.parquet", "a cohort")])
+def test_summarise_of_a_study_folder_says_what_it_is(tmp_path, capsys, name, kind):
+    """summarise results/compare/x said 'run hemospice simulate first', though a comparison was there."""
+    (tmp_path / name).write_text("x\n")
+    assert cli.main(["summarise", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert f"no {tmp_path / 'summary.json'}: {tmp_path} is {kind} (" in err
+    assert "not one run's results (summarise and plot read what 'hemospice simulate' writes)" in err
