@@ -148,6 +148,26 @@ def _find(name: str, over: Path | None, data_dir: Path, variant: variants.Varian
     return data_dir / name
 
 
+def _beds(path: Path, tree, problems: list[Problem]) -> tuple[Bed, ...]:
+    """The physiological model's beds.csv: a bed on every terminal vessel; a tree of one's own without the
+    file told what to give (docs/trees.md)."""
+    parents = {v.parent for v in tree}
+    if not path.exists():
+        terminals = sorted({v.name for v in tree} - parents)
+        problems.append(Problem(str(path), "no such file: the physiological model needs a three-element "
+                                f"Windkessel bed (R1, R2, C) on every terminal vessel ({', '.join(terminals[:5])}"
+                                f"{' ...' if len(terminals) > 5 else ''}), in the format of the shipped "
+                                "data/physiological/beds.csv (docs/trees.md); or --model paper, which needs none"))
+        return ()
+    beds = load_beds(path, [v.name for v in tree], problems)
+    attached = {b.attach_to for b in beds}
+    bare = [v.name for v in tree if v.name not in parents and v.name not in attached]
+    if bare and not any(q.file == str(path) for q in problems):  # the first one (one scan)
+        problems.append(Problem(str(path), f"terminal vessel '{bare[0]}' has no bed",
+                                column="attach_to", allowed="one bed per terminal vessel at least"))
+    return beds
+
+
 def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, vessels: Path | str | None = None,
          topology: Path | str | None = None, variant: variants.Variant | None = None) -> DataSet:
     """Load and validate every data file; raise one InputError listing all problems.
@@ -198,20 +218,8 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
     beats: dict[str, Beat] = {}
     beds: tuple[Bed, ...] = ()
     elastance: dict[str, Elastance] = {}
-    if variant.vessel_beds and not files["beds"].exists():  # a tree of one's own without its beds (docs/trees.md)
-        terminals = sorted({v.name for v in tree} - {v.parent for v in tree})
-        problems.append(Problem(str(files["beds"]), "no such file: the physiological model needs a three-element "
-                                f"Windkessel bed (R1, R2, C) on every terminal vessel ({', '.join(terminals[:5])}"
-                                f"{' ...' if len(terminals) > 5 else ''}), in the format of the shipped "
-                                "data/physiological/beds.csv (docs/trees.md); or --model paper, which needs none"))
-    elif variant.vessel_beds:
-        beds = load_beds(files["beds"], [v.name for v in tree], problems)
-        attached = {b.attach_to for b in beds}
-        parents = {v.parent for v in tree}
-        bare = [v.name for v in tree if v.name not in parents and v.name not in attached]
-        if bare and not any(q.file == str(files["beds"]) for q in problems):  # the first one (one scan)
-            problems.append(Problem(str(files["beds"]), f"terminal vessel '{bare[0]}' has no bed",
-                                    column="attach_to", allowed="one bed per terminal vessel at least"))
+    if variant.vessel_beds:
+        beds = _beds(files["beds"], tree, problems)
     if variant.elastance_ventricles:
         hr = params["heart_rate"].value if "heart_rate" in params else None
         elastance = load_elastance(files["elastance"], hr, problems)
