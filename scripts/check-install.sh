@@ -40,6 +40,8 @@ for name in carotid_stenosis_70 tachycardia healthy_adults paper_spread sensitiv
 done
 "$WORK/venv/bin/hemospice" compare carotid_stenosis_70 --no-figures > "$WORK/compare.txt"
 test -s results/compare/carotid_stenosis_70/comparison.csv || { echo "check-install: compare by name wrote nothing" >&2; exit 1; }
+"$WORK/venv/bin/hemospice" generate --data adan56 --model physiological -o "$WORK/adan56.cir" > /dev/null  # a shipped tree by name
+grep -q "^\* 77 vessels" "$WORK/adan56.cir" || { echo "check-install: --data adan56 made no deck of its 77 vessels" >&2; exit 1; }
 # without the studies extra (not installed here), and installed: no checkout to rewrite
 expect_refusal() {  # expect_refusal MESSAGE COMMAND...: exit 2 with MESSAGE on stderr
     local message="$1"; shift
