@@ -88,7 +88,8 @@ def test_a_vessel_table_of_another_tree_with_table_1s_topology_says_so():
     with pytest.raises(InputError) as info:
         Model.load(vessels=TREE / "vessels.csv")
     msg = str(info.value)
-    assert msg.startswith("37 problems in the input:")
+    assert msg.startswith("37 problems in the input:\n  - " + f"{ROOT / 'data' / 'topology.csv'}, column 'vessel': not "
+                          "the tree of")  # the one that says what to do first, not after 36 rows
     assert (f"{ROOT / 'data' / 'topology.csv'}, column 'vessel': not the tree of {TREE / 'vessels.csv'}: 28 rows it "
             "names are not there, and 3 rows there are in no vessel of it; give the tree's own topology.csv "
             "(--topology, or both files in one --data folder; docs/trees.md)") in msg

@@ -161,6 +161,7 @@ def load_topology(path: Path, rows: dict[str, VesselRow], row_names: set[str], r
     parent_like, row_like = Suggestions(names), Suggestions(row_names)
     vessels: list[Vessel] = []
     nodes: dict[str, str | None] = {}  # structure of every usable row, for the tree checks
+    first = len(problems)  # where the rows' problems start: another tree's one problem goes before them
     for row in table.rows:
         n = int(row["_row"])
         name, parent, props = row["vessel"], row["parent"], row["properties_of"]
@@ -182,24 +183,25 @@ def load_topology(path: Path, rows: dict[str, VesselRow], row_names: set[str], r
             continue  # the problem is already reported
         vessels.append(Vessel(str(name), nodes[str(name)], rows[str(props)],
                               mirrored=(props != name), source=str(row["source"])))
-    _other_tree(table, row_names, rows_file, rows_clean, problems)
+    _other_tree(table, row_names, rows_file, rows_clean, problems, first)
     if nodes:
         _check_tree(nodes, table.path, {str(r["vessel"]): int(r["_row"]) for r in table.rows
                                         if r["vessel"] is not None}, problems)
     return vessels
 
 
-def _other_tree(table, row_names: set[str], rows_file: str, rows_clean: bool, problems: list[Problem]) -> None:
+def _other_tree(table, row_names: set[str], rows_file: str, rows_clean: bool, problems: list[Problem],
+                at: int) -> None:
     """A vessel table of another tree given with this topology (``--vessels`` alone: Table 1's topology.csv):
-    one problem that says so, beside the one a vessel without a row."""
+    one problem that says so, at ``at``: before the one a vessel without a row (read first, not after 36 of them)."""
     column = "properties_of" if "properties_of" in table.header else "vessel"
     named = {str(r[column]) for r in table.rows if r[column] is not None}
     lacking, unused = named - row_names, row_names - named
     if rows_clean and len(lacking) > 1 and unused:
-        problems.append(Problem(table.path, f"not the tree of {rows_file}: {len(lacking)} rows it names are not "
-                                            f"there, and {len(unused)} rows there are in no vessel of it; give the "
-                                            "tree's own topology.csv (--topology, or both files in one --data folder; "
-                                            "docs/trees.md)", column="vessel"))
+        problems.insert(at, Problem(table.path, f"not the tree of {rows_file}: {len(lacking)} rows it names are not "
+                                                f"there, and {len(unused)} rows there are in no vessel of it; give the "
+                                                "tree's own topology.csv (--topology, or both files in one --data "
+                                                "folder; docs/trees.md)", column="vessel"))
 
 
 def _check_tree(parent: dict[str, str | None], file: str, line: dict[str, int],
