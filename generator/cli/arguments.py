@@ -44,9 +44,26 @@ def compartments_for_pair(text: str) -> tuple[str, int]:
         raise argparse.ArgumentTypeError(f"N must be a whole number in ASCII digits in {text!r}") from None
 
 
+DATA_HELP = ("folder of the data files (default: the shipped data, hemospice's own data/, not a data/ of the current "
+             "folder; a tree of your own: vessels.csv and topology.csv, docs/trees.md), or a shipped tree's name "
+             "(adan56)")
+
+
+def data_folder(text: str) -> Path:
+    """``--data``: a folder as given, or a shipped tree by its name (``adan56``: ``resources.TREES_DIR``, inside
+    the package when installed) where no such folder is in the current one."""
+    path = Path(text)
+    try:
+        if not path.exists() and text and "/" not in text and os.sep not in text and (resources.TREES_DIR / text).is_dir():
+            return resources.TREES_DIR / text
+    except OSError:  # a name too long, ...: the path as given, refused where it is read (cli/system_errors.py)
+        pass
+    return path
+
+
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("model")
-    g.add_argument("--data", type=Path, default=resources.DATA_DIR, help="folder of the data files (default: data/)")
+    g.add_argument("--data", type=data_folder, default=resources.DATA_DIR, help=DATA_HELP)
     g.add_argument("--vessels", type=Path, help="vessel table (default: DATA/vessels.csv)")
     g.add_argument("--topology", type=Path, help="vessel tree (default: DATA/topology.csv)")
     g.add_argument("--model", default="paper", choices=MODELS,
@@ -143,6 +160,13 @@ def number_list(text: str) -> list[float]:
             raise argparse.ArgumentTypeError(f"expected comma-separated numbers ({numbers.DECIMAL_RULE} each): "
                                              f"{x!r} is {exc.reason}") from None
     return out
+
+
+class NumberLists(argparse.Action):
+    """``--values 0,50,70`` and ``--values 0 50 70`` (nargs="+", each word a ``number_list``): one flat list."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        setattr(namespace, self.dest, [x for words in values for x in words])
 
 
 def add_engine_arguments(p: argparse.ArgumentParser, jobs_help: str = "worker processes (local engine, or the "

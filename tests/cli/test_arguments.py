@@ -1,5 +1,7 @@
 """Arguments refused by the command line before anything runs, each with its option named."""
 
+from pathlib import Path
+
 import pytest
 
 from conftest import ROOT
@@ -34,3 +36,41 @@ def test_sweep_arguments_that_make_no_sense(capsys):
     assert cli.main(["generate", "-o", "/tmp/x.cir", "--compartments-for", "r_femoral=3",
                      "--compartments-for", "r_femoral=9"]) == 2
     assert "a vessel given twice (value 'r_femoral')" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("words", [["0", "50", "70"], ["0,50,70"], ["0,50", "70"], ["-0.5", "1.5e-3"]])
+def test_sweep_values_comma_or_space_separated(words):
+    """`hemospice sweep ... --values 0 50 70` stopped with 'unrecognized arguments: 50 70'."""
+    from generator.cli.parser import build_parser
+
+    argv = ["sweep", "carotid_stenosis_70", "--parameter", "p", "--values", *words, "--parameter2", "q", "--values2", *words]
+    args = build_parser().parse_args(argv)
+    expected = [float(x) for w in words for x in w.split(",")]
+    assert args.values == args.values2 == expected and args.scenario == "carotid_stenosis_70"
+
+
+@pytest.mark.parametrize("command", ["simulate", "export", "plot", "calibrate"])
+def test_the_data_option_says_its_default_is_the_shipped_data(command, capsys):
+    """'(default: data/)' read, from an empty folder, as a data/ of the current folder."""
+    with pytest.raises(SystemExit):
+        cli.main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--data DATA folder of the data files (default: the shipped data, hemospice's own data/, not a data/ of " \
+           "the current folder; a tree of your own: vessels.csv and topology.csv, docs/trees.md), or a shipped tree's name (adan56)" in text
+
+
+def test_data_takes_a_shipped_tree_by_its_name(tmp_path, monkeypatch):
+    """Installed, ADAN56 sat in no folder a user could name; --data adan56 finds the shipped one (resources.TREES_DIR),
+    a folder of that name in the current one wins, and a path is taken as given."""
+    from generator import resources
+    from generator.cli.arguments import data_folder
+    from generator.cli.parser import build_parser
+
+    monkeypatch.chdir(tmp_path)
+    assert (resources.TREES_DIR / "adan56" / "vessels.csv").is_file()
+    args = build_parser().parse_args(["simulate", "--data", "adan56", "--model", "physiological"])
+    assert args.data == resources.TREES_DIR / "adan56"
+    assert cli.arguments.model_from_args(args).vessel_names[0] == "aortic_arch_i"
+    (tmp_path / "adan56").mkdir()
+    assert data_folder("adan56") == Path("adan56")  # the user's own folder of that name
+    assert data_folder("nothing_here") == Path("nothing_here") and data_folder("x/adan56") == Path("x/adan56")

@@ -88,7 +88,8 @@ def test_a_vessel_table_of_another_tree_with_table_1s_topology_says_so():
     with pytest.raises(InputError) as info:
         Model.load(vessels=TREE / "vessels.csv")
     msg = str(info.value)
-    assert msg.startswith("37 problems in the input:")
+    assert msg.startswith("37 problems in the input:\n  - " + f"{ROOT / 'data' / 'topology.csv'}, column 'vessel': not "
+                          "the tree of")  # the one that says what to do first, not after 36 rows
     assert (f"{ROOT / 'data' / 'topology.csv'}, column 'vessel': not the tree of {TREE / 'vessels.csv'}: 28 rows it "
             "names are not there, and 3 rows there are in no vessel of it; give the tree's own topology.csv "
             "(--topology, or both files in one --data folder; docs/trees.md)") in msg
@@ -192,3 +193,26 @@ def test_the_adan56_tree_simulates_to_a_periodic_steady_state(tmp_path):
     assert s["steady_state"] is True and s["plausibility"]["plausible"] is True
     assert len(s["bed_flow_ml_s"]) == 31 and min(s["bed_flow_ml_s"].values()) > 0
     assert 60 < s["aortic_root_diastolic_mmhg"] < s["aortic_root_systolic_mmhg"] < 160
+
+
+def test_the_physiological_model_on_a_tree_without_beds_says_what_to_give(tree_copy):
+    """It said only 'physiological/beds.csv: cannot read the file: missing'."""
+    shutil.rmtree(tree_copy / "physiological")
+    msg = problems_of(tree_copy, physiological=True)
+    assert (f"{tree_copy / 'physiological' / 'beds.csv'}: no such file: the physiological model needs a three-element "
+            "Windkessel bed (R1, R2, C) on every terminal vessel (left, right), in the format of the shipped "
+            "data/physiological/beds.csv (docs/trees.md); or --model paper, which needs none") in msg
+    assert "cannot read the file" not in msg and msg.startswith("1 problem in the input"), msg
+    Model.load(tree_copy)  # the paper model needs no beds
+
+
+def test_the_key_table_of_a_tree_without_flow_groups_has_no_empty_output_line():
+    """summarise on ADAN56 printed 'output to: ' and nothing after it (the tree has no flow_groups.csv)."""
+    from generator.simulation.display import key_table
+    from generator.simulation.summary import _synthetic_summary
+
+    adan = _synthetic_summary(Model.named("physiological", data_dir=ADAN56))
+    assert adan["flow_share_percent"] == {}
+    assert "output to" not in key_table(adan) and "carotid-femoral PWV (m/s)       not in this tree" in key_table(adan)
+    table1 = key_table(_synthetic_summary(Model.physiological()))
+    assert "\noutput to: " in table1 and "output to: \n" not in table1
