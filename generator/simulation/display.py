@@ -147,7 +147,7 @@ def sweep_html(sweep) -> str | None:
     """The sweep's points through pandas' ``to_html`` (escaped); None without pandas."""
     if _pandas_or_none() is None:
         return None
-    return (f"<div><strong>hemospice Sweep</strong> {escape(repr(sweep))}"
+    return (f"<div><strong>hemospice</strong> {escape(repr(sweep))}"
             f"{sweep.to_dataframe().to_html(float_format=lambda v: f'{v:.4g}', na_rep='', escape=True, index=False)}</div>")
 
 
