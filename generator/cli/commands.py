@@ -395,3 +395,23 @@ def cmd_export(args: argparse.Namespace) -> int:
     atomic_write_text(args.output, text)
     print(f"wrote {args.output} (svZeroDSolver configuration, cgs units; approximations under 'hemospice')")
     return Exit.DONE
+
+
+def cmd_import(args: argparse.Namespace) -> int:
+    """An svZeroDSolver configuration as a SPICE deck of its open-loop network (``formats.svzerod``:
+    ``load``, ``to_tree``; ``netlist.open_tree.circuit``), run as the file's simulation_parameters say."""
+    from generator.formats import svzerod
+    from generator.io.outputs import NETLIST_MARK
+    from generator.netlist import open_tree, text
+    from generator.netlist.circuit import check
+
+    out = args.output or Path(Path(args.file).stem + ".cir")
+    guard_file(args, out, NETLIST_MARK, "a netlist", [Path(args.file)])
+    config = svzerod.load(args.file)
+    tree = svzerod.to_tree(config)
+    circuit = open_tree.circuit(tree, *svzerod.deck_run(config))
+    check(circuit)
+    print("\n".join(svzerod.describe(config, tree)))
+    atomic_write_text(out, text.write(circuit))
+    print(f"wrote {out} (no diode library: the open-loop network has no valves)")
+    return Exit.DONE

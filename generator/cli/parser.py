@@ -13,9 +13,9 @@ from generator.cli.arguments import (
     data_folder, DATA_HELP, DOCS_DIR, number_list, NumberLists, RESULTS_DIR, timeout_seconds,
 )
 from generator.cli.commands import (
-    cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_export, cmd_gallery, cmd_generate, cmd_netlists,
-    cmd_physiology, cmd_plot, cmd_scenarios, cmd_sensitivity, cmd_simulate, cmd_summarise, cmd_sweep, cmd_validate,
-    cmd_verify,
+    cmd_calibrate, cmd_cohort, cmd_compare, cmd_elements, cmd_export, cmd_gallery, cmd_generate, cmd_import,
+    cmd_netlists, cmd_physiology, cmd_plot, cmd_scenarios, cmd_sensitivity, cmd_simulate, cmd_summarise, cmd_sweep,
+    cmd_validate, cmd_verify,
 )
 from generator.cli.serve import add_serve_command
 from generator.model import parameter_paths
@@ -73,6 +73,13 @@ def _model_commands(sub) -> None:
     p.add_argument("-o", "--output", type=Path, help="output file (default: standard output)")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("import", help="read another tool's file into a SPICE deck: svZeroDSolver (docs/svzerod.md)")
+    p.add_argument("file", type=Path, help="the file to read (an svZeroDSolver JSON configuration)")
+    p.add_argument("--format", required=True, choices=("svzerod",), help="svzerod: svZeroDSolver's JSON configuration")
+    p.add_argument("-o", "--output", type=Path, help="the deck to write (default: the file's name with .cir, here)")
+    add_overwrite_argument(p)
+    p.set_defaults(func=cmd_import)
 
     p = sub.add_parser("generate", help="write the SPICE netlist of the model")
     add_model_arguments(p)

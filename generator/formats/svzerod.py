@@ -19,6 +19,7 @@ significant digits (``generator.io.files.number``).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -113,17 +114,29 @@ def _network(tree: open_tree.OpenTree) -> tuple[list[dict], list[dict]]:
     return vessels, junctions
 
 
+def _outlet_bc(o: open_tree.Outlet | open_tree.Coronary, period_s: float) -> dict:
+    """An RCR outlet, or a CORONARY one (its constant Pim over one beat)."""
+    if isinstance(o, open_tree.Coronary):
+        r, c, p = (lambda x: cgs("resistance", x)), (lambda x: cgs("compliance", x)), (lambda x: cgs("pressure", x))
+        return {"bc_name": o.name, "bc_type": "CORONARY",
+                "bc_values": {"Ra1": r(o.ra), "Ra2": r(o.ram), "Rv1": r(o.rv), "Ca": c(o.ca), "Cc": c(o.cim),
+                              "Pim": [p(o.pim), p(o.pim)], "t": [0.0, float(number(period_s))], "P_v": p(o.pv)}}
+    return {"bc_name": o.name, "bc_type": "RCR",
+            "bc_values": {"Rp": cgs("resistance", o.rp), "C": cgs("compliance", o.c), "Rd": cgs("resistance", o.rd),
+                          "Pd": cgs("pressure", o.pd)}}
+
+
 def to_config(tree: open_tree.OpenTree, steps_per_beat: int = DEFAULT_STEPS_PER_BEAT,
               beats: int = DEFAULT_BEATS) -> dict:
     """svZeroDSolver's configuration of the open-loop tree: ``beats`` beats from rest (every
     pressure and flow 0, as hemospice's open-loop deck starts), ``steps_per_beat`` time steps a beat,
     the last beat written."""
     vessels, junctions = _network(tree)
-    bcs = [{"bc_name": "INFLOW", "bc_type": "FLOW",
-            "bc_values": {"Q": [cgs("flow", q) for q in tree.inflow_m3_s], "t": [float(number(t)) for t in tree.inflow_time_s]}}]
-    bcs += [{"bc_name": o.name, "bc_type": "RCR",
-             "bc_values": {"Rp": cgs("resistance", o.rp), "C": cgs("compliance", o.c), "Rd": cgs("resistance", o.rd),
-                           "Pd": cgs("pressure", o.pd)}} for o in tree.outlets]
+    t = [float(number(t)) for t in tree.inflow_time_s]
+    bcs = [{"bc_name": "INFLOW", "bc_type": "PRESSURE", "bc_values": {"P": [cgs("pressure", p) for p in tree.inflow_pressure_pa], "t": t}}
+           if tree.inflow_pressure_pa else
+           {"bc_name": "INFLOW", "bc_type": "FLOW", "bc_values": {"Q": [cgs("flow", q) for q in tree.inflow_m3_s], "t": t}}]
+    bcs += [_outlet_bc(o, tree.period_s) for o in tree.outlets]
     return {
         "hemospice": {"model": tree.model_name, "version": __version__, "units": UNITS,
                       "units_note": "cgs, as SimVascular writes svZeroDSolver files (svZeroDSolver is unit-agnostic)",
@@ -168,7 +181,11 @@ def run(config: dict):
 
 # --- import: a configuration back into the open-loop tree -------------------------------------------
 SUPPORTED = {"vessels": ("BloodVessel",), "junctions": ("NORMAL_JUNCTION",),
-             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE")}
+             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY")}
+INFLOWS = ("FLOW", "PRESSURE")  # at a vessel's inlet: a flow (a current source) or a pressure (a voltage source)
+OUTLETS = ("RCR", "RESISTANCE", "PRESSURE", "CORONARY")  # constant values only
+PARAMETERS = {"FLOW": ("Q", "t"), "PRESSURE": ("P",), "RCR": ("Rp", "C", "Rd", "Pd"), "RESISTANCE": ("R", "Pd"),
+              "CORONARY": ("Ra1", "Ra2", "Rv1", "Ca", "Cc", "Pim", "P_v")}  # what the import reads of each
 
 
 def _unsupported(config: dict) -> list[Problem]:
@@ -184,17 +201,39 @@ def _unsupported(config: dict) -> list[Problem]:
                                       "description", "hemospice"}):
         problems.append(Problem("svZeroDSolver configuration", "section not supported by the import", value=key,
                                 allowed="vessels, junctions, boundary_conditions, simulation_parameters"))
+    return problems + _ends(config)
+
+
+def _ends(config: dict) -> list[Problem]:
+    """One inflow (FLOW or PRESSURE, at a vessel's inlet); outlets with constant values (a CORONARY's
+    time-varying Pim refused by name); no FLOW at an outlet."""
+    at_inlet = {v.get("boundary_conditions", {}).get("inlet") for v in config.get("vessels", [])} - {None}
+    problems = []
     for b in config.get("boundary_conditions", []):
-        values = b.get("bc_values", {})
-        if b.get("bc_type") in ("RCR", "RESISTANCE", "PRESSURE") and any(
-                isinstance(v, list) and len(set(v)) > 1 for k, v in values.items() if k != "t"):
-            problems.append(Problem(f"svZeroDSolver boundary condition {b.get('bc_name')}",
-                                    "a time-varying outlet is not supported by the import", value=str(b.get("bc_type")),
-                                    allowed="constant RCR, RESISTANCE or PRESSURE values"))
-    flows = [b for b in config.get("boundary_conditions", []) if b.get("bc_type") == "FLOW"]
-    if len(flows) != 1:
-        problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs exactly one FLOW inflow",
-                                value=str(len(flows)), allowed="1"))
+        bc_type, where = b.get("bc_type"), f"svZeroDSolver boundary condition {b.get('bc_name')}"
+        varying = sorted(k for k, v in b.get("bc_values", {}).items() if k != "t" and isinstance(v, list) and len(set(v)) > 1)
+        missing = [k for k in PARAMETERS.get(bc_type, ()) if k not in b.get("bc_values", {})]
+        if b.get("bc_name") in at_inlet and bc_type == "PRESSURE" and "t" not in b.get("bc_values", {}):
+            missing.append("t")
+        if missing:
+            problems.append(Problem(where, "parameters missing", value=", ".join(missing),
+                                    allowed=", ".join(PARAMETERS[bc_type])))
+        if b.get("bc_name") in at_inlet or bc_type not in OUTLETS + INFLOWS:
+            continue
+        if bc_type == "CORONARY" and "Pim" in varying:
+            problems.append(Problem(where, "a time-varying intramyocardial pressure Pim is not supported by the import",
+                                    value="Pim", allowed="a constant Pim (every value equal)"))
+        elif varying:
+            problems.append(Problem(where, "a time-varying outlet is not supported by the import", value=str(bc_type),
+                                    allowed="constant RCR, RESISTANCE, PRESSURE or CORONARY values"))
+        elif bc_type == "FLOW":
+            problems.append(Problem(where, "a FLOW boundary condition at an outlet is not supported by the import",
+                                    value="FLOW", allowed="a FLOW or PRESSURE inflow at a vessel's inlet"))
+    inflows = [b for b in config.get("boundary_conditions", []) if b.get("bc_name") in at_inlet]
+    if len(inflows) != 1 or inflows[0].get("bc_type") not in INFLOWS:
+        problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs exactly one inflow (FLOW or "
+                                "PRESSURE at a vessel's inlet)", value=", ".join(str(b.get("bc_type")) for b in inflows) or "none",
+                                allowed="1"))
     return problems
 
 
@@ -234,20 +273,23 @@ def _nodes(config: dict) -> dict[tuple[int, str], str]:
             else f"{v['vessel_name']}_{end}" for v in config["vessels"] for end in ("in", "out")}
 
 
-def _outlet(bc: dict, node: str) -> open_tree.Outlet:
-    """An RCR, RESISTANCE (R to Pd) or constant PRESSURE (P held) outlet, SI."""
+def _outlet(bc: dict, node: str) -> open_tree.Outlet | open_tree.Coronary:
+    """An RCR, RESISTANCE (R to Pd), constant PRESSURE (P held) or CORONARY (constant Pim) outlet, SI."""
     v = {k: (x[0] if isinstance(x, list) else x) for k, x in bc["bc_values"].items()}
     r, c, p = (units.CGS_PER_SI[k] for k in ("resistance", "compliance", "pressure"))
     if bc["bc_type"] == "RCR":
         return open_tree.Outlet(bc["bc_name"], node, v["Rp"] / r, v["C"] / c, v["Rd"] / r, v["Pd"] / p)
+    if bc["bc_type"] == "CORONARY":
+        return open_tree.Coronary(bc["bc_name"], node, v["Ra1"] / r, v["Ra2"] / r, v["Rv1"] / r, v["Ca"] / c, v["Cc"] / c,
+                                  v["Pim"] / p, v["P_v"] / p)
     if bc["bc_type"] == "RESISTANCE":
         return open_tree.Outlet(bc["bc_name"], node, 0.0, 0.0, v["R"] / r, v["Pd"] / p)
     return open_tree.Outlet(bc["bc_name"], node, 0.0, 0.0, 0.0, v["P"] / p)
 
 
 def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
-    """An svZeroDSolver configuration of vessels (``BloodVessel``), ``NORMAL_JUNCTION``s, one ``FLOW``
-    inflow and constant ``RCR``, ``RESISTANCE`` or ``PRESSURE`` outlets as hemospice's open-loop tree (SI; its deck: ``open_tree.circuit``); zero
+    """An svZeroDSolver configuration of vessels (``BloodVessel``), ``NORMAL_JUNCTION``s, one ``FLOW`` or
+    ``PRESSURE`` inflow and constant ``RCR``, ``RESISTANCE``, ``PRESSURE`` or ``CORONARY`` outlets as hemospice's open-loop tree (SI; its deck: ``open_tree.circuit``); zero
     vessels join their two ends. Other blocks: an InputError naming each."""
     problems = _unsupported(config)
     if problems:
@@ -273,11 +315,62 @@ def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
     segments = [open_tree.Segment(s.name, s.vessel, rename.get(s.inlet, s.inlet), rename.get(s.outlet, s.outlet), s.r, s.c,
                                   s.l, s.s) for s in segments]
     order = list(bcs)  # the outlets in the file's order of boundary conditions
-    outlets = [open_tree.Outlet(o.name, rename.get(o.node, o.node), o.rp, o.c, o.rd, o.pd)
-               for o in sorted(outlets, key=lambda o: order.index(o.name))]
-    flow = next(b for b in config["boundary_conditions"] if b["bc_type"] == "FLOW")["bc_values"]
+    outlets = [dataclasses.replace(o, node=rename.get(o.node, o.node)) for o in sorted(outlets, key=lambda o: order.index(o.name))]
+    inflow = bcs[next(v["boundary_conditions"]["inlet"] for v in config["vessels"] if "inlet" in v.get("boundary_conditions", {}))]
+    values, pressure = inflow["bc_values"], inflow["bc_type"] == "PRESSURE"
     meta = config.get("hemospice", {})
     source = meta["model"] if "model" in meta else "svzerod"  # the model a hemospice export names, else the format
-    return open_tree.OpenTree(source, root, tuple(segments), tuple(outlets),
-                              tuple(float(t) for t in flow["t"]),
-                              tuple(q / units.CGS_PER_SI["flow"] for q in flow["Q"]), tuple(meta.get("approximations", ())))
+    q = () if pressure else tuple(x / units.CGS_PER_SI["flow"] for x in values["Q"])
+    p = tuple(x / units.CGS_PER_SI["pressure"] for x in values["P"]) if pressure else ()
+    return open_tree.OpenTree(source, root, tuple(segments), tuple(outlets), tuple(float(t) for t in values["t"]), q,
+                              tuple(meta.get("approximations", ())), p)
+
+
+# --- the import's file and what it says of it (``hemospice import --format svzerod``) ----------------
+MAX_CONFIG_BYTES = 50_000_000  # a configuration of thousands of vessels is a few MB
+IMPORT_APPROXIMATIONS = (
+    "BloodVessel: R, the stenosis loss, C and L in svZeroDSolver's order (C between R and L): the same equations",
+    "a zero vessel (R = C = L = 0) joins its two ends; a zero R or L of a vessel is a 0 V source, a zero C left out",
+    "the deck starts from rest (every C and L at 0); svZeroDSolver may start from its steady solution "
+    "(steady_initial): the same periodic state, a different first cycle",
+)
+
+
+def load(path) -> dict:
+    """An svZeroDSolver configuration read from ``path`` (bounded, ``io.reading``): a JSON object with a
+    ``vessels`` and a ``boundary_conditions`` list, else an InputError saying what it lacks."""
+    from generator.io import reading
+
+    config = reading.load_json(reading.read_text(path, MAX_CONFIG_BYTES), str(path))
+    lacks = [k for k in ("vessels", "boundary_conditions") if not isinstance(config, dict) or not isinstance(config.get(k), list)]
+    if lacks:
+        raise InputError([Problem(str(path), "not an svZeroDSolver configuration: no list of " + " and ".join(lacks),
+                                  allowed="a JSON object with 'vessels' and 'boundary_conditions' lists")])
+    return config
+
+
+def deck_run(config: dict) -> tuple[int, int]:
+    """(steps a beat, beats) of the deck: the file's ``simulation_parameters`` (time points a cycle - 1,
+    cardiac cycles), else 1000 and 10."""
+    params = config.get("simulation_parameters", {})
+    points = int(params.get("number_of_time_pts_per_cardiac_cycle", DEFAULT_STEPS_PER_BEAT + 1))
+    return max(points - 1, 1), max(int(params.get("number_of_cardiac_cycles", DEFAULT_BEATS)), 1)
+
+
+def describe(config: dict, tree: open_tree.OpenTree) -> list[str]:
+    """What the import read (vessels, junctions, outlets by type, the inflow) and its approximations."""
+    kinds: dict[str, int] = {}
+    outlet_names = {o.name for o in tree.outlets}
+    for b in config["boundary_conditions"]:
+        if b["bc_name"] in outlet_names:
+            kinds[b["bc_type"]] = kinds.get(b["bc_type"], 0) + 1
+    inflow = "pressure" if tree.inflow_pressure_pa else "flow"
+    values = tree.inflow_pressure_pa if tree.inflow_pressure_pa else tree.inflow_m3_s
+    unit, scale = ("mmHg", 1 / units.PA_PER_MMHG) if tree.inflow_pressure_pa else ("ml/s", 1 / units.M3_PER_ML)
+    mean = float(np.trapezoid(values, tree.inflow_time_s)) / tree.period_s if tree.period_s > 0 else float(values[0])
+    lines = [f"read {len(config['vessels'])} vessels ({len(tree.segments)} with elements), "
+             f"{len(config.get('junctions', []))} junctions, {len(tree.outlets)} outlets ("
+             + ", ".join(f"{n} {k}" for k, n in sorted(kinds.items())) + ")",
+             f"inflow: {inflow} over a period of {number(tree.period_s)} s, {len(values)} points, mean "
+             f"{number(mean * scale)} {unit} (time-averaged), at {tree.root}"]
+    return lines + ["approximations:"] + [f"  {a}" for a in IMPORT_APPROXIMATIONS + tuple(tree.approximations)]

@@ -88,17 +88,35 @@ class Outlet:
 
 
 @dataclass(frozen=True)
+class Coronary:
+    """svZeroDSolver's open-loop coronary outlet at a node (SI; Kim et al.): ``ra`` to a node with ``ca`` to
+    ground, ``ram`` to a node with ``cim`` to the constant intramyocardial pressure ``pim``, ``rv`` to ``pv``."""
+
+    name: str
+    node: str
+    ra: float
+    ram: float
+    rv: float
+    ca: float
+    cim: float
+    pim: float
+    pv: float
+
+
+@dataclass(frozen=True)
 class OpenTree:
     """The open-loop tree: segments (parents before children), outlets, and the inflow at ``root``
-    over one beat (``inflow_time_s`` from 0 to the period, the last flow equal to the first)."""
+    over one beat (``inflow_time_s`` from 0 to the period, the last flow equal to the first); an imported
+    tree may instead be driven by a pressure at the root (``inflow_pressure_pa``, ``inflow_m3_s`` empty)."""
 
     model_name: str
     root: str
     segments: tuple[Segment, ...]
-    outlets: tuple[Outlet, ...]
+    outlets: tuple[Outlet | Coronary, ...]
     inflow_time_s: tuple[float, ...]
     inflow_m3_s: tuple[float, ...]
     approximations: tuple[str, ...]
+    inflow_pressure_pa: tuple[float, ...] = ()
 
     @property
     def period_s(self) -> float:
@@ -193,14 +211,19 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
     as its largest step. A segment's inflow is (v(inlet) - v(after_r(segment))) / R."""
     conv, sections = CONSISTENT, []
     period = tree.period_s
-    points = [(k * period + t, q * conv.amp_per_si) for k in range(beats)
-              for t, q in zip(tree.inflow_time_s[:-1] if k < beats - 1 else tree.inflow_time_s, tree.inflow_m3_s)]
-    sections.append(Section("inflow: the aortic-valve flow of one beat, repeated", [],
-                            [Element("I_inflow", (GROUND, tree.root), pwl=tuple(points))]))
+    pressure = bool(tree.inflow_pressure_pa)
+    values = [conv.volt(p) for p in tree.inflow_pressure_pa] if pressure else [q * conv.amp_per_si for q in tree.inflow_m3_s]
+    points = [(k * period + t, v) for k in range(beats)
+              for t, v in zip(tree.inflow_time_s[:-1] if k < beats - 1 else tree.inflow_time_s, values)]
+    source = (Element("V_inflow", (tree.root, GROUND), pwl=tuple(points)) if pressure
+              else Element("I_inflow", (GROUND, tree.root), pwl=tuple(points)))
+    sections.append(Section(f"inflow: the {'pressure' if pressure else 'flow'} of one beat at the root, repeated", [],
+                            [source]))
     for s in tree.segments:
         sections.append(Section(f"segment {s.name}", [], segment_elements(s, conv)))
     for o in tree.outlets:
-        sections.append(Section(f"outlet {o.name} (RCR)", [], outlet_elements(o, conv)))
+        kind = "coronary" if isinstance(o, Coronary) else "RCR"
+        sections.append(Section(f"outlet {o.name} ({kind})", [], outlet_elements(o, conv)))
     step = period / steps_per_beat
     return Circuit("* hemospice open-loop arterial tree (the svZeroDSolver export's network)",
                    [f"model: {tree.model_name}; {len(tree.segments)} segments, {len(tree.outlets)} outlets"], [],
@@ -239,8 +262,27 @@ def segment_elements(s: Segment, conv: units.Convention) -> list[Element]:
     return out
 
 
-def outlet_elements(o: Outlet, conv: units.Convention) -> list[Element]:
-    """Rp, C and Rd of an outlet (each left out when 0), draining into a DC source of Pd."""
+def coronary_elements(o: Coronary, conv: units.Convention) -> list[Element]:
+    """Ra, Ca to ground, Ram, Cim to a DC source of Pim, Rv into a DC source of Pv (a zero C left out, a
+    zero R a 0 V source)."""
+    a, im, pim, pv = (f"{o.name}_{k}" for k in ("a", "im", "pim", "pv"))
+    def r(name: str, ends: tuple[str, str], value: float) -> Element:  # a zero R: a 0 V source
+        return Element(f"R_{name}", ends, conv.ohm(value)) if value > 0 else _short(f"V_{name}", *ends)
+
+    out = [r(f"{o.name}_a", (o.node, a), o.ra), r(f"{o.name}_am", (a, im), o.ram), r(f"{o.name}_v", (im, pv), o.rv),
+           Element(f"V_{o.name}_pv", (pv, GROUND), value=conv.volt(o.pv))]
+    out += [Element(f"C_{o.name}_a", (a, GROUND), conv.farad(o.ca))] if o.ca > 0 else []
+    if o.cim > 0:
+        out += [Element(f"C_{o.name}_im", (im, pim), conv.farad(o.cim)),
+                Element(f"V_{o.name}_pim", (pim, GROUND), value=conv.volt(o.pim))]
+    return out
+
+
+def outlet_elements(o: Outlet | Coronary, conv: units.Convention) -> list[Element]:
+    """Rp, C and Rd of an outlet (each left out when 0), draining into a DC source of Pd; a coronary
+    outlet's network (``coronary_elements``)."""
+    if isinstance(o, Coronary):
+        return coronary_elements(o, conv)
     wk, pd = f"{o.name}_wk", f"{o.name}_pd"
     out = [Element(f"R_{o.name}_p", (o.node, wk), conv.ohm(o.rp))] if o.rp > 0 else []
     wk = wk if o.rp > 0 else o.node
