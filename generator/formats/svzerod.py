@@ -294,6 +294,15 @@ def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
     problems = _unsupported(config)
     if problems:
         raise InputError(problems)
+    try:
+        return _read_tree(config, root)
+    except (KeyError, TypeError, IndexError, StopIteration) as exc:  # a key, a vessel or a name the file lacks
+        raise InputError([Problem("svZeroDSolver configuration", "malformed: an entry lacks or misnames a key, a vessel "
+                                  "id or a boundary condition", value=f"{type(exc).__name__}: {exc}",
+                                  allowed="svZeroDSolver's configuration format (its documentation)")]) from None
+
+
+def _read_tree(config: dict, root: str) -> open_tree.OpenTree:
     nodes = _nodes(config)
     bcs = {b["bc_name"]: b for b in config["boundary_conditions"]}
     segments, outlets, inflow_node = [], [], None

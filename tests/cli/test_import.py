@@ -147,3 +147,13 @@ def test_export_then_import_gives_the_elements_of_the_open_loop_trees_deck(tmp_p
     assert len(got) > 100  # the paper model's compartments and its periphery
     for name, value in direct.items():
         assert got[name] == pytest.approx(value, rel=1e-9, abs=1e-15), name
+
+
+def test_import_refuses_a_malformed_file_by_an_input_error_not_a_crash(tmp_path, capsys):
+    config = coronary_case()
+    config["vessels"][0]["boundary_conditions"]["outlet"] = "NOT_THERE"  # a boundary condition the file lacks
+    out = tmp_path / "case.cir"
+    assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "case.json", config)), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "malformed: an entry lacks or misnames a key" in err and "NOT_THERE" in err
+    assert not out.exists()
