@@ -217,3 +217,25 @@ def test_an_imported_r_only_vessel_makes_a_deck_with_the_steady_pressure_by_hand
     # after 5 tau (Rd C = 0.1 s) of constant flow: P_in = Q (R + Rp + Rd) + Pd = 2.2 x 2100 = 4620 dyn/cm^2
     p_mmhg = open_tree.CONSISTENT.pressure_mmhg(raw["v(aortic_root)"][-1])
     assert p_mmhg == pytest.approx(4620 / 1333.22387415, rel=1e-6)
+
+
+def test_a_coronary_outlet_and_a_pressure_inflow_read_back_the_same():
+    """to_tree, to_config, to_tree: a CORONARY outlet's seven values and a PRESSURE inflow survive (cgs in, cgs out)."""
+    coronary = {"bc_name": "COR", "bc_type": "CORONARY", "bc_values": {"Ra1": 300.0, "Ra2": 500.0, "Rv1": 200.0, "Ca": 2e-4,
+                                                                       "Cc": 5e-4, "Pim": [2000.0, 2000.0], "t": [0.0, 0.8], "P_v": 500.0}}
+    config = {"boundary_conditions": [{"bc_name": "IN", "bc_type": "PRESSURE", "bc_values": {"P": [1e4, 1.2e4, 1e4], "t": [0.0, 0.4, 0.8]}},
+                                      coronary],
+              "vessels": [{"vessel_id": 0, "vessel_name": "v0", "zero_d_element_type": "BloodVessel",
+                           "boundary_conditions": {"inlet": "IN", "outlet": "COR"},
+                           "zero_d_element_values": {"R_poiseuille": 100.0, "C": 1e-4, "L": 2.0}}]}
+    tree = svzerod.to_tree(config)
+    assert tree.inflow_m3_s == () and tree.inflow_pressure_pa == pytest.approx((1e3, 1.2e3, 1e3))  # 1 dyn/cm^2 = 0.1 Pa
+    back = svzerod.to_config(tree)
+    assert back["boundary_conditions"][0]["bc_type"] == "PRESSURE"
+    for key in ("P", "t"):
+        assert back["boundary_conditions"][0]["bc_values"][key] == pytest.approx(config["boundary_conditions"][0]["bc_values"][key])
+    cor = back["boundary_conditions"][1]
+    assert cor["bc_type"] == "CORONARY" and sorted(cor["bc_values"]) == sorted(coronary["bc_values"])
+    for key, value in coronary["bc_values"].items():
+        assert cor["bc_values"][key] == pytest.approx(value), key
+    assert svzerod.to_tree(back).outlets == tree.outlets
