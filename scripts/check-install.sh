@@ -2,7 +2,7 @@
 # Install hemospice with `pip install .` into a new virtual environment outside the repository,
 # then run `hemospice simulate` from an empty folder and check the results set it writes; the shipped
 # scenarios and cohorts by name (`hemospice scenarios`, `hemospice compare carotid_stenosis_70`), the
-# missing studies extra named before any work, the maintenance commands refused.
+# missing studies and serve extras named before any work, the maintenance commands refused.
 #   bash scripts/check-install.sh            (make check-install; a CI step)
 #   bash scripts/check-install.sh --lowest   the lowest supported versions of the dependencies
 set -euo pipefail
@@ -53,6 +53,10 @@ expect_refusal() {  # expect_refusal MESSAGE COMMAND...: exit 2 with MESSAGE on 
 if ! "$WORK/venv/bin/python" -c "import pyarrow" 2> /dev/null; then
     expect_refusal "pip install 'hemospice[studies]'" cohort healthy_adults
     echo "check-install: cohort without the studies extra refused before any work (exit 2, the pip line)"
+fi
+if ! "$WORK/venv/bin/python" -c "import panel" 2> /dev/null; then
+    expect_refusal "pip install 'hemospice[serve]'" serve --no-browser
+    echo "check-install: serve without the serve extra refused before any work (exit 2, the pip line)"
 fi
 expect_refusal "is repository maintenance" validate
 "$WORK/venv/bin/python" - <<'PY'
