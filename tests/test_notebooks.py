@@ -42,3 +42,9 @@ def test_every_notebook_runs(path, tmp_path):
     if path.name == "notebook_tour.ipynb":  # its views are HTML, its figure an image
         kinds = [set(o.get("data", {})) for c in nb.cells if c.cell_type == "code" for o in c.outputs]
         assert sum("text/html" in k for k in kinds) >= 5 and any("image/png" in k for k in kinds)
+        # the interactive page as a live Panel view, moved by a cell: a faster heart, a higher systole
+        assert any("application/vnd.holoviews_exec.v0+json" in k for k in kinds)
+        moved = [o["text"] for c in nb.cells if c.cell_type == "code" for o in c.outputs
+                 if o.output_type == "stream" and " mmHg at " in o.get("text", "")]
+        before, after = (float(x) for x in moved[0].split(" mmHg at ")[0].split(" -> "))
+        assert after > before + 1, moved
