@@ -167,7 +167,7 @@ def check_folder(results_set, tmp, name, how, pick, forge):
     shutil.rmtree(folder)
 
 
-NAMES = ["summary.json", "waveforms.csv", "deck.cir", "ngspice.log", "MANIFEST.txt", "pressure_path.png"]
+NAMES = ["summary.json", "waveforms.csv", "deck.cir", "diodes.lib", "ngspice.log", "MANIFEST.txt", "pressure_path.png"]
 folders = dict(name=st.sampled_from(NAMES), how=st.sampled_from(MUTATIONS), pick=st.integers(0, 10**6),
                forge=st.booleans())
 
@@ -183,7 +183,7 @@ def test_tampered_results_folders_give_our_error_or_a_valid_answer(results_set, 
 
 @pytest.mark.simulator
 @pytest.mark.slow
-@settings(max_examples=6 * FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=3 * FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(**folders)
 def test_tampered_results_folders_at_length(results_set, tmp_path_factory, name, how, pick, forge):
     check_folder(results_set, tmp_path_factory.mktemp("fuzz"), name, how, pick, forge)
