@@ -32,7 +32,6 @@ import numpy as np
 
 from generator.errors import HemospiceError
 from generator.io.scratch import private_folder
-from generator.model import provenance
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.netlist import assemble
@@ -41,7 +40,7 @@ from generator.netlist.text import write
 from generator.results import waveforms as results
 from generator.run import engines
 from generator.simulation import publish, steady
-from generator.simulation.solution import Solution, summarise
+from generator.simulation.solution import Solution, solution_of
 
 BACKEND = "ngspice"  # the command-line engine: a cancelled run is killed halfway (PySpice's cannot be)
 PREVIEW_STEPS = 200  # steps of the first beat: 0.1 s of ngspice for the physiological model (1000 a beat: 0.3 s)
@@ -118,10 +117,7 @@ def solve(model: Model, start: dict[str, float] | None, workdir: Path, cancel: t
     steady solve's runs given to ``on_run`` and stopped by ``cancel``."""
     steps = model.default_steps_per_beat
     ss = steady.solve(model, workdir, steps, BACKEND, progress=False, start=start, on_run=on_run, cancel=cancel)
-    summary, keep = summarise(ss, model, BACKEND, steps)
-    run = (("backend", BACKEND), ("steps_per_beat", steps), ("start", provenance.start_kind(start)),
-           ("tolerance", 1.0), ("max_runs", steady.MAX_RUNS))
-    return Solution(model, summary, keep, ss, run)
+    return solution_of(ss, model, BACKEND, steps, start)
 
 
 @dataclass

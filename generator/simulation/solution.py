@@ -283,6 +283,13 @@ def simulate(model: Model, *, backend: str = "ngspice", steps_per_beat: int | No
     with private_folder(prefix="hemospice-", what="temporary directory") as tmp:
         ss = steady.solve(model, tmp / "work", steps, backend, timeout_s=timeout_s, progress=progress,
                           start=start, tolerance=tolerance, max_runs=max_runs)
+    return solution_of(ss, model, backend, steps, start, tolerance, max_runs)
+
+
+def solution_of(ss: steady.SteadyState, model: Model, backend: str, steps: int, start: dict[str, float] | None,
+                tolerance: float = 1.0, max_runs: int = steady.MAX_RUNS) -> Solution:
+    """The ``Solution`` of a steady solve of ``model``: its summary, kept beats and how it ran (the
+    fingerprint's ``run``); ``simulate`` and the interactive page's runner make theirs here."""
     summary, keep = summarise(ss, model, backend, steps)
     run = (("backend", backend), ("steps_per_beat", steps), ("start", provenance.start_kind(start)),
            ("tolerance", tolerance), ("max_runs", max_runs))
