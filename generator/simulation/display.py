@@ -11,10 +11,8 @@ from html import escape
 from pathlib import Path
 
 from generator import extras, resources
-from generator.errors import InputError, Problem
-from generator.io.csvschema import Column, read_table
 from generator.model import variants
-from generator.model.tables.targets import load_targets
+from generator.model.tables.targets import load_bands, load_targets
 from generator.results import metrics
 from generator.simulation import plausibility
 
@@ -39,8 +37,6 @@ KEY_NUMBERS = (
     ("peak aortic flow", "peak_aortic_flow_ml_s", "ml/s", True),
     ("carotid-femoral PWV", "pwv_cf_m_s", "m/s", True),
 )
-BAND_COLUMNS = (Column("target", "str"), Column("low"), Column("high"), Column("fit_value"), Column("unit", "str"),
-                Column("source", "str"))
 
 
 def require_pandas(what: str):
@@ -55,12 +51,7 @@ def require_pandas(what: str):
 def _bands_of_file(path: Path, paper: bool) -> dict[str, tuple[float, float, str]]:
     if paper:  # the paper's numbers with their tolerances (data/paper_targets.csv)
         return {t.name: (t.value - t.allowed(), t.value + t.allowed(), t.source) for t in load_targets(path)}
-    problems: list[Problem] = []
-    table = read_table(path, BAND_COLUMNS, problems)
-    if problems:
-        raise InputError(problems)
-    return {str(r["target"]): (float(r["low"]), float(r["high"]), str(r["source"])) for r in table.rows
-            if None not in (r["target"], r["low"], r["high"], r["source"])}
+    return {b.name: (b.low, b.high, b.source) for b in load_bands(path)}  # the variant's own target bands
 
 
 def reference_bands(variant: variants.Variant) -> dict[str, tuple[float, float, str]]:
