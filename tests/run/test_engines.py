@@ -1,5 +1,6 @@
 """The simulator engines: PySpice in threads, and the timeout of a run at any size."""
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -52,23 +53,31 @@ def test_pyspice_in_two_threads_runs_both_one_after_the_other(first, tmp_path):
     assert proc.stdout.strip().splitlines()[-1] == f"rows {[rows, rows]} errors []"
 
 
-def test_a_pyspice_run_waits_for_another_threads_and_says_so_when_its_time_is_up(tmp_path):
-    deck = tmp_path / "deck.cir"
-    deck.write_text("* x\n.end\n")
+@contextlib.contextmanager
+def another_thread_holds_the_pyspice_lock(seconds: float):
+    """Another thread holds the PySpice backend's lock (as during its run) for at most ``seconds``,
+    released when the block ends."""
     released = threading.Event()
-    holder = threading.Thread(target=lambda: (engines._PYSPICE_LOCK.acquire(), released.wait(5),
+    holder = threading.Thread(target=lambda: (engines._PYSPICE_LOCK.acquire(), released.wait(seconds),
                                               engines._PYSPICE_LOCK.release()))
     holder.start()
     try:
         while not engines._PYSPICE_LOCK.locked():
             time.sleep(0.001)
+        yield
+    finally:
+        released.set()
+        holder.join()
+
+
+def test_a_pyspice_run_waits_for_another_threads_and_says_so_when_its_time_is_up(tmp_path):
+    deck = tmp_path / "deck.cir"
+    deck.write_text("* x\n.end\n")
+    with another_thread_holds_the_pyspice_lock(5):
         start = time.monotonic()
         with pytest.raises(SimulationError) as info:
             engines.run_pyspice(deck, timeout_s=0.2)
         assert 0.2 <= time.monotonic() - start < 2.0
-    finally:
-        released.set()
-        holder.join()
     assert str(info.value) == ("the PySpice backend waited 0.2 s for another thread's run to end: libngspice runs "
                                "one simulation at a time in a process (use the ngspice backend, or processes, "
                                "for parallel runs)")
@@ -79,14 +88,8 @@ def test_a_process_forked_during_a_pyspice_run_is_told_why_it_cannot_run_one(tmp
     timeout, then blamed 'another thread's run' (there is none in the child) and advised processes."""
     deck = tmp_path / "deck.cir"
     deck.write_text("* x\n.end\n")
-    released = threading.Event()
-    holder = threading.Thread(target=lambda: (engines._PYSPICE_LOCK.acquire(), released.wait(10),
-                                              engines._PYSPICE_LOCK.release()))
-    holder.start()
     read, write = os.pipe()
-    try:
-        while not engines._PYSPICE_LOCK.locked():
-            time.sleep(0.001)
+    with another_thread_holds_the_pyspice_lock(10):
         pid = os.fork()
         if pid == 0:  # the child: one run, its message into the pipe
             try:
@@ -100,9 +103,6 @@ def test_a_process_forked_during_a_pyspice_run_is_told_why_it_cannot_run_one(tmp
         os.close(write)
         os.waitpid(pid, 0)
         took, said = os.read(read, 4096).decode().split(" ", 1)
-    finally:
-        released.set()
-        holder.join()
     assert float(took) < 1.0 and said.startswith("the PySpice backend cannot run in this process: it was forked "
                                                  "while another thread ran libngspice")
     assert not engines._FORKED_MID_RUN  # the parent itself is not concerned
