@@ -57,7 +57,7 @@ def rows(variant_name: str) -> tuple[Row, ...]:
         banded = [Row(n, bands[n].unit, bands[n].low, bands[n].high, bands[n].source) for n in PHYSIOLOGICAL_KEYS
                   if n in bands]
     else:
-        banded = [Row(t.name, t.unit, t.value - t.allowed(), t.value + t.allowed(), t.source)
+        banded = [Row(t.name, t.unit, *t.band(), t.source)
                   for t in paper_targets.load_targets() if t.name in physiological_targets.VALUES]
     named = {r.name for r in banded}
     return tuple([Row(n, u, None, None, "") for n, u in ALWAYS if n not in named] + banded)

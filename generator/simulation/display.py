@@ -50,7 +50,7 @@ def require_pandas(what: str):
 @lru_cache(maxsize=8)
 def _bands_of_file(path: Path, paper: bool) -> dict[str, tuple[float, float, str]]:
     if paper:  # the paper's numbers with their tolerances (data/paper_targets.csv)
-        return {t.name: (t.value - t.allowed(), t.value + t.allowed(), t.source) for t in load_targets(path)}
+        return {t.name: (*t.band(), t.source) for t in load_targets(path)}
     return {b.name: (b.low, b.high, b.source) for b in load_bands(path)}  # the variant's own target bands
 
 

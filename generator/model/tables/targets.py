@@ -26,6 +26,10 @@ class Target:
     def allowed(self) -> float:
         return self.tolerance * abs(self.value) if self.relative else self.tolerance
 
+    def band(self) -> tuple[float, float]:
+        """The values the validation accepts: the paper's number within its tolerance."""
+        return self.value - self.allowed(), self.value + self.allowed()
+
     def error(self, simulated: float) -> float:
         return simulated - self.value
 
