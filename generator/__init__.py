@@ -10,6 +10,7 @@ The Python API (docs/architecture.md has the layers):
     sol.metrics.aorta_systolic_mmhg; sol.to_dataframe(); sol.plot(); sol.save("results")
     hs.compare(model, stiff); hs.sweep(model, "stenosis.r_int_carotid.area_reduction_percent", [0, 50, 70])
     hs.to_svzerod(model)                            # svZeroDSolver's configuration (docs/svzerod.md)
+    hs.from_svzerod("case.json", tree="case_tree")  # back: a tree folder, its Model (Model.load("case_tree"))
     hs.explore("physiological")                     # the interactive page in a notebook (Panel; hemospice serve)
 
 Names are imported on first use (PEP 562), so ``import generator`` costs nothing.
@@ -27,6 +28,7 @@ _EXPORTS = {
     "Solution": "generator.simulation.solution",
     "Metrics": "generator.simulation.solution",
     "to_svzerod": ("generator.formats.svzerod", "export"),
+    "from_svzerod": ("generator.formats.svzerod_tree", "import_tree"),
     "compare": "generator.studies.compare",
     "compare_scenario": "generator.studies.compare",
     "Comparison": "generator.studies.compare",

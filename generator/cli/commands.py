@@ -399,12 +399,22 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def cmd_import(args: argparse.Namespace) -> int:
     """An svZeroDSolver configuration as a SPICE deck of its open-loop network (``formats.svzerod``:
-    ``load``, ``to_tree``; ``netlist.open_tree.circuit``), run as the file's simulation_parameters say."""
+    ``load``, ``to_tree``; ``netlist.open_tree.circuit``), run as the file's simulation_parameters say;
+    with ``--tree DIR`` a hemospice tree folder instead (``formats.svzerod_model``, ``svzerod_tree``), the deck
+    only with ``-o``."""
     from generator.formats import svzerod
     from generator.io.outputs import NETLIST_MARK
     from generator.netlist import open_tree, text
     from generator.netlist.circuit import check
 
+    if args.tree is not None:
+        from generator.formats import svzerod_model, svzerod_tree
+
+        imported, source = svzerod_model.read_source(args.file, args.convention)
+        svzerod_tree.write(imported, args.tree, source, overwrite=args.overwrite)
+        print("\n".join(svzerod_tree.describe(imported, args.tree)))
+        if args.output is None:
+            return Exit.DONE
     out = args.output or Path(Path(args.file).stem + ".cir")
     guard_file(args, out, NETLIST_MARK, "a netlist", [Path(args.file)])
     config = svzerod.load(args.file)

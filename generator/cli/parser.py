@@ -77,7 +77,13 @@ def _model_commands(sub) -> None:
     p = sub.add_parser("import", help="read another tool's file into a SPICE deck: svZeroDSolver (docs/svzerod.md)")
     p.add_argument("file", type=Path, help="the file to read (an svZeroDSolver JSON configuration)")
     p.add_argument("--format", required=True, choices=("svzerod",), help="svzerod: svZeroDSolver's JSON configuration")
-    p.add_argument("-o", "--output", type=Path, help="the deck to write (default: the file's name with .cir, here)")
+    p.add_argument("-o", "--output", type=Path, help="the deck to write (default: the file's name with .cir, here; "
+                   "with --tree: no deck unless -o is given)")
+    p.add_argument("--tree", type=Path, metavar="DIR", help="write a hemospice tree folder (vessels inverted from R, L, "
+                   "C; RCR outlets as beds) that --data DIR takes (docs/svzerod.md, 'Import into a model')")
+    p.add_argument("--convention", choices=("paper", "consistent"), default=None,
+                   help="with --tree: the convention of the file's inductances (default: the file's "
+                        "hemospice.convention, else consistent: physical, as svZeroDSolver's files hold them)")
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_import)
 

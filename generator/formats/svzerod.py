@@ -153,7 +153,9 @@ def export(model: Model, solution: Solution | None = None, steps_per_beat: int =
     if not isinstance(model, Model):
         raise InputError([Problem("export", "expects a generator.Model (for example Model.default())",
                                   value=type(model).__name__)])
-    return to_config(tree_of(model, solution), steps_per_beat, beats)
+    config = to_config(tree_of(model, solution), steps_per_beat, beats)
+    config["hemospice"]["convention"] = model.options.convention  # the inductances' (svzerod_model reads it)
+    return config
 
 
 MARK = '{"hemospice": '  # the file's first line starts so (what --overwrite guards)

@@ -1,0 +1,283 @@
+"""svZeroDSolver's configuration read as a hemospice tree (``hemospice import --format svzerod FILE --tree
+DIR``, ``hs.from_svzerod``; docs/svzerod.md, "Import into a model"); ``svzerod_tree`` writes its folder.
+
+The network ``svzerod.to_tree`` reads (``BloodVessel``\\ s, junctions, ``RCR`` outlets) becomes the vessels,
+topology and beds of a folder that ``Model.load(DIR)`` and ``--data DIR`` take (docs/trees.md):
+
+* a vessel: its geometry inverted from its R, L and C by this project's formulas (``model.physics``)
+  (1) R = 8 pi mu l / A^2, (2) L = 9 rho l / (4 A), (3) C = 3 pi l r^3 / (2 E h), with rho and mu of the
+  shipped ``data/blood.csv`` and E Table 1's modulus of the ascending aorta (``data/vessels.csv``, 0.4 MPa):
+  A = 32 pi mu L / (9 rho R), l = 4 L A / (9 rho), r = sqrt(A / pi), h = 3 pi l r^3 / (2 E C);
+* hemospice's own compartments ``<vessel>_1`` ... ``<vessel>_n`` (a chain with no branch between them)
+  merge back into one vessel ``<vessel>`` (R, L, C summed); other vessels keep their names, made legal;
+* its parent: the vessel that ends where it starts; the root: the vessel at the inflow;
+* an ``RCR`` outlet: a bed of ``physiological/beds.csv`` (R1 = Rp, C, R2 = Rd) on the vessel that ends at its
+  node, or along a merged vessel (``attach_fraction``: the inverted lengths of its compartments before the
+  node over all); an outlet where several terminal vessels end (the paper model's periphery) is left to
+  the paper model's own arterioles and capillaries, its values beside theirs in the README;
+* ``physiological/model.csv``: the shipped one with both bed scales 1 (the outlets as the file gives them);
+* a README naming the file (its SHA-256), what was merged and renamed and what was not imported (the
+  inflow, every outlet's Pd, stenosis coefficients).
+
+A hemospice export of a paper-convention model holds its inductances as its deck simulates them (1e-9 of
+formula (2)'s, ``open_tree``); the file says so (``hemospice.convention``) and the import undoes the label,
+so the geometry is Table 1's again and ``Model.load(DIR)`` in that convention simulates the file's values.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from generator import resources
+from generator.errors import InputError, Problem
+from generator.formats import svzerod
+from generator.model import units, variants
+from generator.netlist import open_tree
+
+MODULUS_VESSEL = "asc_aorta"  # E of every imported vessel: Table 1's modulus of this vessel (data/vessels.csv)
+PHYSICAL = "consistent"  # the convention whose inductances are formula (2)'s, as svZeroDSolver files hold them
+COMPARTMENT = re.compile(r"^(.+)_([1-9][0-9]*)$")
+RESERVED = frozenset(variants.ALL_BLOCK_ROWS)  # names a vessel or bed may not take
+
+
+@dataclass(frozen=True)
+class Shipped:
+    """The values the inversion takes from the shipped data (SI) and where they are written."""
+
+    density: float
+    viscosity: float
+    modulus: float
+    periphery_c: float  # the paper model's arterioles' C and their and the capillaries' R (blocks.csv)
+    periphery_r: float
+
+
+def shipped() -> Shipped:
+    from generator.model import data
+
+    ds = data.load(resources.DATA_DIR)
+    blocks = ds.blocks
+    return Shipped(ds.density_kg_m3, ds.viscosity_pa_s, ds.vessel(MODULUS_VESSEL).properties.modulus_pa,
+                   blocks["arterioles"].c_m3_per_pa, blocks["arterioles"].r_pa_s_per_m3 + blocks["capillaries"].r_pa_s_per_m3)
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """A uniform tube (SI) whose formulas (1)-(3) give R, L, C."""
+
+    area: float
+    length: float
+    radius: float
+    thickness: float
+
+
+def invert(r: float, l: float, c: float, blood: Shipped) -> Geometry:
+    """Formulas (1)-(3) solved for the area, length and wall thickness (SI in, SI out)."""
+    area = 32.0 * math.pi * blood.viscosity * l / (9.0 * blood.density * r)
+    length = 4.0 * l * area / (9.0 * blood.density)
+    radius = math.sqrt(area / math.pi)
+    return Geometry(area, length, radius, 3.0 * math.pi * length * radius ** 3 / (2.0 * blood.modulus * c))
+
+
+@dataclass
+class Vessel:
+    """One vessel of the tree: its compartments (segments of the file) in order, their sums (SI)."""
+
+    name: str
+    parts: list[open_tree.Segment]
+    parent: str | None = None
+    beds: list[tuple[str, float]] = field(default_factory=list)  # (outlet name, attach fraction)
+
+    @property
+    def inlet(self) -> str:
+        return self.parts[0].inlet
+
+    @property
+    def outlet(self) -> str:
+        return self.parts[-1].outlet
+
+    def total(self, attr: str) -> float:
+        return sum(getattr(p, attr) for p in self.parts)
+
+
+def _chains(segments: list[open_tree.Segment]) -> list[list[open_tree.Segment]]:
+    """Segments grouped into vessels: ``<v>_1`` ... ``<v>_n`` in series through nodes where only they meet
+    (a bed may branch off there) merge; every other segment alone, in the file's order."""
+    into: dict[str, int] = {}
+    out_of: dict[str, int] = {}
+    for s in segments:
+        into[s.outlet] = into.get(s.outlet, 0) + 1
+        out_of[s.inlet] = out_of.get(s.inlet, 0) + 1
+    groups: dict[str, dict[int, open_tree.Segment]] = {}
+    for s in segments:
+        m = COMPARTMENT.match(s.name)
+        if m:
+            groups.setdefault(m.group(1), {})[int(m.group(2))] = s
+    chained: dict[str, list[open_tree.Segment]] = {}
+    for base, parts in groups.items():
+        order = [parts.get(k) for k in range(1, len(parts) + 1)]
+        if None in order:
+            continue
+        if all(a.outlet == b.inlet and into[a.outlet] == 1 and out_of[a.outlet] == 1 for a, b in zip(order, order[1:])):
+            chained[order[0].name] = order
+    members = {s.name for chain in chained.values() for s in chain}
+    out = []
+    for s in segments:
+        if s.name in chained:
+            out.append(chained[s.name])
+        elif s.name not in members:
+            out.append([s])
+    return out
+
+
+def _legal(name: str, taken: set[str]) -> tuple[str, str]:
+    """``name`` as a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _; not a block's name),
+    unique among ``taken`` (which it joins), and why it changed ('' when it did not)."""
+    base = re.sub(r"[^a-z0-9_]", "_", name.lower())
+    if not base or not base[0].isalpha():
+        base = f"v_{base}"
+    base = base[:40]
+    why = "" if base == name else "not a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _)"
+    candidate, k = base, 2
+    while candidate in taken or candidate in RESERVED:
+        why = why or ("a block's name of the loop" if candidate in RESERVED else "the name of another vessel or bed")
+        suffix = f"_{k}"
+        candidate, k = base[:40 - len(suffix)] + suffix, k + 1
+    taken.add(candidate)
+    return candidate, why
+
+
+@dataclass
+class Imported:
+    """What the import read and makes of it, before anything is written."""
+
+    source: str  # the file's name
+    sha256: str
+    convention: str
+    label: float  # the factor the file's L carry over formula (2)'s (1, or the paper convention's 1e-9)
+    config: dict
+    tree: open_tree.OpenTree
+    vessels: list[Vessel]
+    renames: list[tuple[str, str, str]]  # (file's name, hemospice's name, why)
+    shared: list[open_tree.Outlet]  # outlets where several terminal vessels end (the paper model's periphery)
+    bed_names: dict[str, str]  # outlet -> bed name
+    ids: dict[str, int]  # the file's vessel name -> its vessel_id
+    blood: Shipped
+
+
+def _zero_problems(tree: open_tree.OpenTree, ids: dict[str, int], source: str) -> list[Problem]:
+    out = []
+    for s in tree.segments:
+        zero = [k for k, v in (("R", s.r), ("L", s.l), ("C", s.c)) if not v > 0]
+        if zero:
+            out.append(Problem(f"svZeroDSolver file {source}, vessel {ids.get(s.name)} ({s.name})",
+                               f"{' and '.join(zero)} = 0: no geometry gives it (formulas (1)-(3) need R, L and C); the "
+                               "deck import (without --tree) still works for it", value=", ".join(zero),
+                               allowed="R_poiseuille, L and C all > 0"))
+    return out
+
+
+def _outlet_problems(tree: open_tree.OpenTree, source: str) -> list[Problem]:
+    return [Problem(f"svZeroDSolver file {source}, boundary condition {o.name}",
+                    "only RCR outlets become beds (three-element Windkessels) of a tree; the deck import (without --tree) "
+                    "still works for it", value="CORONARY" if isinstance(o, open_tree.Coronary) else "RESISTANCE or PRESSURE",
+                    allowed="RCR with Rp >= 0, C > 0, Rd > 0")
+            for o in tree.outlets if isinstance(o, open_tree.Coronary) or not (o.c > 0 and o.rd > 0)]
+
+
+def _convention(config: dict, convention: str | None) -> tuple[str, float]:
+    """The convention of the file's inductances (given, else the file's ``hemospice.convention``, else physical)
+    and its label: the factor its deck's L carry over formula (2)'s (1; the paper convention's 1e-9)."""
+    name = convention if convention is not None else config.get("hemospice", {}).get("convention", PHYSICAL)
+    return name, units.convention(name).henry_per_si / units.convention(PHYSICAL).henry_per_si
+
+
+def read(config: dict, source: str, sha256: str, convention: str | None = None) -> Imported:
+    """The tree of a configuration (``svzerod.to_tree``), its vessels merged and named, its problems raised
+    together (a zero R, L or C; an outlet no bed can be; a network that is no tree)."""
+    tree = svzerod.to_tree(config)
+    conv, label = _convention(config, convention)
+    if label != 1.0:  # the paper label undone: formula (2)'s inductance again
+        tree = open_tree.OpenTree(tree.model_name, tree.root, tuple(
+            open_tree.Segment(s.name, s.vessel, s.inlet, s.outlet, s.r, s.c, s.l / label, s.s) for s in tree.segments),
+            tree.outlets, tree.inflow_time_s, tree.inflow_m3_s, tree.approximations, tree.inflow_pressure_pa)
+    ids = {v["vessel_name"]: v["vessel_id"] for v in config["vessels"]}
+    problems = _zero_problems(tree, ids, source) + _outlet_problems(tree, source)
+    if problems:
+        raise InputError(problems)
+    taken: set[str] = set()
+    vessels, renames = [], []
+    for chain in _chains(list(tree.segments)):
+        merged = len(chain) > 1 or COMPARTMENT.match(chain[0].name) is not None
+        wanted = COMPARTMENT.match(chain[0].name).group(1) if merged else chain[0].name
+        name, why = _legal(wanted, taken)
+        if why:
+            renames.append((wanted, name, why))
+        vessels.append(Vessel(name, chain))
+    imported = Imported(source, sha256, conv, label, config, tree, vessels, renames, [], {}, ids, shipped())
+    _connect(imported)
+    return imported
+
+
+def _connect(imp: Imported) -> None:
+    """Parents, the root and the beds' places; every problem in one InputError."""
+    ends = {}
+    for v in imp.vessels:
+        ends.setdefault(v.outlet, []).append(v)
+    interior = {p.outlet: (v, k) for v in imp.vessels for k, p in enumerate(v.parts[:-1], start=1)}
+    where = f"svZeroDSolver file {imp.source}"
+    problems = []
+    roots = [v.name for v in imp.vessels if v.inlet == imp.tree.root]
+    if len(roots) != 1:
+        problems.append(Problem(where, "a tree has one root vessel, the one the inflow feeds", value=", ".join(roots) or "none",
+                                allowed="exactly one vessel at the inflow"))
+    for v in imp.vessels:
+        if v.inlet == imp.tree.root:
+            continue
+        before = ends.get(v.inlet, [])
+        if len(before) == 1:
+            v.parent = before[0].name
+        else:
+            problems.append(Problem(f"{where}, vessel {imp.ids[v.parts[0].name]} ({v.parts[0].name})",
+                                    "no one vessel ends where it starts: the network is not a tree",
+                                    value=", ".join(b.name for b in before) or "none", allowed="one parent vessel"))
+    taken = {v.name for v in imp.vessels}
+    for o in imp.tree.outlets:
+        at = ends.get(o.node, [])
+        if len(at) == 1:
+            at[0].beds.append((o.name, 1.0))
+        elif o.node in interior:
+            v, k = interior[o.node]
+            v.beds.append((o.name, _fraction(v, k, imp)))
+        elif len(at) > 1 and not any(w.inlet == o.node for w in imp.vessels):
+            imp.shared.append(o)
+            continue
+        else:
+            problems.append(Problem(f"{where}, boundary condition {o.name}", "an outlet a tree cannot hold: at no vessel's "
+                                    "end", value=o.node, allowed="the end of a vessel, or a node inside a merged one"))
+            continue
+        name, why = _legal(o.name, taken)
+        imp.bed_names[o.name] = name
+        if why:
+            imp.renames.append((o.name, name, why))
+    if problems:
+        raise InputError(problems)
+
+
+def _fraction(v: Vessel, k: int, imp: Imported) -> float:
+    """Where along ``v`` its node after compartment ``k`` lies: the inverted lengths of its compartments."""
+    lengths = [invert(p.r, p.l, p.c, imp.blood).length for p in v.parts]
+    return sum(lengths[:k]) / sum(lengths)
+
+
+def read_source(source: Path | str | dict, convention: str | None) -> tuple[Imported, Path | None]:
+    if isinstance(source, dict):
+        text = json.dumps(source, sort_keys=True, allow_nan=False)
+        return read(source, "(a configuration given as a dict)", hashlib.sha256(text.encode()).hexdigest(), convention), None
+    config = svzerod.load(source)
+    digest = hashlib.sha256(Path(source).read_bytes()).hexdigest()
+    return read(config, Path(source).name, digest, convention), Path(source)

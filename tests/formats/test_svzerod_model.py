@@ -1,0 +1,246 @@
+"""svZeroDSolver's configuration into a hemospice tree folder (generator/formats/svzerod_model.py and
+svzerod_tree.py): the
+round trips of the paper and the physiological model (names, parents, R, L, C, beds), the inversion by
+hand, what is refused (zero R, L or C; a non-empty folder), names made legal, and one simulation of an
+imported tree."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import generator as hs
+from generator import cli
+from generator.errors import HemospiceError, InputError
+from generator.formats import svzerod, svzerod_tree
+from generator.model import units
+from generator.model.model import Model
+from generator.netlist import compartments, open_tree
+from simulators import require_ngspice
+
+PERIOD = 0.8203445447087776
+USER_TREE = Path(__file__).resolve().parents[1] / "data" / "user_tree"  # three vessels
+
+
+def synthetic_config(model: Model) -> dict:
+    """The export of ``model`` with a synthetic inflow (no simulation), its convention noted as ``export`` does."""
+    t = np.linspace(0.0, PERIOD, 101)
+    q = (100.0 + 300.0 * np.maximum(np.sin(2 * np.pi * t / PERIOD), 0.0)) * units.M3_PER_ML
+    t, q = open_tree.periodic_inflow(t[:-1], q[:-1], PERIOD, 100)
+    config = svzerod.to_config(open_tree.build(model, t, q, units.mmhg_to_pa(5.0)))
+    config["hemospice"]["convention"] = model.convention
+    return config
+
+
+def totals(model: Model, name: str) -> tuple[float, float, float]:
+    """R, L, C of a whole vessel as the model builds it (its compartments summed)."""
+    parts = compartments.parts(model, model.vessel(name), compartments.count(model, name))
+    return (sum(p.r_pa_s_per_m3 for p in parts), sum(p.l_pa_s2_per_m3 for p in parts), sum(p.c_m3_per_pa for p in parts))
+
+
+def parents(model: Model) -> dict[str, str | None]:
+    return {v.name: v.parent for v in model.data.vessels}
+
+
+def file_totals(config: dict, name: str) -> tuple[float, float, float]:
+    """R, L, C (SI) of a vessel's compartments ``<name>_<k>`` in the file, summed."""
+    mine = [v["zero_d_element_values"] for v in config["vessels"] if v["vessel_name"].rsplit("_", 1)[0] == name
+            and v["vessel_name"].rsplit("_", 1)[1].isdigit()]
+    return tuple(sum(v[k] for v in mine) / units.CGS_PER_SI[kind]
+                 for k, kind in (("R_poiseuille", "resistance"), ("L", "inertance"), ("C", "compliance")))
+
+
+@pytest.fixture(scope="module")
+def paper(tmp_path_factory):
+    original = Model.default()
+    config = synthetic_config(original)
+    folder = tmp_path_factory.mktemp("paper") / "tree"
+    return original, config, hs.from_svzerod(config, tree=folder), folder
+
+
+@pytest.fixture(scope="module")
+def physiological(tmp_path_factory):
+    original = Model.physiological()
+    config = synthetic_config(original)
+    folder = tmp_path_factory.mktemp("physiological") / "tree"
+    svzerod_tree.import_tree(config, folder)
+    return original, config, Model.load(folder, convention="consistent"), folder
+
+
+def test_paper_model_round_trip_gives_its_vessels_parents_and_rlc(paper):
+    original, _, model, _ = paper
+    assert model.convention == "paper"  # the file's hemospice.convention: its L carry the paper label
+    assert parents(model) == parents(original) and len(parents(model)) == 36  # the export's order: the tree's
+    for name in original.vessel_names:
+        for got, want in zip(totals(model, name), totals(original, name)):
+            assert got == pytest.approx(want, rel=1e-9), name
+
+
+def test_paper_inversion_of_asc_aorta_by_hand_gives_table_1s_geometry(paper):
+    _, config, model, folder = paper
+    v = next(x for x in config["vessels"] if x["vessel_name"] == "asc_aorta_1")["zero_d_element_values"]
+    rho, mu, e = 1050.0, 0.0035, 0.4e6  # data/blood.csv; Table 1's modulus of asc_aorta
+    r, l, c = v["R_poiseuille"] / 1e-5, v["L"] / 1e-5 * 1e9, v["C"] / 1e5  # cgs -> SI; the paper label undone
+    area = 32 * math.pi * mu * l / (9 * rho * r)
+    length = 4 * l * area / (9 * rho)
+    radius = math.sqrt(area / math.pi)
+    h = 3 * math.pi * length * radius ** 3 / (2 * e * c)
+    assert area * 1e4 == pytest.approx(6.60507, rel=1e-9) and length * 100 == pytest.approx(5.5, rel=1e-9)
+    # Table 1's radius column is not sqrt(area / pi) (1.449987 cm, 7.7e-7 larger): its C came from that radius,
+    # so h comes back as Table 1's 0.163 cm times (sqrt(A / pi) / 1.449987)^3
+    assert h * 100 == pytest.approx(0.163 * (radius * 100 / 1.449987) ** 3, rel=1e-9)
+    row = next(x for x in (folder / "vessels.csv").read_text().splitlines() if x.startswith("asc_aorta,"))
+    a_cm2, l_cm, h_cm, e_mpa = (float(x) for x in row.split(",")[1:5])
+    assert (a_cm2, l_cm, h_cm, e_mpa) == pytest.approx((area * 1e4, length * 100, h * 100, 0.4), rel=1e-12)
+    p = model.vessel("asc_aorta").properties
+    assert p.radius_m == pytest.approx(radius, rel=1e-12) and p.thickness_m == pytest.approx(h, rel=1e-12)
+
+
+def test_paper_periphery_is_left_to_the_paper_models_own_blocks(paper):
+    _, config, model, folder = paper
+    assert not (folder / "physiological").exists() and model.data.beds == ()
+    rcr = next(b for b in config["boundary_conditions"] if b["bc_name"] == "periphery")["bc_values"]
+    own = open_tree._periphery_outlet(model, 0.0)  # the loaded tree's arterioles and capillaries as an RCR
+    assert (own.rp, own.c * 1e5, own.rd * 1e-5) == pytest.approx((rcr["Rp"], rcr["C"], rcr["Rd"]), rel=1e-9)
+    readme = (folder / "README.md").read_text()
+    assert "the outlet periphery (RCR Rp 0, C 0.00014, Rd 858.2789598), where 21 terminal vessels end" in readme
+    assert "the same values; so this tree is for `--model paper`" in readme
+    assert "the inflow (flow over a period of 0.8203445447 s, 101 points)" in readme
+    assert "each outlet's Pd (periphery 6666.119371 dyn/cm^2)" in readme and "stenosis coefficients: none" in readme
+
+
+def test_physiological_round_trip_gives_names_parents_beds_and_the_paper_variants_rlc(physiological):
+    original, config, model, folder = physiological
+    assert parents(model) == parents(original) and len(parents(model)) == 36  # the export's order: the tree's
+    rcr = {b["bc_name"]: b["bc_values"] for b in config["boundary_conditions"] if b["bc_type"] == "RCR"}
+    assert model.data.beds == ()  # the paper model does not read beds.csv
+    beds = {b.name: b for b in Model.named("physiological", data_dir=folder).data.beds}
+    assert sorted(beds) == sorted(rcr) and len(beds) == 33
+    for name, v in rcr.items():  # R1 = Rp, R2 = Rd, C (cgs -> SI)
+        b = beds[name]
+        assert (b.r1_pa_s_per_m3, b.r2_pa_s_per_m3, b.c_m3_per_pa) == pytest.approx(
+            (v["Rp"] * 1e5, v["Rd"] * 1e5, v["C"] / 1e5), rel=1e-12), name
+    where = {b.name: (b.attach_to, b.attach_fraction) for b in original.data.beds}
+    assert {n: b.attach_to for n, b in beds.items()} == {n: w[0] for n, w in where.items()}
+    for n, b in beds.items():  # a side bed's place from the inverted lengths of the compartments before it
+        assert b.attach_fraction == pytest.approx(where[n][1], abs=0.01), n
+    params = Model.named("physiological", data_dir=folder).data.parameters
+    assert params["bed_resistance_scale"].value == 1 and params["bed_compliance_scale"].value == 1
+    for name in original.vessel_names:  # the paper variant on the tree: formulas (1)-(3), the file's sums
+        for got, want in zip(totals(model, name), file_totals(config, name)):
+            assert got == pytest.approx(want, rel=1e-9), name
+
+
+def test_physiological_variant_of_the_imported_tree_keeps_r_and_c_but_not_l(physiological):
+    _, config, _, folder = physiological
+    model = Model.named("physiological", data_dir=folder)
+    ratios = []
+    for name in model.vessel_names:
+        (r, l, c), (fr, fl, fc) = totals(model, name), file_totals(config, name)
+        assert (r, c) == pytest.approx((fr, fc), rel=1e-9), name  # a uniform tube integrated: formulas (1), (3)
+        ratios.append(l / fl)
+    # Womersley's inertance of the tube whose formula (2) gives the file's (Womersley) L: 4/9 to 4/(3 * 9/4)
+    assert 0.48 < min(ratios) < 0.50 and 0.58 < max(ratios) < 0.60
+
+
+def config_of(vessels, junctions=(), outlets=None):
+    """A configuration of BloodVessels ``(name, R, C, L)`` in series from INFLOW to an RCR (cgs)."""
+    vs = []
+    for i, (name, r, c, l) in enumerate(vessels):
+        bc = {"inlet": "INFLOW"} if i == 0 else {}
+        if i == len(vessels) - 1:
+            bc["outlet"] = "OUT"
+        vs.append({"vessel_id": i, "vessel_name": name, "zero_d_element_type": "BloodVessel", "boundary_conditions": bc,
+                   "zero_d_element_values": {"R_poiseuille": r, "C": c, "L": l}})
+    js = list(junctions) or [{"junction_name": f"J{i}", "junction_type": "NORMAL_JUNCTION", "inlet_vessels": [i],
+                              "outlet_vessels": [i + 1]} for i in range(len(vessels) - 1)]
+    return {"boundary_conditions": [
+        {"bc_name": "INFLOW", "bc_type": "FLOW", "bc_values": {"Q": [5.0, 5.0], "t": [0.0, 1.0]}},
+        outlets or {"bc_name": "OUT", "bc_type": "RCR", "bc_values": {"Rp": 100.0, "C": 1e-4, "Rd": 1000.0, "Pd": 0.0}}],
+        "junctions": js, "vessels": vs}
+
+
+AORTA = (0.11, 1.2e-4, 2.0)  # cgs R, C, L of about the ascending aorta (6.8 cm2, 5.8 cm): inside every range
+
+
+def test_r_only_vessels_are_refused_every_one_named(tmp_path):
+    config = config_of([("branch0_seg0", 100.0, 0.0, 0.0), ("branch0_seg1", 50.0, 1e-4, 0.0)])
+    folder = tmp_path / "tree"
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(config, tree=folder)
+    problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 2
+    assert "vessel 0 (branch0_seg0): L and C = 0: no geometry gives it" in problems[0]
+    assert "vessel 1 (branch0_seg1): L = 0: no geometry gives it" in problems[1]
+    assert all("the deck import (without --tree) still works for it" in p for p in problems)
+    assert not folder.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_names_are_made_legal_and_compartments_merge(tmp_path):
+    config = config_of([("Aorta.Root", *AORTA), ("seg_1", *AORTA), ("seg_2", *AORTA), ("seg", *AORTA),
+                        ("arterioles", *AORTA)])
+    config["vessels"][1]["zero_d_element_values"]["stenosis_coefficient"] = 0.25
+    svzerod_tree.import_tree(config, tmp_path / "tree")
+    model = Model.load(tmp_path / "tree", convention="consistent")
+    assert model.vessel_names == ["aorta_root", "seg", "seg_2", "arterioles_2"]
+    assert [v.parent for v in model.data.vessels] == [None, "aorta_root", "seg", "seg_2"]
+    r, l, c = totals(model, "seg")  # seg_1 + seg_2
+    assert (r * 1e-5, l * 1e-5, c * 1e5) == pytest.approx((2 * AORTA[0], 2 * AORTA[2], 2 * AORTA[1]), rel=1e-9)
+    readme = (tmp_path / "tree" / "README.md").read_text()
+    assert "- `Aorta.Root` -> `aorta_root`: not a hemospice name" in readme
+    assert "- `seg` -> `seg_2`: the name of another vessel or bed" in readme
+    assert "- `arterioles` -> `arterioles_2`: a block's name of the loop" in readme
+    assert "- `seg`: seg_1, seg_2" in readme
+    assert "- stenosis coefficients: seg_1 0.25 dyn s^2/cm^8. Not in the tree" in readme
+    beds = (tmp_path / "tree" / "physiological" / "beds.csv").read_text().splitlines()
+    assert beds[1].startswith("out,arterioles_2,,10,100,0.001,")  # R1 = Rp, R2 = Rd (x 0.1), C (x 10)
+
+
+def test_the_folder_is_written_whole_or_not_at_all(tmp_path, capsys):
+    source = tmp_path / "case.json"
+    source.write_text(json.dumps(config_of([("a", *AORTA), ("b", *AORTA)])))
+    folder = tmp_path / "tree"
+    folder.mkdir()
+    (folder / "mine.txt").write_text("mine")
+    assert cli.main(["import", "--format", "svzerod", str(source), "--tree", str(folder)]) == 2
+    err = capsys.readouterr().err
+    assert "refusing to write the tree folder" in err and "it is not empty (it holds mine.txt)" in err
+    assert cli.main(["import", "--format", "svzerod", str(source), "--tree", str(folder), "--overwrite"]) == 0
+    out = capsys.readouterr().out
+    assert f"wrote the tree folder {folder}: 2 vessels from 2 BloodVessels, 1 beds" in out
+    assert f"simulate it: hemospice simulate --data {folder} --convention consistent" in out
+    assert sorted(p.name for p in folder.iterdir()) == ["README.md", "blood.csv", "physiological", "topology.csv", "vessels.csv"]
+    sha = __import__("hashlib").sha256(source.read_bytes()).hexdigest()
+    assert f"Read from `case.json` (SHA-256 `{sha}`)" in (folder / "README.md").read_text()
+    assert not (tmp_path / "case.cir").exists()  # --tree without -o: no deck
+    inside = folder / "case.json"
+    inside.write_text(source.read_text())
+    assert cli.main(["import", "--format", "svzerod", str(inside), "--tree", str(folder), "--overwrite"]) == 2
+    assert "it holds the input" in capsys.readouterr().err and inside.exists()
+    huge = tmp_path / "huge.json"  # a geometry outside hemospice's ranges: refused after staging, nothing left
+    huge.write_text(json.dumps(config_of([("a", 1e-9, 1e-3, 1.0)])))
+    assert cli.main(["import", "--format", "svzerod", str(huge), "--tree", str(tmp_path / "t2")]) == 2
+    err = capsys.readouterr().err
+    assert "the tree inverted from it is refused by hemospice's checks" in err and str(tmp_path / "t2" / "vessels.csv") in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["case.json", "huge.json", "tree"]
+
+
+@pytest.mark.simulator
+def test_an_exported_small_tree_imported_simulates_to_a_steady_state(tmp_path, capsys):
+    require_ngspice()
+    x, folder = tmp_path / "x.json", tmp_path / "tree"
+    assert cli.main(["export", "--format", "svzerod", "--data", str(USER_TREE), "-o", str(x)]) == 0
+    assert json.loads(x.read_text())["hemospice"]["convention"] == "paper"
+    assert cli.main(["import", "--format", "svzerod", str(x), "--tree", str(folder)]) == 0
+    model = Model.load(folder)
+    original = Model.load(USER_TREE)
+    assert model.vessel_names == ["root", "left", "right"]
+    for name in model.vessel_names:
+        assert totals(model, name) == pytest.approx(totals(original, name), rel=1e-9)
+    sol = hs.simulate(model)
+    assert sol.summary["steady_state"] is True
+    inflow = next(b for b in json.loads(x.read_text())["boundary_conditions"] if b["bc_type"] == "FLOW")["bc_values"]
+    exported_output = np.trapezoid(inflow["Q"], inflow["t"]) / inflow["t"][-1]  # the original's cardiac output, ml/s
+    assert sol.summary["cardiac_output_ml_s"] == pytest.approx(exported_output, rel=2e-3)
