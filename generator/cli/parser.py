@@ -74,7 +74,8 @@ def _model_commands(sub) -> None:
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_export)
 
-    p = sub.add_parser("import", help="read another tool's file into a SPICE deck: svZeroDSolver (docs/svzerod.md)")
+    p = sub.add_parser("import", help="read another tool's file into a SPICE deck or a tree folder (--tree): "
+                                      "svZeroDSolver (docs/svzerod.md)")
     p.add_argument("file", type=Path, help="the file to read (an svZeroDSolver JSON configuration)")
     p.add_argument("--format", required=True, choices=("svzerod",), help="svzerod: svZeroDSolver's JSON configuration")
     p.add_argument("-o", "--output", type=Path, help="the deck to write (default: the file's name with .cir, here; "

@@ -122,7 +122,7 @@ def _dropped(imp: Imported) -> list[str]:
            "- simulation_parameters: hemospice simulates to its own periodic steady state"]
     stenoses = [f"{p.name} {_cgs('stenosis_coefficient', p.s)} dyn s^2/cm^8" for v in imp.vessels for p in v.parts if p.s > 0]
     out.append("- stenosis coefficients: " + ("; ".join(stenoses) + ". Not in the tree: a tree folder has no stenosis; "
-               "give one as a model change (`Model.with_stenosis`, a scenario's [stenosis] table)" if stenoses
+               "give one as a model change (`Model.with_stenosis`, a scenario's [[stenosis]] table)" if stenoses
                else "none (every one 0)"))
     for o in imp.shared:
         same = (o.rp == 0.0 and math.isclose(o.c, imp.blood.periphery_c, rel_tol=1e-9)
