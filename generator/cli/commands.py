@@ -407,6 +407,9 @@ def cmd_import(args: argparse.Namespace) -> int:
     from generator.netlist import open_tree, text
     from generator.netlist.circuit import check
 
+    if args.convention is not None and args.tree is None:
+        raise InputError([Problem("option --convention", "only with --tree (the deck takes the file's inductances as "
+                                  "they are)", value=args.convention, allowed="--tree DIR --convention ...")])
     if args.tree is not None:
         from generator.formats import svzerod_model, svzerod_tree
 

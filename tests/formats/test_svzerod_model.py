@@ -196,9 +196,14 @@ def test_names_are_made_legal_and_compartments_merge(tmp_path):
     assert "- stenosis coefficients: seg_1 0.25 dyn s^2/cm^8. Not in the tree" in readme
     beds = (tmp_path / "tree" / "physiological" / "beds.csv").read_text().splitlines()
     assert beds[1].startswith("out,arterioles_2,,10,100,0.001,")  # R1 = Rp, R2 = Rd (x 0.1), C (x 10)
+    svzerod_tree.import_tree(config, tmp_path / "again")  # the same configuration: the same bytes
+    written = sorted(p.relative_to(tmp_path / "tree") for p in (tmp_path / "tree").rglob("*") if p.is_file())
+    assert written == sorted(p.relative_to(tmp_path / "again") for p in (tmp_path / "again").rglob("*") if p.is_file())
+    assert all((tmp_path / "tree" / f).read_bytes() == (tmp_path / "again" / f).read_bytes() for f in written)
 
 
-def test_the_folder_is_written_whole_or_not_at_all(tmp_path, capsys):
+def test_the_folder_is_written_whole_or_not_at_all(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # where a deck would go without -o
     source = tmp_path / "case.json"
     source.write_text(json.dumps(config_of([("a", *AORTA), ("b", *AORTA)])))
     folder = tmp_path / "tree"
@@ -215,6 +220,8 @@ def test_the_folder_is_written_whole_or_not_at_all(tmp_path, capsys):
     sha = __import__("hashlib").sha256(source.read_bytes()).hexdigest()
     assert f"Read from `case.json` (SHA-256 `{sha}`)" in (folder / "README.md").read_text()
     assert not (tmp_path / "case.cir").exists()  # --tree without -o: no deck
+    assert cli.main(["import", "--format", "svzerod", str(source), "--convention", "paper"]) == 2
+    assert "option --convention: only with --tree" in capsys.readouterr().err
     inside = folder / "case.json"
     inside.write_text(source.read_text())
     assert cli.main(["import", "--format", "svzerod", str(inside), "--tree", str(folder), "--overwrite"]) == 2
