@@ -18,7 +18,7 @@ from generator.cli.commands import (
     cmd_validate, cmd_verify,
 )
 from generator.cli.serve import add_serve_command
-from generator.model import parameter_paths
+from generator.model import parameter_paths, units
 from generator.model.model import MODELS
 from generator.run import engines
 
@@ -82,7 +82,7 @@ def _model_commands(sub) -> None:
                    "with --tree: no deck unless -o is given)")
     p.add_argument("--tree", type=Path, metavar="DIR", help="write a hemospice tree folder (vessels inverted from R, L, "
                    "C; RCR outlets as beds) that --data DIR takes (docs/svzerod.md, 'Import into a model')")
-    p.add_argument("--convention", choices=("paper", "consistent"), default=None,
+    p.add_argument("--convention", choices=units.CONVENTIONS, default=None,
                    help="with --tree: the convention of the file's inductances (default: the file's "
                         "hemospice.convention, else consistent: physical, as svZeroDSolver's files hold them)")
     add_overwrite_argument(p)

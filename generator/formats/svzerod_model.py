@@ -264,8 +264,16 @@ def _connect(imp: Imported) -> None:
         imp.bed_names[o.name] = name
         if why:
             imp.renames.append((o.name, name, why))
+    order = [v for v in imp.vessels if v.inlet == imp.tree.root][:1]
+    for v in order:  # parents before children, each vessel's children in the file's order
+        order.extend(w for w in imp.vessels if w.parent == v.name)
+    cut = [v.name for v in imp.vessels if v not in order]
+    if cut and not problems:
+        problems.append(Problem(where, "vessels the inflow does not reach (a loop): the network is not a tree",
+                                value=", ".join(cut), allowed="every vessel reached from the root"))
     if problems:
         raise InputError(problems)
+    imp.vessels[:] = order
 
 
 def _fraction(v: Vessel, k: int, imp: Imported) -> float:

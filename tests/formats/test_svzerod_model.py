@@ -202,6 +202,22 @@ def test_names_are_made_legal_and_compartments_merge(tmp_path):
     assert all((tmp_path / "tree" / f).read_bytes() == (tmp_path / "again" / f).read_bytes() for f in written)
 
 
+def test_vessels_are_written_parents_first_and_a_loop_is_refused(tmp_path):
+    config = config_of([("a", *AORTA), ("b", *AORTA), ("c", *AORTA)])
+    config["vessels"] = config["vessels"][::-1]  # the file lists the leaf first
+    model = svzerod_tree.import_tree(config, tmp_path / "tree")
+    assert model.vessel_names == ["a", "b", "c"] and [v.parent for v in model.data.vessels] == [None, "a", "b"]
+    config = config_of([("a", *AORTA), ("x", *AORTA), ("y", *AORTA)], junctions=[
+        {"junction_name": "J0", "junction_type": "NORMAL_JUNCTION", "inlet_vessels": [2], "outlet_vessels": [1]},
+        {"junction_name": "J1", "junction_type": "NORMAL_JUNCTION", "inlet_vessels": [1], "outlet_vessels": [2]}])
+    config["vessels"][2]["boundary_conditions"] = {}
+    config["vessels"][0]["boundary_conditions"]["outlet"] = "OUT"
+    with pytest.raises(InputError) as err:
+        svzerod_tree.import_tree(config, tmp_path / "loop")
+    assert "vessels the inflow does not reach (a loop): the network is not a tree (value 'x, y')" in str(err.value)
+    assert not (tmp_path / "loop").exists()
+
+
 def test_the_folder_is_written_whole_or_not_at_all(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)  # where a deck would go without -o
     source = tmp_path / "case.json"
