@@ -104,9 +104,10 @@ class Vessel:
         return sum(getattr(p, attr) for p in self.parts)
 
 
-def _chains(segments: list[open_tree.Segment]) -> list[list[open_tree.Segment]]:
-    """Segments grouped into vessels: ``<v>_1`` ... ``<v>_n`` in series through nodes where only they meet
-    (a bed may branch off there) merge; every other segment alone, in the file's order."""
+def _chains(segments: list[open_tree.Segment]) -> list[tuple[list[open_tree.Segment], bool]]:
+    """Segments grouped into vessels, each with whether it is hemospice's compartments of one vessel:
+    ``<v>_1`` ... ``<v>_n`` in series through nodes where only they meet (a bed may branch off there)
+    merge; every other segment alone, in the file's order."""
     into: dict[str, int] = {}
     out_of: dict[str, int] = {}
     for s in segments:
@@ -128,9 +129,9 @@ def _chains(segments: list[open_tree.Segment]) -> list[list[open_tree.Segment]]:
     out = []
     for s in segments:
         if s.name in chained:
-            out.append(chained[s.name])
+            out.append((chained[s.name], True))
         elif s.name not in members:
-            out.append([s])
+            out.append(([s], False))
     return out
 
 
@@ -211,8 +212,7 @@ def read(config: dict, source: str, sha256: str, convention: str | None = None) 
         raise InputError(problems)
     taken: set[str] = set()
     vessels, renames = [], []
-    for chain in _chains(list(tree.segments)):
-        merged = len(chain) > 1 or COMPARTMENT.match(chain[0].name) is not None
+    for chain, merged in _chains(list(tree.segments)):
         wanted = COMPARTMENT.match(chain[0].name).group(1) if merged else chain[0].name
         name, why = _legal(wanted, taken)
         if why:

@@ -203,6 +203,9 @@ def test_names_are_made_legal_and_compartments_merge(tmp_path):
 
 
 def test_vessels_are_written_parents_first_and_a_loop_is_refused(tmp_path):
+    config = config_of([("a", *AORTA), ("b_2", *AORTA), ("b_1", *AORTA)])  # b_2 before b_1: no compartments
+    svzerod_tree.import_tree(config, tmp_path / "kept")
+    assert Model.load(tmp_path / "kept").vessel_names == ["a", "b_2", "b_1"]
     config = config_of([("a", *AORTA), ("b", *AORTA), ("c", *AORTA)])
     config["vessels"] = config["vessels"][::-1]  # the file lists the leaf first
     model = svzerod_tree.import_tree(config, tmp_path / "tree")
