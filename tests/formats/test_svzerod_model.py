@@ -13,7 +13,7 @@ import pytest
 
 import generator as hs
 from generator import cli
-from generator.errors import HemospiceError, InputError
+from generator.errors import InputError
 from generator.formats import svzerod, svzerod_tree
 from generator.model import units
 from generator.model.model import Model
