@@ -121,6 +121,11 @@ class DataSet:
     def is_terminal(self, name: str) -> bool:
         return name in self._tree[0] and name not in self._tree[1]
 
+    def root_vessel(self) -> str:
+        """The tree's root: its one vessel without a parent (the vessel the aortic valve feeds; Table 1's
+        ``asc_aorta``, a user tree's by any name, docs/trees.md)."""
+        return next(v.name for v in self.vessels if v.parent is None)
+
     @cached_property
     def _beds_by_vessel(self) -> dict[str, list[Bed]]:
         out: dict[str, list[Bed]] = {}

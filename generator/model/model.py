@@ -202,6 +202,11 @@ class Model:
     def terminal_vessels(self) -> list[str]:
         return self.data.terminal_vessels()
 
+    @property
+    def root_vessel(self) -> str:
+        """The tree's root, its one vessel without a parent (Table 1's ``asc_aorta``): the default site."""
+        return self.data.root_vessel()
+
     def vessel(self, name: str) -> Vessel:
         """The vessel called ``name``; an InputError with the closest name otherwise."""
         try:

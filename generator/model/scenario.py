@@ -342,7 +342,7 @@ class _Reader:
         return out
 
     def sites(self) -> list:
-        sites = self.raw.get("sites", ["asc_aorta"])
+        sites = self.raw.get("sites", [self.ds.root_vessel()])  # by default the tree's root (Table 1's asc_aorta)
         site_choices = self.vessels + list(self.ds.blocks)
         if not isinstance(sites, list) or not sites:
             self.problem('\'sites\' must be a list of names, e.g. sites = ["asc_aorta"]', None, 0, "sites", sites)

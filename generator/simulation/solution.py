@@ -166,12 +166,13 @@ class Solution:
     def node_of(self, site: str) -> str:
         """The circuit node whose pressure is ``site``'s: a vessel, a block or a node name, or an
         abbreviation of one (``LV``, ``RA``, ``PA``, ``Ao``: ``model.sites``)."""
-        given, site = site, sites.resolve(site, self._sites())
+        root = self.model.root_vessel
+        given, site = site, sites.resolve(site, self._sites(), root)
         if site in self.layout.vessel_node:
             return self.layout.vessel_node[site]
         if f"pressure:{site}" in self.beats.series:
             return site
-        raise InputError([Problem("solution", f"unknown site{suggest(str(given), self._sites())}{sites.note(given)}",
+        raise InputError([Problem("solution", f"unknown site{suggest(str(given), self._sites())}{sites.note(given, root)}",
                                   value=str(given),
                                   allowed="a vessel, a block or a circuit node")])
 
@@ -182,9 +183,10 @@ class Solution:
         return w.pressure(self.node_of(site))
 
     def flow_ml_s(self, site: str, beats: str = "last") -> np.ndarray:
-        """Flow into a vessel (its first compartment) or through a valve, ml/s (``Ao``: asc_aorta)."""
+        """Flow into a vessel (its first compartment) or through a valve, ml/s (``Ao``: the tree's root)."""
         w = self._window(beats)
-        given, site = site, sites.resolve(site, list(self.layout.vessel_flow) + list(self.layout.valve_meter))
+        root = self.model.root_vessel
+        given, site = site, sites.resolve(site, list(self.layout.vessel_flow) + list(self.layout.valve_meter), root)
         if site in self.layout.vessel_flow:
             return w.flow(self.layout.vessel_flow[site])
         if site in self.layout.valve_meter:
@@ -192,7 +194,7 @@ class Solution:
         choices = list(self.layout.vessel_flow) + list(self.layout.valve_meter)
         valve = CHAMBER_VALVES.get(sites.resolve(given, CHAMBER_VALVES))  # a chamber: the flows through its valves
         through = f" (a chamber's flows are its valves': {valve})" if valve else ""
-        raise InputError([Problem("solution", f"unknown vessel or valve{suggest(str(given), choices)}{sites.note(given)}"
+        raise InputError([Problem("solution", f"unknown vessel or valve{suggest(str(given), choices)}{sites.note(given, root)}"
                                   f"{through}",
                                   value=str(given),
                                   allowed="a vessel or a valve (aortic, mitral, tricuspid, pulmonary)")])

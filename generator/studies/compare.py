@@ -190,19 +190,22 @@ class Comparison:
         return folder
 
 
-def check_sites(model: Model, sites) -> tuple[str, ...]:
+def check_sites(model: Model, sites=None) -> tuple[str, ...]:
     """Sites of a comparison or sweep: vessels, beds or the periphery and lung blocks (whose
     pressures summary.json reports), each at most once (so no more than the model has); an unknown or
-    repeated name raises before anything runs."""
+    repeated name raises before anything runs. None: the tree's root alone (Table 1's asc_aorta)."""
+    if sites is None:
+        return (model.root_vessel,)
     known = model.vessel_names + [b.name for b in model.data.beds] + [
         b for b in model.data.blocks if not b.endswith("ventricle")]  # abbreviations (RA, Ao) resolve: model.sites
-    sites = [model_sites.resolve(s, known) for s in sites] if isinstance(sites, (list, tuple)) else sites
+    root = model.root_vessel
+    sites = [model_sites.resolve(s, known, root) for s in sites] if isinstance(sites, (list, tuple)) else sites
     return tuple(checks.distinct_names("site", sites, known, "sites", "a vessel, a bed or a periphery or lung block"))
 
 
-def compare(base: Model, changed: Model, sites: Iterable[str] = ("asc_aorta",), title: str = "") -> Comparison:
+def compare(base: Model, changed: Model, sites: Iterable[str] | None = None, title: str = "") -> Comparison:
     """Simulate both models to their periodic steady states and compare them at ``sites``
-    (vessels, beds or blocks)."""
+    (vessels, beds or blocks; by default the tree's root, Table 1's asc_aorta)."""
     for which, given in (("base", base), ("changed", changed)):  # before either run: a scenario is not a model
         if isinstance(given, scenario.Scenario):
             raise InputError([Problem("compare", f"the {which} is a scenario, not a model: a scenario against its "
@@ -405,11 +408,12 @@ def _sweep_grid(parameter, values) -> dict[str, list]:
 
 
 def sweep(model: Model, parameter: "str | Mapping[str, Iterable[float]]", values: Iterable[float] | None = None, *,
-          sites: Iterable[str] = ("asc_aorta",), jobs: int = 1, progress: bool = False) -> Sweep:
+          sites: Iterable[str] | None = None, jobs: int = 1, progress: bool = False) -> Sweep:
     """The model's periodic steady state over a grid: ``parameter`` is a path of
     ``Model.with_parameter`` (for example ``"vessel.thoracic_aorta.youngs_modulus_mpa"``) with
     its ``values``, or a mapping of several paths to their values (every combination); values are
-    any iterable of numbers (a list, a range, a generator), at most MAX_SWEEP_POINTS in all.
+    any iterable of numbers (a list, a range, a generator), at most MAX_SWEEP_POINTS in all; ``sites``
+    by default the tree's root (Table 1's asc_aorta).
     A point whose value is refused is a failed point, with the reason."""
     grid = _sweep_grid(parameter, values)
     sites = list(check_sites(model, sites))

@@ -3,6 +3,7 @@ other files from the shipped data; its errors; the ADAN56 example tree."""
 
 from __future__ import annotations
 
+import inspect
 import math
 import shutil
 from pathlib import Path
@@ -10,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import generator as hs
 from generator import cli
 from generator.errors import InputError
 from generator.model.model import Model
@@ -180,6 +182,14 @@ def test_metrics_of_sites_this_tree_lacks_say_so(simulated):
 
 
 @pytest.mark.simulator
+def test_ao_names_the_root_of_a_solution_of_this_tree(simulated):
+    sol = simulated[0]
+    assert (sol.pressure_mmhg("Ao") == sol.pressure_mmhg("root")).all()
+    assert (sol.flow_ml_s("aorta") == sol.flow_ml_s("root")).all() and sol.flow_ml_s("Ao").max() > 100
+    assert (sol.pressure_mmhg("AoR") == sol.pressure_mmhg("aortic_root")).all()  # the valve's outlet, on any tree
+
+
+@pytest.mark.simulator
 @pytest.mark.slow
 def test_the_adan56_tree_simulates_to_a_periodic_steady_state(tmp_path):
     """`hemospice simulate --data data/trees/adan56 --model physiological` (docs/trees.md's run): steady, a
@@ -216,3 +226,25 @@ def test_the_key_table_of_a_tree_without_flow_groups_has_no_empty_output_line():
     assert "output to" not in key_table(adan) and "carotid-femoral PWV (m/s)       not in this tree" in key_table(adan)
     table1 = key_table(_synthetic_summary(Model.physiological()))
     assert "\noutput to: " in table1 and "output to: \n" not in table1
+
+
+def test_ao_and_the_default_site_of_a_study_are_the_trees_root(tmp_path):
+    """Ao and aorta named Table 1's asc_aorta (data/site_aliases.csv), and hs.compare, hs.sweep and a scenario's
+    sites defaulted to it: on a user tree they are its root ('root' here), on Table 1's asc_aorta."""
+    from generator.model import scenario, sites
+    from generator.studies.compare import check_sites
+
+    tree, table1 = Model.load(TREE), Model.default()
+    assert tree.root_vessel == "root" and table1.root_vessel == "asc_aorta"
+    assert check_sites(tree, ["Ao", "left"]) == ("root", "left") and check_sites(tree, ["AORTA"]) == ("root",)
+    assert check_sites(tree) == ("root",) and check_sites(table1) == ("asc_aorta",)
+    assert check_sites(table1, ["Ao"]) == ("asc_aorta",)
+    assert sites.resolve("Ao", ["root", "left"], "root") == "root"
+    assert sites.resolve("Ao", ["left"], "root") == "Ao"  # a call that does not take the root: its own error
+    assert sites.note("Ao", "root") == ("; Ao is the tree's root (root), the aorta at the tree's root, the vessel the "
+                                        "aortic valve feeds (Table 1's ascending aorta, asc_aorta)")
+    file = tmp_path / "s.toml"
+    file.write_text('name = "faster"\n[heart_rate]\nhz = 1.5\n')
+    assert scenario.load(file, tree).sites == ["root"] and scenario.load(file, table1).sites == ["asc_aorta"]
+    for default in (inspect.signature(f).parameters["sites"].default for f in (hs.compare, hs.sweep)):
+        assert default is None  # check_sites(model, None): the root
