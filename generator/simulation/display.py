@@ -12,7 +12,7 @@ from pathlib import Path
 
 from generator import extras, resources
 from generator.model import variants
-from generator.model.tables.targets import load_bands, load_targets
+from generator.model.tables.targets import load_bands, load_targets, on_table1_tree
 from generator.results import metrics
 from generator.simulation import plausibility
 
@@ -62,6 +62,12 @@ def reference_bands(variant: variants.Variant) -> dict[str, tuple[float, float, 
     return _bands_of_file(resources.TARGETS_FILE, True) if variant.paper_figures else {}
 
 
+# Below a key table or view of another tree (docs/trees.md): whose numbers its bands are. They were set and
+# fitted on Table 1's tree (the paper's results; data/physiological/targets.csv's bands, reached with Table 1's
+# beds): shown for orientation, a healthy adult's numbers beside the tree's, but no verdict on it.
+OTHER_TREE_NOTE = "{what}: set on Table 1's tree, not on this one; shown as a guide, not a check (docs/trees.md)"
+
+
 def _cell(value) -> str:
     if isinstance(value, bool) or value is None:
         return escape(str(value))
@@ -70,9 +76,12 @@ def _cell(value) -> str:
 
 def solution_html(sol) -> str:
     """The key numbers of a solution as a small HTML table: value, unit, the model's reference band
-    (its source as the cell's tooltip) and whether the value lies in it; then steady state and circulation."""
+    (its source as the cell's tooltip) and whether the value lies in it; then steady state and circulation.
+    A tree other than Table 1's: the bands marked as Table 1's tree's, and no verdict (``OTHER_TREE_NOTE``)."""
     s, bands = sol.summary, reference_bands(sol.model.variant)
-    head = "".join(f"<th>{h}</th>" for h in ("quantity", "value", "unit", "reference", "in band"))
+    table1 = on_table1_tree(s)
+    head = "".join(f"<th>{h}</th>" for h in ("quantity", "value", "unit", "reference" if table1 else
+                                              "reference (Table 1's tree)", "in band"))
     rows = []
     for text, key, unit, banded_only in KEY_NUMBERS:
         value, band = s.get(key), bands.get(key)
@@ -81,7 +90,7 @@ def solution_html(sol) -> str:
         ref, met = ("", "")
         if band is not None:
             ref = f"<td title='{escape(band[2], quote=True)}'>{band[0]:.4g} to {band[1]:.4g}</td>"
-            met = "yes" if band[0] <= value <= band[1] else "<strong>no</strong>"
+            met = "" if not table1 else "yes" if band[0] <= value <= band[1] else "<strong>no</strong>"
         rows.append(f"<tr><td style='text-align:left'>{escape(text)}</td><td>{_cell(value)}</td><td>{escape(unit)}</td>"
                     f"{ref or '<td></td>'}<td>{met}</td></tr>")
     failed = plausibility.failures(s) if "plausibility" in s else []
@@ -89,7 +98,8 @@ def solution_html(sol) -> str:
               + ("circulation: <strong>NO</strong>, " + escape("; ".join(failed)) if failed else "circulation: yes"))
     return (f"<div><strong>hemospice Solution</strong> of {escape(repr(sol.model))}"
             f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
-            f"<p>{status}. Every number: <code>sol.metrics</code>; the waveforms: <code>sol.to_dataframe()</code>.</p></div>")
+            + ("" if table1 or not bands else f"<p>{escape(OTHER_TREE_NOTE.format(what='The references'), quote=False)}.</p>")
+            + f"<p>{status}. Every number: <code>sol.metrics</code>; the waveforms: <code>sol.to_dataframe()</code>.</p></div>")
 
 
 def model_title(model) -> str:
@@ -152,11 +162,13 @@ KEY_ROWS = (
 def key_table(summary: dict, bands: dict[str, tuple[float, float]] | None = None) -> str:
     """The short table ``make simulate`` prints: the paper model beside the paper's numbers; the
     physiological model beside its target bands (``bands``: target -> (low, high), from
-    data/physiological/targets.csv; the caller loads them)."""
+    data/physiological/targets.csv; the caller loads them). On a tree other than Table 1's they are marked
+    as Table 1's tree's (``OTHER_TREE_NOTE``)."""
     variant = variants.VARIANTS.get(summary.get("model"))
     if variant is not None and not variant.paper_figures:  # no paper numbers to stand beside: its target bands
         return _physiological_key_table(summary, bands or {})
-    lines = [f"{'quantity':<30}{'hemospice':>18}{'paper':>12}"]
+    other = not on_table1_tree(summary)
+    lines = [f"{'quantity':<30}{'hemospice':>18}{'paper*' if other else 'paper':>12}"]
     for label, a, b, paper in KEY_ROWS:
         lines.append(f"{label:<30}{summary[a]:>8.1f} / {summary[b]:<7.1f}{paper:>12}")
     lines.append(f"{'cardiac output (ml/s)':<30}{summary['cardiac_output_ml_s']:>12.1f}{'100':>18}")
@@ -165,6 +177,8 @@ def key_table(summary: dict, bands: dict[str, tuple[float, float]] | None = None
     rf = ", ".join(f"{v} {summary['valves'][v]['regurgitant_fraction'] * 100:.2f} %" for v in metrics.VALVES)
     lines.append(f"regurgitant fractions: {rf}")
     lines.append(_steady_line(summary))
+    if other:
+        lines.append("* " + OTHER_TREE_NOTE.format(what="the paper's numbers"))
     return "\n".join(lines)
 
 
@@ -180,6 +194,8 @@ def _steady_line(summary: dict) -> str:
 
 
 def _physiological_key_table(s: dict, bands: dict[str, tuple[float, float]]) -> str:
+    other = not on_table1_tree(s) and bool(bands)
+
     def band(*names: str) -> str:
         got = [bands[n] for n in names if n in bands]
         return " / ".join(f"{lo:g}-{hi:g}" for lo, hi in got) if len(got) == len(names) else "-"
@@ -191,7 +207,8 @@ def _physiological_key_table(s: dict, bands: dict[str, tuple[float, float]]) -> 
             ("aortic root mean (mmHg)", f"{s['aortic_root_mean_mmhg']:.1f}", band("aortic_root_mean_mmhg")),
             ("Zc / Z0 (mmHg s/ml)", f"{z['zc_mmhg_s_per_ml']:.3f} / {z['z0_mmhg_s_per_ml']:.3f}",
              band("characteristic_impedance_mmhg_s_per_ml", "input_resistance_mmhg_s_per_ml")),
-            ("carotid-femoral PWV (m/s)", f"{s['pwv_cf_m_s']:.2f}" if s.get("pwv_cf_m_s") else "not in this tree", band("pwv_cf_m_s")),
+            ("carotid-femoral PWV (m/s)", f"{s['pwv_cf_m_s']:.2f}" if s.get("pwv_cf_m_s") else "not in this tree",
+             band("pwv_cf_m_s") if s.get("pwv_cf_m_s") else "-"),
             ("cardiac output (ml/s)", f"{s['cardiac_output_ml_s']:.1f}", band("cardiac_output_ml_s")),
             ("LV EDV (ml) / EF", f"{s['lv_edv_ml']:.0f} / {s['lv_ejection_fraction']:.2f}",
              band("lv_edv_ml", "lv_ejection_fraction")),
@@ -200,11 +217,13 @@ def _physiological_key_table(s: dict, bands: dict[str, tuple[float, float]]) -> 
             ("RA / LA / PA mean (mmHg)", f"{mp['right_atrium']:.1f} / {mp['left_atrium']:.1f} / "
              f"{mp['pulmonary_artery']:.1f}", band("right_atrium_mean_mmhg", "left_atrium_mean_mmhg",
                                                    "pulmonary_artery_mean_mmhg"))]
-    lines = [f"{'quantity':<30}{'hemospice':>18}   target band"]
+    lines = [f"{'quantity':<30}{'hemospice':>18}   target band{'*' if other else ''}"]
     lines += [f"{label:<30}{value:>18}   {b}" for label, value, b in rows]
     rf = ", ".join(f"{v} {s['valves'][v]['regurgitant_fraction'] * 100:.2f} %" for v in metrics.VALVES)
     lines.append(f"regurgitant fractions: {rf}")
     if s["flow_share_percent"]:  # a tree of other vessels has no flow groups (docs/trees.md): no empty line
         lines.append("output to: " + ", ".join(f"{g} {v:.1f} %" for g, v in s["flow_share_percent"].items()))
     lines.append(_steady_line(s))
+    if other:
+        lines.append("* " + OTHER_TREE_NOTE.format(what="the target bands"))
     return "\n".join(lines)

@@ -248,3 +248,36 @@ def test_ao_and_the_default_site_of_a_study_are_the_trees_root(tmp_path):
     assert scenario.load(file, tree).sites == ["root"] and scenario.load(file, table1).sites == ["asc_aorta"]
     for default in (inspect.signature(f).parameters["sites"].default for f in (hs.compare, hs.sweep)):
         assert default is None  # check_sites(model, None): the root
+
+
+def test_the_bands_beside_another_trees_numbers_are_marked_as_table_1s():
+    """summarise and the notebook view showed Table 1's target bands beside ADAN56's numbers as its own, with an
+    in-band verdict: they are marked as Table 1's tree's, without a verdict, and none beside a number the tree
+    lacks."""
+    import types
+
+    from generator.cli.commands import _target_bands
+    from generator.model.tables.targets import on_table1_tree
+    from generator.simulation.display import key_table, solution_html
+    from generator.simulation.summary import _synthetic_summary
+
+    models = {"adan56": Model.named("physiological", data_dir=ADAN56), "user": Model.load(TREE),
+              "table1": Model.physiological(), "paper": Model.default().with_stenosis("r_int_carotid", 50)}
+    s = {name: _synthetic_summary(m) for name, m in models.items()}
+    assert [on_table1_tree(s[n]) for n in models] == [False, False, True, True]
+    note = "the target bands: set on Table 1's tree, not on this one; shown as a guide, not a check (docs/trees.md)"
+    adan = key_table(s["adan56"], _target_bands(s["adan56"]))
+    assert "hemospice   target band*\n" in adan and adan.endswith("\n* " + note)
+    assert "carotid-femoral PWV (m/s)       not in this tree   -\n" in adan  # no band beside a number it lacks
+    assert "aortic root mean (mmHg)                      2.0   85-95\n" in adan  # the band, marked by the *
+    table1 = key_table(s["table1"], _target_bands(s["table1"]))
+    assert "target band\n" in table1 and "*" not in table1
+    user = key_table(s["user"])
+    assert "hemospice      paper*\n" in user and user.endswith("\n* the paper's numbers: set on Table 1's tree, not on "
+                                                                 "this one; shown as a guide, not a check (docs/trees.md)")
+    assert "*" not in key_table(s["paper"])
+    html = {n: solution_html(types.SimpleNamespace(summary=s[n], model=models[n])) for n in ("adan56", "table1")}
+    assert "<th>reference (Table 1's tree)</th>" in html["adan56"] and "<th>reference</th>" in html["table1"]
+    assert "<p>The references: set on Table 1's tree" in html["adan56"] and "set on Table 1" not in html["table1"]
+    verdicts = lambda h: h.count("<td>yes</td>") + h.count("<strong>no</strong>")  # noqa: E731
+    assert verdicts(html["adan56"]) == 0 and verdicts(html["table1"]) >= 5

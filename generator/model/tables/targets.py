@@ -4,12 +4,15 @@ read here so that a figure can draw them; ``studies.physiological_targets`` hold
 
 from __future__ import annotations
 
+import csv
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from generator import resources
 from generator.errors import InputError, Problem
 from generator.io.csvschema import Column, read_table, unique
+from generator.model.tables.overlay import RESERVED_NAMES
 
 
 @dataclass(frozen=True)
@@ -100,3 +103,25 @@ def load_bands(path: Path | str, known=None) -> list[Band]:
     if problems:
         raise InputError(problems)
     return out
+
+
+TABLE1_TREE = (resources.DATA_DIR / "topology.csv", resources.PHYSIOLOGICAL_DIR / "beds.csv")  # (its vessels, its beds)
+
+
+@lru_cache(maxsize=1)
+def _table1_names() -> tuple[frozenset[str], frozenset[str]]:
+    """The vessels of Table 1's tree and the physiological model's beds on it (their files' first columns)."""
+    def first_column(path: Path) -> frozenset[str]:
+        with open(path, newline="", encoding="utf-8") as f:
+            return frozenset(row[0].strip() for row in list(csv.reader(f))[1:] if row and row[0].strip())
+
+    return first_column(TABLE1_TREE[0]), first_column(TABLE1_TREE[1])
+
+
+def on_table1_tree(summary: dict) -> bool:
+    """Whether ``summary`` (summary.json) is of Table 1's tree, the one the paper's numbers and a variant's
+    target bands (data/physiological/targets.csv) were set and fitted on: its ``vessels``, less the loop's
+    blocks and Table 1's beds, are Table 1's vessels. A tree of other vessels (docs/trees.md) is not."""
+    vessels, beds = _table1_names()
+    named = set(summary.get("vessels", {})) - RESERVED_NAMES - beds
+    return named == vessels
