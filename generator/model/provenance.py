@@ -6,7 +6,9 @@ A fingerprint is a plain, JSON-ready dict with no time in it (same inputs, same 
     code        the hemospice version and a SHA-256 over the package's own source files
     data        every data file the model read (the physiological overlay's included), by its name
                 in the data folder and the SHA-256 of its bytes as ``data.load`` read them (a folder,
-                such as the stored periodic states: over its files' names and bytes)
+                such as the stored periodic states: over its files' names and bytes); and the diode
+                library every deck includes (``DIODE_ROLE``: ``diodes.lib``, the shipped
+                models/diodes.lib, a results set's copy beside its deck)
     model       the variant, the changes made to the loaded data (``Model.changes``) and a SHA-256 over
                 the model's whole content as checked (the data records in SI, the valve changes): a
                 model changed in the program (``with_*``) differs from the loaded one even where the
@@ -33,6 +35,7 @@ from generator import resources
 from generator._version import __version__
 
 FINGERPRINT_FORMAT = 1  # the layout of the dict below; another layout is another format
+DIODE_ROLE = "diode_library"  # fingerprint["data"]'s entry of models/diodes.lib (not a file of the data folder)
 
 
 def sha256_of(path: Path | str) -> str:
@@ -107,6 +110,13 @@ def data_files(files: Mapping[str, str], read: Mapping[str, str] | None = None) 
     return out
 
 
+def diode_library() -> dict[str, str]:
+    """The diode library's entry of a fingerprint: its name as a results set holds it (beside the deck), its
+    path and the SHA-256 of its bytes (the same as the results set's MANIFEST.txt lists for its copy)."""
+    path = resources.DIODE_LIBRARY
+    return {"file": path.name, "path": str(path), "sha256": sha256_of(path)}
+
+
 def fingerprint(model, **extra: Any) -> dict:
     """The fingerprint of ``model`` (a ``generator.model.Model``) and of how it is run (``extra``:
     JSON-ready values, such as backend and steps per beat). Deterministic: no time, no host."""
@@ -114,7 +124,7 @@ def fingerprint(model, **extra: Any) -> dict:
     out = {
         "format": FINGERPRINT_FORMAT,
         "code": {"hemospice": __version__, "source_sha256": code_sha256()},
-        "data": data_files(model.data.files, dict(model.data.file_sha256)),
+        "data": {**data_files(model.data.files, dict(model.data.file_sha256)), DIODE_ROLE: diode_library()},
         "model": {"variant": model.variant.name, "changes": list(model.changes),
                   "content_sha256": content_sha256((model.data, model.valve_series_r, model.valve_leak_r))},
         "options": {"convention": o.convention, "compartments": o.compartments,

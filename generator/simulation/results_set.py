@@ -158,6 +158,24 @@ def check_head(manifest: Manifest, contents: dict[str, bytes]) -> None:
         raise HemospiceError(f"{folder / PROVENANCE} lacks 'model' or 'code', of what made the set; {AGAIN}")
     _compare(manifest, f"hemospice {code.get('hemospice')} results set\n", _json(contents, folder / "summary.json"),
              model.get("variant"), model.get("changes"), digest)
+    _check_library(manifest, fp)
+
+
+def _check_library(manifest: Manifest, fp: dict) -> None:
+    """The diode library provenance.json names (``provenance.DIODE_ROLE``; a set from before it did: none)
+    is the one the set holds: MANIFEST.txt lists diodes.lib with the same SHA-256."""
+    data = fp.get("data")
+    library = data.get(provenance.DIODE_ROLE) if isinstance(data, dict) else None
+    if library is None:
+        return
+    path = manifest.path.parent / DIODE_LIBRARY
+    sha = library.get("sha256") if isinstance(library, dict) else None
+    if DIODE_LIBRARY not in manifest.listed:
+        raise HemospiceError(f"{manifest.path} does not list {DIODE_LIBRARY}, the diode library {PROVENANCE} names "
+                             f"(the deck includes it): not the set the run wrote; {AGAIN}")
+    if manifest.listed[DIODE_LIBRARY] != sha:
+        raise HemospiceError(f"{path} is not the diode library the run used (its SHA-256 in {manifest.path.name} "
+                             f"is not the one {PROVENANCE} names, {str(sha)[:16]}...): {AGAIN}")
 
 
 def _compare(manifest: Manifest, first: str, summary: dict, variant, changes, digest: str | None,

@@ -124,3 +124,23 @@ def test_a_set_from_before_provenance_is_read_and_its_head_still_checked(saved, 
     manifest.write_text(old.replace("model: paper,", "model: physiological,"))
     code, err = summarise(folder, capsys)
     assert code == 2 and "its head line 'model: physiological, convention paper" in err
+
+
+def test_provenance_lists_the_diode_library_as_the_manifest_does(saved, tmp_path, capsys):
+    """provenance.json named every data file but not diodes.lib, which MANIFEST.txt lists and the deck includes:
+    it names it with its SHA-256, and a set whose library was swapped (its manifest line fixed) is refused."""
+    folder = copy(saved[0], "a", tmp_path)
+    library = json.loads((folder / "provenance.json").read_text())["data"]["diode_library"]
+    sha = hashlib.sha256((provenance.resources.DIODE_LIBRARY).read_bytes()).hexdigest()
+    assert library == {"file": "diodes.lib", "sha256": sha}  # as the data files are listed (no path)
+    assert f"{sha}  diodes.lib\n" in (folder / "MANIFEST.txt").read_text()
+    assert summarise(folder, capsys)[0] == 0
+    (folder / "diodes.lib").write_text((folder / "diodes.lib").read_text() + "* another library\n")
+    rehash(folder, "diodes.lib")
+    code, err = summarise(folder, capsys)
+    assert code == 2 and "diodes.lib is not the diode library the run used" in err and sha[:16] in err
+    manifest = folder / "MANIFEST.txt"
+    manifest.write_text("".join(line for line in manifest.read_text().splitlines(True)
+                                if not line.endswith("  diodes.lib\n")))
+    code, err = summarise(folder, capsys)
+    assert code == 2 and "does not list diodes.lib, the diode library provenance.json names" in err

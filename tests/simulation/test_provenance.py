@@ -69,3 +69,14 @@ def test_a_results_set_comparison_and_sweep_carry_their_fingerprints(tmp_path):
     swept = json.loads((tmp_path / "s" / "provenance.json").read_text())
     assert swept["common"]["data"] == fp["data"] and swept["parameters"] == ["heart_rate_hz"]
     assert swept["each"][0]["model"]["changes"] == ["heart rate 1.1 Hz (was 1.219)"] and swept["each"][1] is None
+
+
+def test_a_fingerprint_holds_the_diode_library_and_names_it_when_it_changed():
+    fp = Model.default().fingerprint()
+    library = fp["data"]["diode_library"]
+    assert library["file"] == "diodes.lib" and library["path"] == str(ROOT / "models" / "diodes.lib")
+    assert library["sha256"] == hashlib.sha256((ROOT / "models" / "diodes.lib").read_bytes()).hexdigest()
+    other = json.loads(json.dumps(fp))
+    other["data"]["diode_library"]["sha256"] = "0" * 64
+    assert provenance.differences(fp, other) == [f"data file {provenance._shown(library['path'])} changed"]
+    assert provenance.digest(other) != fp["digest"]
