@@ -64,21 +64,29 @@ def default_netlist_path(convention: str) -> Path:
 
 
 def netlist_text(model: Model, experiment: Experiment, out: Path) -> str:
-    """The checked netlist for ``out``: its .include is relative to the netlist's own folder."""
+    """The checked netlist for ``out``: its .include is relative to the netlist's own folder (the committed
+    decks' way, netlists/; ``hemospice generate`` elsewhere writes ``assemble.deck_files``)."""
     from generator.netlist import assemble
 
     return assemble.deck(model, experiment, Path(out).resolve().parent)
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
+    from generator.io.outputs import NETLIST_MARK
+    from generator.netlist import assemble
+
     model = model_from_args(args)
     experiment = Experiment(args.beats, args.steps_per_beat)
     out = args.output or default_netlist_path(netlist_name(model))
-    from generator.io.outputs import NETLIST_MARK
-
-    guard_file(args, out, NETLIST_MARK, "a netlist", model_inputs(model, args.vessels, args.topology))
-    atomic_write_text(out, netlist_text(model, experiment, out))
-    print(f"wrote {out}")
+    reads = model_inputs(model, args.vessels, args.topology)
+    guard_file(args, out, NETLIST_MARK, "a netlist", reads)
+    files = assemble.deck_files(model, experiment, out)  # the deck, and diodes.lib beside it (not in netlists/)
+    for path in files:
+        if path != out:
+            guard_file(args, path, NETLIST_MARK, "a diode library", reads)
+    for path, text in files.items():
+        atomic_write_text(path, text)
+    print(f"wrote {out}" + (f" (with {assemble.LIBRARY_NAME} beside it)" if len(files) > 1 else ""))
     return Exit.DONE
 
 

@@ -34,6 +34,7 @@ from generator.netlist.initial_state import start_state
 from generator.netlist.layout import PROBE_FIELDS, Layout
 
 DIODE_LIBRARY = "../models/diodes.lib"  # as seen from netlists/ of a checkout
+LIBRARY_NAME = "diodes.lib"  # beside a deck written anywhere else (``deck_files``), included by this name
 INTEGRATION_METHOD = "gear"
 # ngspice's absolute current tolerance, set as a flow: its default 1e-12 A is 1.3e-7 ml/s in the
 # paper convention (1 A = 133 322 ml/s), so Newton iterated on round-off in every branch current
@@ -64,6 +65,32 @@ def deck(model: Model, experiment: Experiment, folder: Path | str) -> str:
     c, _ = build(model, experiment, diode_library=include_path(folder))
     check(c)
     return write(c)
+
+
+def committed_folder(folder: Path | str) -> bool:
+    """Whether ``folder`` is the checkout's ``netlists/``, where the committed decks lie beside ``models/``
+    and include ``../models/diodes.lib`` (byte-identical to what this code makes: scripts/check_identical.py)."""
+    return resources.CHECKOUT is not None and Path(folder).resolve() == (resources.CHECKOUT / "netlists").resolve()
+
+
+def deck_files(model: Model, experiment: Experiment, out: Path | str) -> dict[Path, str]:
+    """The files ``hemospice generate -o out`` writes, by path, the library first. Self-contained as a results
+    set is (``simulation.publish``): the deck includes ``diodes.lib`` by its name and a copy of the shipped
+    library goes beside it (none where that is the shipped file itself), so the folder runs wherever it is
+    copied, not only beside this installation. In the checkout's ``netlists/`` (``committed_folder``): the
+    deck alone, including the shipped library by its path relative to it, as the committed decks do."""
+    from generator.netlist.circuit import check
+    from generator.netlist.text import write
+
+    out = Path(out)
+    folder = out.resolve().parent
+    if committed_folder(folder):
+        return {out: deck(model, experiment, folder)}
+    c, _ = build(model, experiment, diode_library=LIBRARY_NAME)
+    check(c)
+    beside = out.parent / LIBRARY_NAME
+    shipped = beside.exists() and os.path.samefile(beside, resources.DIODE_LIBRARY)
+    return {**({} if shipped else {beside: resources.DIODE_LIBRARY.read_text()}), out: write(c)}
 
 
 def run_blocks(ctx: blocks.Context) -> tuple[list, dict]:

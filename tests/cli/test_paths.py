@@ -69,7 +69,8 @@ def test_generate_into_a_folder_with_spaces_and_read_it_in_ngspice_and_gnucap(sp
     proc = _hemospice(["generate", "-o", "decks ü/the deck ü.cir"], spaced)
     assert proc.returncode == 0, proc.stderr
     deck = work / "decks ü" / "the deck ü.cir"
-    assert '.include "../../hemospice ü/models/diodes.lib"\n' in deck.read_text(encoding="utf-8")
+    assert ".include diodes.lib\n" in deck.read_text(encoding="utf-8")  # self-contained: the library beside it
+    assert (deck.parent / "diodes.lib").read_bytes() == (package / "models" / "diodes.lib").read_bytes()
     run = subprocess.run([ngspice, "-b", "-r", "out.raw", str(deck)], cwd=work, capture_output=True, text=True,
                          timeout=120, env=env)
     assert run.returncode == 0 and "could not find" not in (run.stdout + run.stderr).lower(), run.stdout + run.stderr

@@ -162,9 +162,29 @@ def test_generate_is_byte_identical(tmp_path):
     assert cli.main(["generate", "-o", str(a)]) == 0
     assert cli.main(["generate", "-o", str(b)]) == 0
     assert a.read_bytes() == b.read_bytes()
-    # the .include is relative to the netlist's own folder
-    inc = re.search(r"^\.include (\S+)$", a.read_text(), flags=re.M).group(1)
-    assert (a.parent / inc).resolve() == (ROOT / "models" / "diodes.lib").resolve()
+
+
+def test_a_deck_generated_elsewhere_has_the_library_beside_it_and_the_committed_ones_keep_theirs(tmp_path, capsys):
+    """`generate -o some/dir/deck.cir` included the shipped library by its path relative to the deck (into
+    site-packages, installed): the deck includes diodes.lib by its name and a copy lies beside it, as in a
+    results set; the decks of the checkout's netlists/ still include ../models/diodes.lib, byte for byte."""
+    out = tmp_path / "some" / "dir" / "deck.cir"
+    assert cli.main(["generate", "-o", str(out)]) == 0
+    assert capsys.readouterr().out == f"wrote {out} (with diodes.lib beside it)\n"
+    assert re.findall(r"^\.include .*$", out.read_text(), flags=re.M) == [".include diodes.lib"]
+    assert (out.parent / "diodes.lib").read_bytes() == (ROOT / "models" / "diodes.lib").read_bytes()
+    committed = ROOT / "netlists" / "hemospice_paper.cir"
+    assert assemble.deck_files(Model.default(), Experiment(), committed) == {committed: committed.read_text()}
+    in_models = assemble.deck_files(Model.default(), Experiment(), ROOT / "models" / "deck.cir")
+    assert list(in_models) == [ROOT / "models" / "deck.cir"]  # beside the shipped library itself: no copy
+    # a diodes.lib of someone else's beside the deck: refused, nothing written
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "diodes.lib").write_text(".model D D\n")
+    assert cli.main(["generate", "-o", str(other / "deck.cir")]) == 2
+    err = capsys.readouterr().err
+    assert f"refusing to write {other / 'diodes.lib'}: it exists and is not a diode library hemospice wrote" in err
+    assert not (other / "deck.cir").exists() and (other / "diodes.lib").read_text() == ".model D D\n"
 
 
 @pytest.mark.simulator

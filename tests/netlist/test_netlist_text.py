@@ -113,8 +113,8 @@ def test_netlist_includes_only_the_project_models(tmp_path):
     deep = tmp_path / "a" / "b" / "c" / "deck.cir"
     assert cli.main(["generate", "-o", str(deep)]) == 0
     includes = re.findall(r"^\.include (\S+)$", deep.read_text(), flags=re.M)
-    assert len(includes) == 1
-    assert (deep.parent / includes[0]).resolve() == (ROOT / "models" / "diodes.lib").resolve()
+    assert includes == ["diodes.lib"]  # the project's library, copied beside the deck (assemble.deck_files)
+    assert (deep.parent / includes[0]).read_bytes() == (ROOT / "models" / "diodes.lib").read_bytes()
 
 
 # --- .include paths as people have them (spaces, non-ASCII letters) ---------------------------
