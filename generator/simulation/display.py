@@ -13,30 +13,49 @@ from pathlib import Path
 from generator import extras, resources
 from generator.model import variants
 from generator.model.tables.targets import load_bands, load_targets, on_table1_tree
-from generator.results import metrics
+from generator.results import metrics, target_values
 from generator.simulation import plausibility
 
 
-# the key numbers of a solution's HTML view: (label, summary key, unit, only where the model has a band for it)
+# The key numbers, one list for the notebook's view (``solution_html``) and the interactive page
+# (``app.numbers``): (target name, label, unit, shown for every model). A name is a key of
+# ``results.target_values.VALUES`` (how it is read from summary.json) and of the targets files; a row
+# not shown for every model is shown where the model has a band for it (``reference_bands``).
 KEY_NUMBERS = (
-    ("aortic pressure, systolic", "aorta_systolic_mmhg", "mmHg", False),
-    ("aortic pressure, diastolic", "aorta_diastolic_mmhg", "mmHg", False),
-    ("aortic pressure, mean", "aorta_mean_mmhg", "mmHg", False),
-    ("aortic root, systolic", "aortic_root_systolic_mmhg", "mmHg", True),
-    ("aortic root, diastolic", "aortic_root_diastolic_mmhg", "mmHg", True),
-    ("aortic root, mean", "aortic_root_mean_mmhg", "mmHg", True),
-    ("left ventricle, max", "lv_max_mmhg", "mmHg", False),
-    ("left ventricle, min", "lv_min_mmhg", "mmHg", False),
-    ("right ventricle, max", "rv_max_mmhg", "mmHg", False),
-    ("right ventricle, min", "rv_min_mmhg", "mmHg", False),
-    ("cardiac output", "cardiac_output_ml_s", "ml/s", False),
-    ("stroke volume", "stroke_volume_ml", "ml", False),
-    ("heart rate", "heart_rate_hz", "Hz", False),
-    ("LV end-diastolic volume", "lv_edv_ml", "ml", True),
-    ("LV ejection fraction", "lv_ejection_fraction", "", True),
-    ("peak aortic flow", "peak_aortic_flow_ml_s", "ml/s", True),
-    ("carotid-femoral PWV", "pwv_cf_m_s", "m/s", True),
+    ("aorta_systolic_mmhg", "aortic pressure, systolic", "mmHg", True),
+    ("aorta_diastolic_mmhg", "aortic pressure, diastolic", "mmHg", True),
+    ("aorta_mean_mmhg", "aortic pressure, mean", "mmHg", True),
+    ("aortic_root_systolic_mmhg", "aortic root, systolic", "mmHg", False),
+    ("aortic_root_diastolic_mmhg", "aortic root, diastolic", "mmHg", False),
+    ("aortic_root_mean_mmhg", "aortic root, mean", "mmHg", False),
+    ("lv_max_mmhg", "left ventricle, max", "mmHg", True),
+    ("lv_min_mmhg", "left ventricle, min", "mmHg", True),
+    ("rv_max_mmhg", "right ventricle, max", "mmHg", True),
+    ("rv_min_mmhg", "right ventricle, min", "mmHg", True),
+    ("cardiac_output_ml_s", "cardiac output", "ml/s", True),
+    ("stroke_volume_ml", "stroke volume", "ml", True),
+    ("heart_rate_hz", "heart rate", "Hz", True),
+    ("lv_edv_ml", "LV end-diastolic volume", "ml", False),
+    ("lv_ejection_fraction", "LV ejection fraction", "", False),
+    ("peak_aortic_flow_ml_s", "peak aortic flow", "ml/s", False),
+    ("ejection_time_s", "ejection time", "s", False),
+    ("pwv_cf_m_s", "carotid-femoral PWV", "m/s", False),
+    ("characteristic_impedance_mmhg_s_per_ml", "characteristic impedance Zc", "mmHg s/ml", False),
+    ("input_resistance_mmhg_s_per_ml", "input resistance Z0", "mmHg s/ml", False),
+    ("brachial_minus_root_systolic_mmhg", "brachial minus aortic root, systolic", "mmHg", False),
+    ("ankle_brachial_index", "ankle-brachial index", "", False),
+    ("right_atrium_mean_mmhg", "right atrium, mean", "mmHg", False),
+    ("left_atrium_mean_mmhg", "left atrium, mean", "mmHg", False),
+    ("pulmonary_artery_mean_mmhg", "pulmonary artery, mean", "mmHg", False),
 )
+
+
+def key_rows(variant: variants.Variant) -> list[tuple[str, str, str, tuple[float, float, str] | None]]:
+    """The key numbers a model shows, in ``KEY_NUMBERS``' order: (name, label, unit, its band (low, high,
+    source) or None); a row shown only beside a band is left out where the model has none for it."""
+    bands = reference_bands(variant)
+    return [(name, label, unit, bands.get(name)) for name, label, unit, always in KEY_NUMBERS
+            if always or name in bands]
 
 
 def require_pandas(what: str):
@@ -83,9 +102,9 @@ def solution_html(sol) -> str:
     head = "".join(f"<th>{h}</th>" for h in ("quantity", "value", "unit", "reference" if table1 else
                                               "reference (Table 1's tree)", "in band"))
     rows = []
-    for text, key, unit, banded_only in KEY_NUMBERS:
-        value, band = s.get(key), bands.get(key)
-        if not isinstance(value, (int, float)) or (banded_only and band is None):
+    for key, text, unit, band in key_rows(sol.model.variant):
+        value = target_values.shown(s, key)
+        if value is None:
             continue
         ref, met = ("", "")
         if band is not None:

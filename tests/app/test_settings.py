@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import html
+
 import pytest
 
 from generator.app import numbers, settings
@@ -67,3 +69,28 @@ def test_the_bands_are_the_models_own_targets():
     html = numbers.table_html("paper", summary, None)
     assert "id='hs-aorta_systolic_mmhg' data-value='121.5'" in html
     assert html.count("in band") == 2 and html.count("outside") == 1  # 121.5 in 118-122, 68 in 66-70; 90 outside 98-102
+
+
+@pytest.mark.parametrize("make", [Model.default, Model.physiological])
+def test_the_page_and_the_notebook_show_one_list_of_key_numbers(make):
+    """The page's rows (numbers.PHYSIOLOGICAL_KEYS and ALWAYS) and the notebook's (display.KEY_NUMBERS) were two
+    lists of the same kind that had drifted apart (the page showed Zc and the atria, the notebook the ventricles):
+    one list, display.KEY_NUMBERS, each row read the same way and beside the same band in both views."""
+    import re
+    import types
+
+    from generator.simulation import display
+    from generator.simulation.summary import _synthetic_summary
+
+    model = make()
+    summary = _synthetic_summary(model)
+    page = [r for r in numbers.rows(model.variant.name) if r.value(summary) is not None]
+    notebook = display.solution_html(types.SimpleNamespace(summary=summary, model=model))
+    labels = re.findall(r"<td style='text-align:left'>([^<]*)</td>", notebook)
+    assert labels == [r.label for r in page] and len(labels) >= 10
+    for r in page:
+        band = "" if r.low is None else f"<td title='{html.escape(r.source, quote=True)}'>{r.low:.4g} to {r.high:.4g}"
+        assert f"<td style='text-align:left'>{r.label}</td><td>{r.value(summary):.4g}</td><td>{r.unit}</td>{band}" \
+            in notebook, r.name
+    if model.variant.name == "physiological":
+        assert {"characteristic_impedance_mmhg_s_per_ml", "lv_max_mmhg", "right_atrium_mean_mmhg"} <= {r.name for r in page}
