@@ -227,9 +227,9 @@ class Solution:
                 columns[f"{key[len('volume:'):]}.volume_ml"] = values
         return pd.DataFrame(columns, index=pd.Index(w.time_s, name="time_s"))
 
-    def plot(self, sites: tuple[str, ...] = ("left_ventricle", "asc_aorta", "r_femoral", "right_ventricle"), ax=None,
-             label: str | None = None):
-        """Pressures at ``sites`` over the last beat; returns the matplotlib Figure. Each line is labelled
+    def plot(self, sites: tuple[str, ...] | None = None, ax=None, label: str | None = None):
+        """Pressures at ``sites`` (by default the left ventricle, the tree's root, ``r_femoral`` where the
+        tree has it, the right ventricle) over the last beat; returns the matplotlib Figure. Each line is labelled
         "<site> (<label>)", ``label`` by default the model's short description (``Model.label``), so two
         solutions drawn on one ``ax`` say which line is which model; on a new figure the title names the model."""
         if ax is None:
@@ -240,6 +240,9 @@ class Solution:
         else:
             fig = ax.figure
         label = self.model.label if label is None else str(label)
+        if sites is None:
+            femoral = ("r_femoral",) if "r_femoral" in self.layout.vessel_node else ()
+            sites = ("left_ventricle", self.model.root_vessel, *femoral, "right_ventricle")
         for site in sites:
             ax.plot(self.time_s, self.pressure_mmhg(site), label=f"{site} ({label})" if label else site, lw=1.4)
         ax.set_xlabel("time in the beat (s)")

@@ -187,6 +187,12 @@ def test_ao_names_the_root_of_a_solution_of_this_tree(simulated):
     assert (sol.pressure_mmhg("Ao") == sol.pressure_mmhg("root")).all()
     assert (sol.flow_ml_s("aorta") == sol.flow_ml_s("root")).all() and sol.flow_ml_s("Ao").max() > 100
     assert (sol.pressure_mmhg("AoR") == sol.pressure_mmhg("aortic_root")).all()  # the valve's outlet, on any tree
+    import matplotlib
+
+    matplotlib.use("Agg")
+    lines = sol.plot().axes[0].get_lines()  # its default sites: asc_aorta and r_femoral were refused here
+    assert [line.get_label().split(" (")[0] for line in lines] == ["left_ventricle", "root", "right_ventricle"]
+    assert (lines[1].get_ydata() == sol.pressure_mmhg("root")).all()
 
 
 @pytest.mark.simulator
