@@ -3,6 +3,7 @@ other files from the shipped data; its errors; the ADAN56 example tree."""
 
 from __future__ import annotations
 
+import inspect
 import math
 import shutil
 from pathlib import Path
@@ -10,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import generator as hs
 from generator import cli
 from generator.errors import InputError
 from generator.model.model import Model
@@ -180,6 +182,20 @@ def test_metrics_of_sites_this_tree_lacks_say_so(simulated):
 
 
 @pytest.mark.simulator
+def test_ao_names_the_root_of_a_solution_of_this_tree(simulated):
+    sol = simulated[0]
+    assert (sol.pressure_mmhg("Ao") == sol.pressure_mmhg("root")).all()
+    assert (sol.flow_ml_s("aorta") == sol.flow_ml_s("root")).all() and sol.flow_ml_s("Ao").max() > 100
+    assert (sol.pressure_mmhg("AoR") == sol.pressure_mmhg("aortic_root")).all()  # the valve's outlet, on any tree
+    import matplotlib
+
+    matplotlib.use("Agg")
+    lines = sol.plot().axes[0].get_lines()  # its default sites: asc_aorta and r_femoral were refused here
+    assert [line.get_label().split(" (")[0] for line in lines] == ["left_ventricle", "root", "right_ventricle"]
+    assert (lines[1].get_ydata() == sol.pressure_mmhg("root")).all()
+
+
+@pytest.mark.simulator
 @pytest.mark.slow
 def test_the_adan56_tree_simulates_to_a_periodic_steady_state(tmp_path):
     """`hemospice simulate --data data/trees/adan56 --model physiological` (docs/trees.md's run): steady, a
@@ -216,3 +232,58 @@ def test_the_key_table_of_a_tree_without_flow_groups_has_no_empty_output_line():
     assert "output to" not in key_table(adan) and "carotid-femoral PWV (m/s)       not in this tree" in key_table(adan)
     table1 = key_table(_synthetic_summary(Model.physiological()))
     assert "\noutput to: " in table1 and "output to: \n" not in table1
+
+
+def test_ao_and_the_default_site_of_a_study_are_the_trees_root(tmp_path):
+    """Ao and aorta named Table 1's asc_aorta (data/site_aliases.csv), and hs.compare, hs.sweep and a scenario's
+    sites defaulted to it: on a user tree they are its root ('root' here), on Table 1's asc_aorta."""
+    from generator.model import scenario, sites
+    from generator.studies.compare import check_sites
+
+    tree, table1 = Model.load(TREE), Model.default()
+    assert tree.root_vessel == "root" and table1.root_vessel == "asc_aorta"
+    assert check_sites(tree, ["Ao", "left"]) == ("root", "left") and check_sites(tree, ["AORTA"]) == ("root",)
+    assert check_sites(tree) == ("root",) and check_sites(table1) == ("asc_aorta",)
+    assert check_sites(table1, ["Ao"]) == ("asc_aorta",)
+    assert sites.resolve("Ao", ["root", "left"], "root") == "root"
+    assert sites.resolve("Ao", ["left"], "root") == "Ao"  # a call that does not take the root: its own error
+    assert sites.note("Ao", "root") == ("; Ao is the tree's root (root), the aorta at the tree's root, the vessel the "
+                                        "aortic valve feeds (Table 1's ascending aorta, asc_aorta)")
+    file = tmp_path / "s.toml"
+    file.write_text('name = "faster"\n[heart_rate]\nhz = 1.5\n')
+    assert scenario.load(file, tree).sites == ["root"] and scenario.load(file, table1).sites == ["asc_aorta"]
+    for default in (inspect.signature(f).parameters["sites"].default for f in (hs.compare, hs.sweep)):
+        assert default is None  # check_sites(model, None): the root
+
+
+def test_the_bands_beside_another_trees_numbers_are_marked_as_table_1s():
+    """summarise and the notebook view showed Table 1's target bands beside ADAN56's numbers as its own, with an
+    in-band verdict: they are marked as Table 1's tree's, without a verdict, and none beside a number the tree
+    lacks."""
+    import types
+
+    from generator.cli.commands import _target_bands
+    from generator.model.tables.targets import on_table1_tree
+    from generator.simulation.display import key_table, solution_html
+    from generator.simulation.summary import _synthetic_summary
+
+    models = {"adan56": Model.named("physiological", data_dir=ADAN56), "user": Model.load(TREE),
+              "table1": Model.physiological(), "paper": Model.default().with_stenosis("r_int_carotid", 50)}
+    s = {name: _synthetic_summary(m) for name, m in models.items()}
+    assert [on_table1_tree(s[n]) for n in models] == [False, False, True, True]
+    note = "the target bands: set on Table 1's tree, not on this one; shown as a guide, not a check (docs/trees.md)"
+    adan = key_table(s["adan56"], _target_bands(s["adan56"]))
+    assert "hemospice   target band*\n" in adan and adan.endswith("\n* " + note)
+    assert "carotid-femoral PWV (m/s)       not in this tree   -\n" in adan  # no band beside a number it lacks
+    assert "aortic root mean (mmHg)                      2.0   85-95\n" in adan  # the band, marked by the *
+    table1 = key_table(s["table1"], _target_bands(s["table1"]))
+    assert "target band\n" in table1 and "*" not in table1
+    user = key_table(s["user"])
+    assert "hemospice      paper*\n" in user and user.endswith("\n* the paper's numbers: set on Table 1's tree, not on "
+                                                                 "this one; shown as a guide, not a check (docs/trees.md)")
+    assert "*" not in key_table(s["paper"])
+    html = {n: solution_html(types.SimpleNamespace(summary=s[n], model=models[n])) for n in ("adan56", "table1")}
+    assert "<th>reference (Table 1's tree)</th>" in html["adan56"] and "<th>reference</th>" in html["table1"]
+    assert "<p>The references: set on Table 1's tree" in html["adan56"] and "set on Table 1" not in html["table1"]
+    verdicts = lambda h: h.count("<td>yes</td>") + h.count("<strong>no</strong>")  # noqa: E731
+    assert verdicts(html["adan56"]) == 0 and verdicts(html["table1"]) >= 5
