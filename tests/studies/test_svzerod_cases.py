@@ -31,8 +31,9 @@ def test_at_least_eight_cases_run_and_the_steady_and_rcr_ones_pass(rows):
     ran = [r for r in rows.values() if "ngspice" in r]
     assert len(ran) >= 8
     expected = [c for c in rows if c.startswith("steadyFlow_") and "ngspice" in rows[c]] + [
-        "pulsatileFlow_R_RCR", "pulsatileFlow_R_RCR_variable"]
-    assert len(expected) >= 8
+        "pulsatileFlow_R_RCR", "pulsatileFlow_R_RCR_variable", "pulsatileFlow_R_coronary",
+        "pulsatileFlow_R_coronary_cycle_error"]
+    assert len(expected) >= 10 and "steadyFlow_R_coronary" in expected
     failed = {c: (rows[c]["verdict"], rows[c]["ngspice"]) for c in expected if rows[c]["verdict"] != "pass"}
     assert not failed, failed
     # svZeroDSolver run here reproduces its own stored results
