@@ -26,6 +26,7 @@ import numpy as np
 
 from generator._version import __version__
 from generator.errors import InputError, Problem
+from generator.formats import svzerod_blocks
 from generator.io.files import number
 from generator.model import units
 from generator.model.model import Model
@@ -180,10 +181,10 @@ def run(config: dict):
 
 
 # --- import: a configuration back into the open-loop tree -------------------------------------------
-SUPPORTED = {"vessels": ("BloodVessel",), "junctions": ("NORMAL_JUNCTION",),
+SUPPORTED = {"vessels": tuple(svzerod_blocks.VESSELS), "junctions": ("NORMAL_JUNCTION",),
              "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY")}
 INFLOWS = ("FLOW", "PRESSURE")  # at a vessel's inlet: a flow (a current source) or a pressure (a voltage source)
-OUTLETS = ("RCR", "RESISTANCE", "PRESSURE", "CORONARY")  # constant values only
+OUTLETS = ("RCR", "RESISTANCE", "PRESSURE", "CORONARY", "FLOW")  # RCR and RESISTANCE: constant values only
 PARAMETERS = {"FLOW": ("Q", "t"), "PRESSURE": ("P",), "RCR": ("Rp", "C", "Rd", "Pd"), "RESISTANCE": ("R", "Pd"),
               "CORONARY": ("Ra1", "Ra2", "Rv1", "Ca", "Cc", "Pim", "P_v")}  # what the import reads of each
 
@@ -205,36 +206,26 @@ def _unsupported(config: dict) -> list[Problem]:
 
 
 def _ends(config: dict) -> list[Problem]:
-    """One inflow (FLOW or PRESSURE, at a vessel's inlet); outlets with constant values (a CORONARY's
-    time-varying Pim refused by name); no FLOW at an outlet."""
+    """At least one inflow (FLOW or PRESSURE at a vessel's inlet); outlets RCR, RESISTANCE (constant),
+    PRESSURE, CORONARY or FLOW; one cardiac cycle (``svzerod_blocks``)."""
     at_inlet = {v.get("boundary_conditions", {}).get("inlet") for v in config.get("vessels", [])} - {None}
     problems = []
     for b in config.get("boundary_conditions", []):
         bc_type, where = b.get("bc_type"), f"svZeroDSolver boundary condition {b.get('bc_name')}"
-        varying = sorted(k for k, v in b.get("bc_values", {}).items() if k != "t" and isinstance(v, list) and len(set(v)) > 1)
         missing = [k for k in PARAMETERS.get(bc_type, ()) if k not in b.get("bc_values", {})]
         if b.get("bc_name") in at_inlet and bc_type == "PRESSURE" and "t" not in b.get("bc_values", {}):
             missing.append("t")
         if missing:
             problems.append(Problem(where, "parameters missing", value=", ".join(missing),
                                     allowed=", ".join(PARAMETERS[bc_type])))
-        if b.get("bc_name") in at_inlet or bc_type not in OUTLETS + INFLOWS:
-            continue
-        if bc_type == "CORONARY" and "Pim" in varying:
-            problems.append(Problem(where, "a time-varying intramyocardial pressure Pim is not supported by the import",
-                                    value="Pim", allowed="a constant Pim (every value equal)"))
-        elif varying:
-            problems.append(Problem(where, "a time-varying outlet is not supported by the import", value=str(bc_type),
-                                    allowed="constant RCR, RESISTANCE, PRESSURE or CORONARY values"))
-        elif bc_type == "FLOW":
-            problems.append(Problem(where, "a FLOW boundary condition at an outlet is not supported by the import",
-                                    value="FLOW", allowed="a FLOW or PRESSURE inflow at a vessel's inlet"))
+        if bc_type in OUTLETS + INFLOWS:
+            problems += svzerod_blocks.end_problems(b, b.get("bc_name") in at_inlet)
     inflows = [b for b in config.get("boundary_conditions", []) if b.get("bc_name") in at_inlet]
-    if len(inflows) != 1 or inflows[0].get("bc_type") not in INFLOWS:
-        problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs exactly one inflow (FLOW or "
-                                "PRESSURE at a vessel's inlet)", value=", ".join(str(b.get("bc_type")) for b in inflows) or "none",
-                                allowed="1"))
-    return problems
+    if not inflows or any(b.get("bc_type") not in INFLOWS for b in inflows):
+        problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs inflows FLOW or PRESSURE at "
+                                "vessels' inlets (at least one)", value=", ".join(str(b.get("bc_type")) for b in inflows)
+                                or "none", allowed="FLOW, PRESSURE"))
+    return problems + svzerod_blocks.period_problems(config)
 
 
 def _nodes(config: dict) -> dict[tuple[int, str], str]:
@@ -261,7 +252,7 @@ def _nodes(config: dict) -> dict[tuple[int, str], str]:
         for vid in j.get("outlet_vessels", [by_name[n] for n in j.get("outlet_blocks", [])]):
             join(name, f"{vid}:in")
     for v in config["vessels"]:
-        if not any(v["zero_d_element_values"].get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient")):
+        if not any(svzerod_blocks.vessel_values(v).get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient")):
             join(f"{v['vessel_id']}:in", f"{v['vessel_id']}:out")
     names: dict[str, str] = {}
     for n in list(parent):  # a node is named by a junction when it has one, else by a vessel end
@@ -302,37 +293,58 @@ def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
                                   allowed="svZeroDSolver's configuration format (its documentation)")]) from None
 
 
+def _segment(v: dict, a: str, b: str) -> open_tree.Segment:
+    """A vessel (BloodVessel, BloodVesselCRL, BloodVesselRC) between nodes ``a`` and ``b``, SI."""
+    values, cgs_si = svzerod_blocks.vessel_values(v), units.CGS_PER_SI
+    return open_tree.Segment(v["vessel_name"], v["vessel_name"].rsplit("_", 1)[0], a, b,
+                             values.get("R_poiseuille", 0.0) / cgs_si["resistance"], values.get("C", 0.0) / cgs_si["compliance"],
+                             values.get("L", 0.0) / cgs_si["inertance"],
+                             values.get("stenosis_coefficient", 0.0) / cgs_si["stenosis_coefficient"], svzerod_blocks.layout(v))
+
+
+def _ends_of(config: dict, nodes: dict, bcs: dict) -> tuple[list, list, tuple[str, str]]:
+    """The outlets, the sources (further inflows, FLOW and time-varying PRESSURE outlets, a varying Pim),
+    the first inflow's boundary condition name and node."""
+    outlets, sources, first = [], [], None
+    for v in config["vessels"]:
+        ends, vid = v.get("boundary_conditions", {}), v["vessel_id"]
+        if "inlet" in ends:
+            if first is None:
+                first = (ends["inlet"], nodes[(vid, "in")])
+            else:
+                sources.append(svzerod_blocks.inflow_source(bcs[ends["inlet"]], nodes[(vid, "in")]))
+        if "outlet" in ends:
+            bc, node = bcs[ends["outlet"]], nodes[(vid, "out")]
+            source = svzerod_blocks.outlet_source(bc, node)
+            if source is not None:
+                sources.append(source)
+                continue
+            pim = svzerod_blocks.pim_source(bc) if bc["bc_type"] == "CORONARY" else None
+            outlets.append(_outlet(bc, node) if pim is None else dataclasses.replace(_outlet(bc, node), pim_source=True))
+            sources += [pim] if pim is not None else []
+    return outlets, sources, first
+
+
 def _read_tree(config: dict, root: str) -> open_tree.OpenTree:
     nodes = _nodes(config)
     bcs = {b["bc_name"]: b for b in config["boundary_conditions"]}
-    segments, outlets, inflow_node = [], [], None
-    for v in config["vessels"]:
-        vid, values = v["vessel_id"], v["zero_d_element_values"]
-        a, b = nodes[(vid, "in")], nodes[(vid, "out")]
-        ends = v.get("boundary_conditions", {})
-        if "inlet" in ends:
-            inflow_node = a
-        if "outlet" in ends:
-            outlets.append(_outlet(bcs[ends["outlet"]], b))
-        if a != b:
-            segments.append(open_tree.Segment(
-                v["vessel_name"], v["vessel_name"].rsplit("_", 1)[0], a, b,
-                values.get("R_poiseuille", 0.0) / units.CGS_PER_SI["resistance"],
-                values.get("C", 0.0) / units.CGS_PER_SI["compliance"], values.get("L", 0.0) / units.CGS_PER_SI["inertance"],
-                values.get("stenosis_coefficient", 0.0) / units.CGS_PER_SI["stenosis_coefficient"]))
+    outlets, sources, (inflow_name, inflow_node) = _ends_of(config, nodes, bcs)
+    segments = [_segment(v, nodes[(v["vessel_id"], "in")], nodes[(v["vessel_id"], "out")]) for v in config["vessels"]
+                if nodes[(v["vessel_id"], "in")] != nodes[(v["vessel_id"], "out")]]
     rename = {inflow_node: root}
-    segments = [open_tree.Segment(s.name, s.vessel, rename.get(s.inlet, s.inlet), rename.get(s.outlet, s.outlet), s.r, s.c,
-                                  s.l, s.s) for s in segments]
+    segments = [dataclasses.replace(s, inlet=rename.get(s.inlet, s.inlet), outlet=rename.get(s.outlet, s.outlet))
+                for s in segments]
     order = list(bcs)  # the outlets in the file's order of boundary conditions
     outlets = [dataclasses.replace(o, node=rename.get(o.node, o.node)) for o in sorted(outlets, key=lambda o: order.index(o.name))]
-    inflow = bcs[next(v["boundary_conditions"]["inlet"] for v in config["vessels"] if "inlet" in v.get("boundary_conditions", {}))]
+    sources = [dataclasses.replace(x, node=rename.get(x.node, x.node)) for x in sources]
+    inflow = bcs[inflow_name]
     values, pressure = inflow["bc_values"], inflow["bc_type"] == "PRESSURE"
     meta = config.get("hemospice", {})
     source = meta["model"] if "model" in meta else "svzerod"  # the model a hemospice export names, else the format
     q = () if pressure else tuple(x / units.CGS_PER_SI["flow"] for x in values["Q"])
     p = tuple(x / units.CGS_PER_SI["pressure"] for x in values["P"]) if pressure else ()
     return open_tree.OpenTree(source, root, tuple(segments), tuple(outlets), tuple(float(t) for t in values["t"]), q,
-                              tuple(meta.get("approximations", ())), p)
+                              tuple(meta.get("approximations", ())), p, tuple(sources))
 
 
 # --- the import's file and what it says of it (``hemospice import --format svzerod``) ----------------
@@ -342,6 +354,9 @@ IMPORT_APPROXIMATIONS = (
     "a zero vessel (R = C = L = 0) joins its two ends; a zero R or L of a vessel is a 0 V source, a zero C left out",
     "the deck starts from rest (every C and L at 0); svZeroDSolver may start from its steady solution "
     "(steady_initial): the same periodic state, a different first cycle",
+    "a time-varying boundary condition is linear between its points, as svZeroDSolver interpolates it; the deck "
+    "differentiates the pieces exactly (a C at a held pressure carries C times each piece's slope), svZeroDSolver "
+    "over its own time steps",
 )
 
 
@@ -382,4 +397,7 @@ def describe(config: dict, tree: open_tree.OpenTree) -> list[str]:
              + ", ".join(f"{n} {k}" for k, n in sorted(kinds.items())) + ")",
              f"inflow: {inflow} over a period of {number(tree.period_s)} s, {len(values)} points, mean "
              f"{number(mean * scale)} {unit} (time-averaged), at {tree.root}"]
+    if tree.sources:  # further inflows, FLOW and time-varying PRESSURE outlets, a varying Pim
+        lines.append(f"further sources: {len(tree.sources)} (" + ", ".join(f"{x.element} {x.drive} at {x.node}"
+                                                                             for x in tree.sources) + ")")
     return lines + ["approximations:"] + [f"  {a}" for a in IMPORT_APPROXIMATIONS + tuple(tree.approximations)]

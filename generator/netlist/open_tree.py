@@ -38,7 +38,7 @@ from generator.model import units
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.model.variants import ROOT_NODE, TERMINAL_NODE
-from generator.netlist import compartments
+from generator.netlist import compartments, open_blocks
 from generator.netlist.blocks import base, bed as bed_block
 from generator.netlist.blocks.vessel import young_tsai_coefficient
 from generator.netlist.circuit import GROUND, Circuit, Element, Section
@@ -73,6 +73,7 @@ class Segment:
     c: float
     l: float
     s: float = 0.0  # stenosis coefficient: Delta P = s |Q| Q
+    layout: str = ""  # "": svZeroDSolver's BloodVessel (R, S, C, L); else open_blocks.LAYOUTS ("CRL", "RC")
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,7 @@ class Coronary:
     cim: float
     pim: float
     pv: float
+    pim_source: bool = False  # Pim varies: the tree's Source V_<name>_pim holds it (open_blocks), no DC source
 
 
 @dataclass(frozen=True)
@@ -117,6 +119,7 @@ class OpenTree:
     inflow_m3_s: tuple[float, ...]
     approximations: tuple[str, ...]
     inflow_pressure_pa: tuple[float, ...] = ()
+    sources: tuple[open_blocks.Source, ...] = ()  # further time-varying sources (an imported file's), same period
 
     @property
     def period_s(self) -> float:
@@ -224,6 +227,9 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
     for o in tree.outlets:
         kind = "coronary" if isinstance(o, Coronary) else "RCR"
         sections.append(Section(f"outlet {o.name} ({kind})", [], outlet_elements(o, conv)))
+    for src in tree.sources:
+        sections.append(Section(f"source {src.element}: the {src.drive} of one cycle at {src.node}, repeated", [],
+                                [open_blocks.source_element(src, conv, period, beats)]))
     step = period / steps_per_beat
     return Circuit("* hemospice open-loop arterial tree (the svZeroDSolver export's network)",
                    [f"model: {tree.model_name}; {len(tree.segments)} segments, {len(tree.outlets)} outlets"], [],
@@ -242,7 +248,11 @@ def _short(name: str, a: str, b: str) -> Element:
 
 def segment_elements(s: Segment, conv: units.Convention) -> list[Element]:
     """R, the stenosis loss (a B source of the segment's inflow), C and L of one segment; a zero R or L
-    is a 0 V source, a zero C left out (an imported file's R-only vessel)."""
+    is a 0 V source, a zero C left out (an imported file's R-only vessel). Other layouts: ``open_blocks``."""
+    if s.layout == "CRL":
+        return open_blocks.crl_elements(s, conv, segment_elements)
+    if s.layout == "RC":
+        return open_blocks.rc_elements(s, conv)
     r_node, c_node = after_r(s), f"{s.name}_c"
     if s.r > 0:
         out = [Element(f"R_{s.name}", (s.inlet, r_node), conv.ohm(s.r))]
@@ -273,8 +283,8 @@ def coronary_elements(o: Coronary, conv: units.Convention) -> list[Element]:
            Element(f"V_{o.name}_pv", (pv, GROUND), value=conv.volt(o.pv))]
     out += [Element(f"C_{o.name}_a", (a, GROUND), conv.farad(o.ca))] if o.ca > 0 else []
     if o.cim > 0:
-        out += [Element(f"C_{o.name}_im", (im, pim), conv.farad(o.cim)),
-                Element(f"V_{o.name}_pim", (pim, GROUND), value=conv.volt(o.pim))]
+        out += [Element(f"C_{o.name}_im", (im, pim), conv.farad(o.cim))]
+        out += [] if o.pim_source else [Element(f"V_{o.name}_pim", (pim, GROUND), value=conv.volt(o.pim))]
     return out
 
 

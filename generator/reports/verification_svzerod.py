@@ -95,8 +95,8 @@ def cases_lines(cases_dir=None, rows: list[dict] | None = None) -> list[str]:
     out = [CASES_TITLE, "",
            "svZeroDSolver's test suite (`tests/data/svzerod_cases/`: its `tests/cases/*.json` and stored results, BSD-3-Clause,",
            "source commit in `SOURCE.md`). Every case the import reads (`generator.formats.svzerod.to_tree`: `BloodVessel`,",
-           "`NORMAL_JUNCTION`, one `FLOW` or `PRESSURE` inflow, constant `RCR`, `RESISTANCE`, `PRESSURE` or `CORONARY`",
-           "outlets) runs as hemospice's open-loop deck in",
+           "`BloodVesselCRL`, `BloodVesselRC`, `NORMAL_JUNCTION`, `FLOW` and `PRESSURE` inflows, `RCR`, `RESISTANCE`, `PRESSURE`,",
+           "`FLOW` or `CORONARY` outlets: docs/svzerod.md) runs as hemospice's open-loop deck in",
            f"ngspice (at least {svzerod_cases.MIN_STEPS} steps a cycle, ten a stored point) and is compared with the stored result on",
            "its last cycle: the largest difference of each quantity over every vessel, relative to that quantity's largest",
            f"magnitude; pass within {svzerod_cases.TOLERANCE:g}. The last column is svZeroDSolver run here against its own stored",
@@ -114,4 +114,8 @@ def cases_lines(cases_dir=None, rows: list[dict] | None = None) -> list[str]:
                   "svZeroDSolver's run at 5 points a cycle; the same case at 1001 points a cycle in svZeroDSolver agrees with",
                   "the deck to 1e-6. In `pulsatileFlow_CStenosis_steadyPressure*` (a vessel of C and a stenosis alone, R = L = 0,",
                   "its outlet pressure held) the equations make flow_out equal flow_in; the stored flow_out differs from the",
-                  "stored flow_in by 2.4 % of it, which is the difference in flow_out here.", ""]
+                  "stored flow_in by 2.4 % of it, which is the difference in flow_out here. In `pulsatileFlow_CRL` (a CRL",
+                  "vessel, C 1 at its inlet, whose inlet pressure 0.5 sin t is given at 301 points) the deck's flow_in is Q_out",
+                  "+ C times the slope of the pressure's linear piece (to 2e-7 away from its points), svZeroDSolver's is",
+                  "its integrator's derivative over its own steps: against the exact Q = cos 2t + 0.5 cos t the stored",
+                  "flow_in is off by 1.8e-4, the deck's by 3.0e-3 (the pieces' slopes, up to 0.5 x half a piece's 0.021).", ""]

@@ -62,8 +62,11 @@ def deck_series(tree: open_tree.OpenTree, steps: int, beats: int) -> tuple[np.nd
     for s in tree.segments:
         pressure = lambda node: conv.pressure_mmhg(raw[f"v({node.lower()})"]) * units.PA_PER_MMHG * cgs["pressure"]
         flow = lambda amps: conv.flow_ml_s(amps)  # ml/s = cm^3/s
-        q_in = (flow((raw[f"v({s.inlet.lower()})"] - raw[f"v({open_tree.after_r(s).lower()})"]) / conv.ohm(s.r))
-                if s.r > 0 else flow(current(f"V_{s.name}_r")))
+        if s.layout:  # a CRL or RC vessel: a 0 V meter at its inlet (open_blocks)
+            q_in = flow(current(f"V_{s.name}_in"))
+        else:
+            q_in = (flow((raw[f"v({s.inlet.lower()})"] - raw[f"v({open_tree.after_r(s).lower()})"]) / conv.ohm(s.r))
+                    if s.r > 0 else flow(current(f"V_{s.name}_r")))
         q_out = flow(current(f"L_{s.name}") if s.l > 0 else current(f"V_{s.name}_l"))
         out[s.name] = {"pressure_in": pressure(s.inlet), "pressure_out": pressure(s.outlet),
                        "flow_in": q_in, "flow_out": q_out}

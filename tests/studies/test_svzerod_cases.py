@@ -24,7 +24,10 @@ def test_every_case_of_the_suite_has_a_verdict(rows):
     assert set(rows) == {p.stem for p in (CASES / "cases").glob("*.json")}
     assert len(rows) >= 40
     assert all(r["verdict"] for r in rows.values())
-    assert "BloodVesselCRL" in rows["pulsatileFlow_CRL"]["verdict"]  # unsupported blocks are named
+    assert "CORONARY_VAR_RES" in rows["pulsatileFlow_R_coronary_varres"]["verdict"]  # unsupported blocks are named
+    assert rows["pulsatileFlow_R_RCR_mismatchPeriod"]["verdict"] == (  # svZeroDSolver's own refusal
+        "not run: Inconsistent cardiac cycle period defined in parameters (svZeroDSolver refuses it too) "
+        "(1 s: INFLOW; 1.2 s: simulation_parameters.cardiac_period)")
 
 
 def test_at_least_eight_cases_run_and_the_steady_and_rcr_ones_pass(rows):
@@ -32,9 +35,18 @@ def test_at_least_eight_cases_run_and_the_steady_and_rcr_ones_pass(rows):
     assert len(ran) >= 8
     expected = [c for c in rows if c.startswith("steadyFlow_") and "ngspice" in rows[c]] + [
         "pulsatileFlow_R_RCR", "pulsatileFlow_R_RCR_variable", "pulsatileFlow_R_coronary",
-        "pulsatileFlow_R_coronary_cycle_error"]
-    assert len(expected) >= 10 and "steadyFlow_R_coronary" in expected
+        "pulsatileFlow_R_coronary_cycle_error"]  # steadyFlow_confluenceR_R: two FLOW inflows
+    assert len(expected) >= 10 and {"steadyFlow_R_coronary", "steadyFlow_confluenceR_R"} <= set(expected)
     failed = {c: (rows[c]["verdict"], rows[c]["ngspice"]) for c in expected if rows[c]["verdict"] != "pass"}
     assert not failed, failed
     # svZeroDSolver run here reproduces its own stored results
     assert all(rows[c]["svzerod"] < 1e-6 for c in expected)
+
+
+def test_the_crl_case_runs_and_differs_only_in_its_inflow_by_the_pwl_slope(rows):
+    """pulsatileFlow_CRL (BloodVesselCRL, a PRESSURE inflow, a FLOW outlet): pressures and the outflow agree;
+    the inflow Q_out + C dP_in/dt differs by the slope of the inlet pressure's linear pieces (docs/verification.md)."""
+    row = rows["pulsatileFlow_CRL"]
+    assert row["svzerod"] < 1e-6
+    assert max(row["ngspice"][q] for q in ("pressure_in", "pressure_out", "flow_out")) <= sc.TOLERANCE
+    assert sc.TOLERANCE < row["ngspice"]["flow_in"] < 3e-3

@@ -1,0 +1,109 @@
+"""More of svZeroDSolver's blocks for the import (``svzerod.to_tree``): vessels in other layouts, the
+cardiac cycle, and the time-varying boundary conditions that become sources of the deck.
+
+* ``BloodVesselCRL`` (R_poiseuille, C, L, stenosis_coefficient) and ``BloodVesselRC`` (Rpd, Cp): a
+  segment with that layout (equations: ``netlist.open_blocks``).
+* The cardiac cycle, as svZeroDSolver takes it (its ``Model::add_parameter`` and ``Solver``): every
+  parameter given as a list of more than one value is periodic over ``t[-1] - t[0]``; two such periods
+  that differ, or one that differs from ``simulation_parameters.cardiac_period``, is its error
+  "Inconsistent cardiac cycle period defined in parameters": the import refuses the file with it.
+* Sources (``open_blocks.Source``): every inflow after the first (FLOW: a flow into its vessel's inlet;
+  PRESSURE: the inlet's pressure), a FLOW at an outlet (svZeroDSolver's Q leaves the vessel), a PRESSURE
+  outlet whose P varies, a CORONARY's time-varying Pim (in place of its DC source). Each is linear
+  between its points over one cycle (svZeroDSolver's interpolation), repeated.
+* RCR and RESISTANCE values are scalars in svZeroDSolver: a list there is refused by name.
+"""
+
+from __future__ import annotations
+
+from generator.errors import Problem
+from generator.model import units
+from generator.netlist import open_blocks
+
+VESSELS = {"BloodVessel": "", "BloodVesselCRL": "CRL", "BloodVesselRC": "RC"}  # type -> open_tree layout
+VALUES = {"BloodVesselRC": {"Rpd": "R_poiseuille", "Cp": "C"}}  # svZeroDSolver's names -> BloodVessel's
+INCONSISTENT = "Inconsistent cardiac cycle period defined in parameters"  # svZeroDSolver's error, verbatim
+CGS = units.CGS_PER_SI
+
+
+def vessel_values(v: dict) -> dict[str, float]:
+    """A vessel's values under BloodVessel's names (R_poiseuille, C, L, stenosis_coefficient), cgs."""
+    rename = VALUES.get(v.get("zero_d_element_type"), {})
+    return {rename.get(k, k): x for k, x in v.get("zero_d_element_values", {}).items()}
+
+
+def layout(v: dict) -> str:
+    return VESSELS[v.get("zero_d_element_type", "BloodVessel")]
+
+
+def _varying(b: dict) -> list[str]:
+    """The parameters of a boundary condition given as a list of more than one value (t aside)."""
+    return sorted(k for k, x in b.get("bc_values", {}).items() if k != "t" and isinstance(x, list) and len(x) > 1)
+
+
+def _differs(b: dict) -> list[str]:
+    """The parameters whose values differ over the cycle (a list of equal values is a constant)."""
+    return [k for k in _varying(b) if len(set(b["bc_values"][k])) > 1]
+
+
+def period_problems(config: dict) -> list[Problem]:
+    """svZeroDSolver's check of the cardiac cycle: one period over every time-varying parameter and
+    ``cardiac_period``."""
+    periods: dict[float, list[str]] = {}
+    for b in config.get("boundary_conditions", []):
+        t = b.get("bc_values", {}).get("t")
+        if _varying(b) and isinstance(t, list) and len(t) > 1 and all(isinstance(x, (int, float)) for x in t):
+            periods.setdefault(float(t[-1]) - float(t[0]), []).append(str(b.get("bc_name")))
+    given = config.get("simulation_parameters", {}).get("cardiac_period", -1.0)
+    if isinstance(given, (int, float)) and given >= 0 and periods:
+        periods.setdefault(float(given), []).append("simulation_parameters.cardiac_period")
+    if len(periods) < 2:
+        return []
+    value = "; ".join(f"{p:g} s: {', '.join(names)}" for p, names in sorted(periods.items()))
+    return [Problem("svZeroDSolver configuration", f"{INCONSISTENT} (svZeroDSolver refuses it too)", value=value,
+                    allowed="one period t[-1] - t[0] of every time-varying parameter and cardiac_period")]
+
+
+def end_problems(b: dict, at_inlet: bool) -> list[Problem]:
+    """What the import cannot take of one boundary condition's time variation."""
+    where = f"svZeroDSolver boundary condition {b.get('bc_name')}"
+    varying = _varying(b)
+    if varying and "t" not in b.get("bc_values", {}):
+        return [Problem(where, "parameters missing", value="t", allowed="t with the time-varying " + ", ".join(varying))]
+    if not at_inlet and b.get("bc_type") in ("RCR", "RESISTANCE") and _differs(b):
+        return [Problem(where, f"a time-varying {b.get('bc_type')} is not supported (svZeroDSolver's values there are "
+                        "scalars)", value=", ".join(varying), allowed="one value each")]
+    return []
+
+
+def _series(b: dict, key: str, kind: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    values = b["bc_values"][key]
+    values = values if isinstance(values, list) else [values]
+    t = b["bc_values"].get("t", [0.0])
+    if len(values) == 1:  # a constant: its value at both ends of the cycle
+        return (0.0, float(t[-1]) - float(t[0]) or 1.0), (values[0] / CGS[kind],) * 2
+    return tuple(float(x) - float(t[0]) for x in t), tuple(x / CGS[kind] for x in values)
+
+
+def inflow_source(b: dict, node: str) -> open_blocks.Source:
+    """A further inflow: FLOW into ``node`` or PRESSURE held there."""
+    if b["bc_type"] == "FLOW":
+        return open_blocks.Source(f"I_{b['bc_name']}", node, "inflow", *_series(b, "Q", "flow"))
+    return open_blocks.Source(f"V_{b['bc_name']}", node, "pressure", *_series(b, "P", "pressure"))
+
+
+def outlet_source(b: dict, node: str) -> open_blocks.Source | None:
+    """A FLOW outlet (drawn from ``node``) or a time-varying PRESSURE outlet as a source; else None."""
+    if b["bc_type"] == "FLOW":
+        return open_blocks.Source(f"I_{b['bc_name']}", node, "outflow", *_series(b, "Q", "flow"))
+    if b["bc_type"] == "PRESSURE" and "P" in _differs(b):
+        return open_blocks.Source(f"V_{b['bc_name']}_pd", node, "pressure", *_series(b, "P", "pressure"))
+    return None
+
+
+def pim_source(b: dict) -> open_blocks.Source | None:
+    """A CORONARY's time-varying Pim (with a compliance Cc to hold it on) as the source of its node."""
+    if "Pim" not in _differs(b) or not b["bc_values"].get("Cc"):
+        return None
+    name = b["bc_name"]
+    return open_blocks.Source(f"V_{name}_pim", f"{name}_pim", "pressure", *_series(b, "Pim", "pressure"))

@@ -1,0 +1,150 @@
+"""The import's further blocks (generator/formats/svzerod_blocks.py, generator/netlist/open_blocks.py):
+BloodVesselCRL, BloodVesselRC, several inflows, a FLOW outlet, a time-varying PRESSURE outlet and Pim, the
+cardiac-cycle check. One hand-made file of three networks, run once in ngspice, against values by hand."""
+
+import pytest
+
+from generator.errors import InputError
+from generator.formats import svzerod
+from generator.netlist import open_tree
+from generator.netlist.circuit import check
+from simulators import require_ngspice
+
+T = [0.0, 0.5, 1.0]
+
+
+def vessel(vid, kind, values, ends):
+    return {"vessel_id": vid, "vessel_name": f"branch{vid}_seg0", "zero_d_element_type": kind,
+            "zero_d_element_values": values, "boundary_conditions": ends}
+
+
+def flow(name, q, t=T):
+    return {"bc_name": name, "bc_type": "FLOW", "bc_values": {"Q": list(q), "t": list(t)}}
+
+
+def pressure(name, p, t=T):
+    return {"bc_name": name, "bc_type": "PRESSURE", "bc_values": {"P": list(p), "t": list(t)}}
+
+
+def three_networks():
+    """(cgs) 1. FLOW 5 -> CRL (R 100, C 1e-4, L 1) and FLOW 10 -> RC (Rpd 200, Cp 1e-4) meet at J0 -> R 300 ->
+    RESISTANCE 100 to Pd 100, and J0 -> R 50 -> a FLOW outlet drawing 3.  2. PRESSURE 1000 -> R 100 -> a FLOW
+    outlet drawing 1, 3, 1 (t 0, 0.5, 1).  3. FLOW 2 -> R 100 -> a PRESSURE outlet 500, 900, 500."""
+    bcs = [flow("IN0", [5.0] * 3), flow("IN1", [10.0] * 3), {"bc_name": "OUT", "bc_type": "RESISTANCE",
+                                                            "bc_values": {"R": 100.0, "Pd": 100.0}},
+           flow("DRAIN", [3.0] * 3), pressure("IN2", [1000.0] * 3), flow("DRAW", [1.0, 3.0, 1.0]),
+           flow("IN3", [2.0] * 3), pressure("HELD", [500.0, 900.0, 500.0])]
+    vessels = [vessel(0, "BloodVesselCRL", {"R_poiseuille": 100.0, "C": 1e-4, "L": 1.0}, {"inlet": "IN0"}),
+               vessel(1, "BloodVesselRC", {"Rpd": 200.0, "Cp": 1e-4}, {"inlet": "IN1"}),
+               vessel(2, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "OUT"}),
+               vessel(3, "BloodVessel", {"R_poiseuille": 50.0}, {"outlet": "DRAIN"}),
+               vessel(4, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN2", "outlet": "DRAW"}),
+               vessel(5, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN3", "outlet": "HELD"})]
+    return {"boundary_conditions": bcs, "vessels": vessels,
+            "junctions": [{"junction_name": "J0", "junction_type": "NORMAL_JUNCTION", "inlet_vessels": [0, 1],
+                           "outlet_vessels": [2, 3]}],
+            "simulation_parameters": {"number_of_cardiac_cycles": 4, "number_of_time_pts_per_cardiac_cycle": 201}}
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    require_ngspice()
+    from generator.netlist import text
+    from generator.run import engines
+
+    tree = svzerod.to_tree(three_networks())
+    circuit = open_tree.circuit(tree, 200, 4)
+    check(circuit)
+    folder = tmp_path_factory.mktemp("blocks")
+    (folder / "case.cir").write_text(text.write(circuit))
+    return tree, engines.run_cli(folder / "case.cir", folder, "case", progress=False)
+
+
+def at(raw, node, t):
+    """A node's pressure (dyn/cm^2) at time t (s)."""
+    import numpy as np
+
+    p = open_tree.CONSISTENT.pressure_mmhg(raw[f"v({node.lower()})"]) * 1333.22387415
+    return float(np.interp(t, raw["time"], p))
+
+
+@pytest.mark.simulator
+def test_crl_rc_two_inflows_and_a_flow_outlet_reach_the_steady_pressures_by_hand(run):
+    tree, raw = run
+    seg = {s.name: s for s in tree.segments}
+    assert (seg["branch0_seg0"].layout, seg["branch1_seg0"].layout, seg["branch2_seg0"].layout) == ("CRL", "RC", "")
+    # 5 + 10 in, 3 drawn: 12 through R 300 and R 100 to Pd 100 -> P_J = 100 + 12 x 400 = 4900
+    assert at(raw, seg["branch2_seg0"].inlet, 4.0) == pytest.approx(4900.0, rel=1e-6)
+    assert at(raw, tree.root, 4.0) == pytest.approx(4900.0 + 5 * 100, rel=1e-6)  # the CRL's inlet
+    assert at(raw, seg["branch1_seg0"].inlet, 4.0) == pytest.approx(4900.0 + 10 * 200, rel=1e-6)  # the RC's
+    assert at(raw, seg["branch3_seg0"].outlet, 4.0) == pytest.approx(4900.0 - 3 * 50, rel=1e-6)
+
+
+@pytest.mark.simulator
+def test_the_crl_charges_its_inlet_c_first_and_the_rc_stores_no_volume(run):
+    import numpy as np
+
+    tree, raw = run
+    # CRL from rest, 5 cm^3/s in: its C at the inlet holds what has come in and not gone out,
+    # C P_in(t) = integral of 5 - Q_out (a BloodVessel's layout would add Q R = 500 to P_in)
+    m = raw["time"] <= 5e-3
+    q_out = open_tree.CONSISTENT.flow_ml_s(raw["i(l_branch0_seg0)"])[m]
+    stored = np.trapezoid(5.0 - q_out, raw["time"][m])
+    # (2 %: the trapezoid over ngspice's few first steps; the other layout is off by 100 %)
+    assert 1e-4 * at(raw, tree.root, raw["time"][m][-1]) == pytest.approx(stored, rel=0.02)
+    # RC, flow-through: Q_out = Q_in = 10 from the first instant, while its C charges (tau = Rpd Cp = 0.02 s)
+    q_out = np.interp(5e-3, raw["time"], open_tree.CONSISTENT.flow_ml_s(raw["i(v_branch1_seg0_l)"]))
+    assert q_out == pytest.approx(10.0, rel=1e-6)
+
+
+@pytest.mark.simulator
+def test_a_time_varying_flow_and_pressure_outlet_follow_their_points(run):
+    tree, raw = run
+    seg = {s.name: s for s in tree.segments}
+    # 1000 held at the inlet, Q drawn through R 100: P_out = 1000 - 100 Q(t), Q = 1, 3, 1 over the cycle
+    for t, q in ((3.0, 1.0), (3.5, 3.0), (3.25, 2.0)):
+        assert at(raw, seg["branch4_seg0"].outlet, t) == pytest.approx(1000.0 - 100 * q, rel=1e-6)
+    # 2 in through R 100 to the held 500, 900, 500: P_in = P_out + 200
+    for t, p in ((3.0, 500.0), (3.5, 900.0), (3.75, 700.0)):
+        assert at(raw, seg["branch5_seg0"].inlet, t) == pytest.approx(p + 200.0, rel=1e-6)
+
+
+def test_a_time_varying_pim_is_a_pwl_source_in_place_of_the_dc_one():
+    config = {"boundary_conditions": [flow("IN", [5.0] * 3), {"bc_name": "COR", "bc_type": "CORONARY", "bc_values": {
+        "Ra1": 100.0, "Ra2": 100.0, "Rv1": 100.0, "Ca": 1e-4, "Cc": 1e-4, "Pim": [0.0, 1333.22387415, 0.0], "t": T,
+        "P_v": 0.0}}], "vessels": [vessel(0, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN", "outlet": "COR"})]}
+    tree = svzerod.to_tree(config)
+    assert tree.outlets[0].pim_source
+    elements = {e.name: e for e in open_tree.circuit(tree, 10, 2).elements()}
+    pim = elements["V_COR_pim"]
+    assert pim.value is None and pim.nodes == ("COR_pim", "0")
+    assert [(t, round(v, 9)) for t, v in pim.pwl] == [(0.0, 0.0), (0.5, 1.0), (1.0, 0.0), (1.5, 1.0), (2.0, 0.0)]  # mmHg
+
+
+def test_periods_that_differ_and_a_time_varying_rcr_are_refused_as_svzerodsolver_does():
+    config = three_networks()
+    config["boundary_conditions"][1]["bc_values"]["t"] = [0.0, 1.0, 2.0]
+    config["boundary_conditions"][2] = {"bc_name": "OUT", "bc_type": "RCR", "bc_values": {
+        "Rp": [100.0, 200.0], "C": 1e-4, "Rd": 100.0, "Pd": 0.0, "t": [0.0, 1.0]}}
+    with pytest.raises(InputError) as exc:
+        svzerod.to_tree(config)
+    text = str(exc.value)
+    assert ("svZeroDSolver configuration: Inconsistent cardiac cycle period defined in parameters (svZeroDSolver "
+            "refuses it too) (value '1 s: IN0, OUT, DRAIN, IN2, DRAW, IN3, HELD; 2 s: IN1')") in text
+    assert ("svZeroDSolver boundary condition OUT: a time-varying RCR is not supported (svZeroDSolver's values there "
+            "are scalars) (value 'Rp')") in text
+
+
+@pytest.mark.simulator
+def test_svzerodsolver_runs_the_same_file_to_the_same_last_cycle():
+    """svZeroDSolver here on the hand-made file against the deck (the study's comparison; svZeroDSolver
+    writes no row for its BloodVesselRC): within 1e-6 of each quantity's range."""
+    pytest.importorskip("svzerod")
+    require_ngspice()
+    from generator.studies import svzerod_cases as sc
+
+    config = three_networks()
+    tree = svzerod.to_tree(config)
+    t, series = sc.deck_series(tree, 200, 4)
+    worst = sc.compare_frames(tree, svzerod.run(config), series, t, 4)
+    assert max(worst.values()) < 1e-6, worst
