@@ -181,7 +181,7 @@ def run(config: dict):
 
 
 # --- import: a configuration back into the open-loop tree -------------------------------------------
-SUPPORTED = {"vessels": tuple(svzerod_blocks.VESSELS), "junctions": ("NORMAL_JUNCTION",),
+SUPPORTED = {"vessels": tuple(svzerod_blocks.VESSELS), "junctions": ("NORMAL_JUNCTION", "BloodVesselJunction"),
              "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY")}
 INFLOWS = ("FLOW", "PRESSURE")  # at a vessel's inlet: a flow (a current source) or a pressure (a voltage source)
 OUTLETS = ("RCR", "RESISTANCE", "PRESSURE", "CORONARY", "FLOW")  # RCR and RESISTANCE: constant values only
@@ -202,7 +202,7 @@ def _unsupported(config: dict) -> list[Problem]:
                                       "description", "hemospice"}):
         problems.append(Problem("svZeroDSolver configuration", "section not supported by the import", value=key,
                                 allowed="vessels, junctions, boundary_conditions, simulation_parameters"))
-    return problems + _ends(config)
+    return problems + _ends(config) + svzerod_blocks.junction_problems(config)
 
 
 def _ends(config: dict) -> list[Problem]:
@@ -249,8 +249,8 @@ def _nodes(config: dict) -> dict[tuple[int, str], str]:
         # vessels by id (inlet_vessels) or by name (inlet_blocks)
         for vid in j.get("inlet_vessels", [by_name[n] for n in j.get("inlet_blocks", [])]):
             join(name, f"{vid}:out")
-        for vid in j.get("outlet_vessels", [by_name[n] for n in j.get("outlet_blocks", [])]):
-            join(name, f"{vid}:in")
+        for k, vid in enumerate(j.get("outlet_vessels", [by_name[n] for n in j.get("outlet_blocks", [])])):
+            join(svzerod_blocks.junction_outlet_node(j, name, k), f"{vid}:in")
     for v in config["vessels"]:
         if not any(svzerod_blocks.vessel_values(v).get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient")):
             join(f"{v['vessel_id']}:in", f"{v['vessel_id']}:out")
@@ -330,7 +330,7 @@ def _read_tree(config: dict, root: str) -> open_tree.OpenTree:
     bcs = {b["bc_name"]: b for b in config["boundary_conditions"]}
     outlets, sources, (inflow_name, inflow_node) = _ends_of(config, nodes, bcs)
     segments = [_segment(v, nodes[(v["vessel_id"], "in")], nodes[(v["vessel_id"], "out")]) for v in config["vessels"]
-                if nodes[(v["vessel_id"], "in")] != nodes[(v["vessel_id"], "out")]]
+                if nodes[(v["vessel_id"], "in")] != nodes[(v["vessel_id"], "out")]] + svzerod_blocks.junction_segments(config, nodes)
     rename = {inflow_node: root}
     segments = [dataclasses.replace(s, inlet=rename.get(s.inlet, s.inlet), outlet=rename.get(s.outlet, s.outlet))
                 for s in segments]

@@ -1,5 +1,5 @@
 """More of svZeroDSolver's blocks for the import (``svzerod.to_tree``): vessels in other layouts, the
-cardiac cycle, and the time-varying boundary conditions that become sources of the deck.
+BloodVesselJunction, the cardiac cycle, and the time-varying boundary conditions that become sources of the deck.
 
 * ``BloodVesselCRL`` (R_poiseuille, C, L, stenosis_coefficient) and ``BloodVesselRC`` (Rpd, Cp): a
   segment with that layout (equations: ``netlist.open_blocks``).
@@ -12,13 +12,18 @@ cardiac cycle, and the time-varying boundary conditions that become sources of t
   outlet whose P varies, a CORONARY's time-varying Pim (in place of its DC source). Each is linear
   between its points over one cycle (svZeroDSolver's interpolation), repeated.
 * RCR and RESISTANCE values are scalars in svZeroDSolver: a list there is refused by name.
+* ``BloodVesselJunction`` (one inlet; ``junction_values`` R_poiseuille, L, stenosis_coefficient, a list of
+  one value an outlet): its inlet is a node, and each outlet i a segment of its own from there to the
+  outlet vessel's inlet, a BloodVessel without C::
+
+      Q_in = sum_i Q_out,i,   P_in - P_out,i = (R_i + S_i |Q_out,i|) Q_out,i + L_i dQ_out,i/dt
 """
 
 from __future__ import annotations
 
 from generator.errors import Problem
 from generator.model import units
-from generator.netlist import open_blocks
+from generator.netlist import open_blocks, open_tree
 
 VESSELS = {"BloodVessel": "", "BloodVesselCRL": "CRL", "BloodVesselRC": "RC"}  # type -> open_tree layout
 VALUES = {"BloodVesselRC": {"Rpd": "R_poiseuille", "Cp": "C"}}  # svZeroDSolver's names -> BloodVessel's
@@ -107,3 +112,51 @@ def pim_source(b: dict) -> open_blocks.Source | None:
         return None
     name = b["bc_name"]
     return open_blocks.Source(f"V_{name}_pim", f"{name}_pim", "pressure", *_series(b, "Pim", "pressure"))
+
+
+JUNCTION_VALUES = ("R_poiseuille", "L", "stenosis_coefficient")  # BloodVesselJunction's, a list each
+
+
+def _vessel_ids(config: dict, j: dict, side: str) -> list:
+    """A junction's inlet or outlet vessel ids (given by id, ``inlet_vessels``, or by name, ``inlet_blocks``)."""
+    by_name = {v.get("vessel_name"): v.get("vessel_id") for v in config.get("vessels", [])}
+    return list(j.get(f"{side}_vessels", [by_name.get(n) for n in j.get(f"{side}_blocks", [])]))
+
+
+def junction_outlet_node(j: dict, name: str, k: int) -> str:
+    """The node an outlet vessel of a junction starts at: the junction's own for a NORMAL_JUNCTION, the
+    end of its k-th segment for a BloodVesselJunction."""
+    return f"{name}_out{k}" if j.get("junction_type") == "BloodVesselJunction" else name
+
+
+def junction_problems(config: dict) -> list[Problem]:
+    """A BloodVesselJunction needs one inlet and its three lists of one value an outlet."""
+    problems = []
+    for j in config.get("junctions", []):
+        if j.get("junction_type") != "BloodVesselJunction":
+            continue
+        where = f"svZeroDSolver junction {j.get('junction_name')}"
+        inlets, outlets = _vessel_ids(config, j, "inlet"), _vessel_ids(config, j, "outlet")
+        if len(inlets) != 1:  # svZeroDSolver: "Blood vessel junction does not support multiple inlets."
+            problems.append(Problem(where, "a BloodVesselJunction has one inlet vessel", value=str(len(inlets)), allowed="1"))
+        values = j.get("junction_values", {})
+        bad = [k for k in JUNCTION_VALUES if not isinstance(values.get(k), list) or len(values[k]) != len(outlets)]
+        if bad:
+            problems.append(Problem(where, "junction_values missing or not one value an outlet vessel", value=", ".join(bad),
+                                    allowed=f"lists of {len(outlets)}: " + ", ".join(JUNCTION_VALUES)))
+    return problems
+
+
+def junction_segments(config: dict, nodes: dict) -> list[open_tree.Segment]:
+    """Each outlet of each BloodVesselJunction as a segment (R, S, L; no C), SI, named <junction>_<k>."""
+    out = []
+    for j in config.get("junctions", []):
+        if j.get("junction_type") != "BloodVesselJunction":
+            continue
+        inlet = nodes[(_vessel_ids(config, j, "inlet")[0], "out")]
+        values = j["junction_values"]
+        for k, vid in enumerate(_vessel_ids(config, j, "outlet")):
+            out.append(open_tree.Segment(f"{j['junction_name']}_{k}", j["junction_name"], inlet, nodes[(vid, "in")],
+                                         values["R_poiseuille"][k] / CGS["resistance"], 0.0, values["L"][k] / CGS["inertance"],
+                                         values["stenosis_coefficient"][k] / CGS["stenosis_coefficient"]))
+    return out

@@ -95,7 +95,7 @@ def cases_lines(cases_dir=None, rows: list[dict] | None = None) -> list[str]:
     out = [CASES_TITLE, "",
            "svZeroDSolver's test suite (`tests/data/svzerod_cases/`: its `tests/cases/*.json` and stored results, BSD-3-Clause,",
            "source commit in `SOURCE.md`). Every case the import reads (`generator.formats.svzerod.to_tree`: `BloodVessel`,",
-           "`BloodVesselCRL`, `BloodVesselRC`, `NORMAL_JUNCTION`, `FLOW` and `PRESSURE` inflows, `RCR`, `RESISTANCE`, `PRESSURE`,",
+           "`BloodVesselCRL`, `BloodVesselRC`, `NORMAL_JUNCTION`, `BloodVesselJunction`, `FLOW` and `PRESSURE` inflows, `RCR`, `RESISTANCE`, `PRESSURE`,",
            "`FLOW` or `CORONARY` outlets: docs/svzerod.md) runs as hemospice's open-loop deck in",
            f"ngspice (at least {svzerod_cases.MIN_STEPS} steps a cycle, ten a stored point) and is compared with the stored result on",
            "its last cycle: the largest difference of each quantity over every vessel, relative to that quantity's largest",

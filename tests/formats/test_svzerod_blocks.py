@@ -1,6 +1,7 @@
 """The import's further blocks (generator/formats/svzerod_blocks.py, generator/netlist/open_blocks.py):
-BloodVesselCRL, BloodVesselRC, several inflows, a FLOW outlet, a time-varying PRESSURE outlet and Pim, the
-cardiac-cycle check. One hand-made file of three networks, run once in ngspice, against values by hand."""
+BloodVesselCRL, BloodVesselRC, BloodVesselJunction, several inflows, a FLOW outlet, a time-varying PRESSURE
+outlet and Pim, the cardiac-cycle check. One hand-made file of four networks, run once in ngspice, against
+values by hand."""
 
 import pytest
 
@@ -26,23 +27,32 @@ def pressure(name, p, t=T):
     return {"bc_name": name, "bc_type": "PRESSURE", "bc_values": {"P": list(p), "t": list(t)}}
 
 
-def three_networks():
+def networks():
     """(cgs) 1. FLOW 5 -> CRL (R 100, C 1e-4, L 1) and FLOW 10 -> RC (Rpd 200, Cp 1e-4) meet at J0 -> R 300 ->
     RESISTANCE 100 to Pd 100, and J0 -> R 50 -> a FLOW outlet drawing 3.  2. PRESSURE 1000 -> R 100 -> a FLOW
-    outlet drawing 1, 3, 1 (t 0, 0.5, 1).  3. FLOW 2 -> R 100 -> a PRESSURE outlet 500, 900, 500."""
+    outlet drawing 1, 3, 1 (t 0, 0.5, 1).  3. FLOW 2 -> R 100 -> a PRESSURE outlet 500, 900, 500.
+    4. FLOW 5 -> R 300 -> a BloodVesselJunction J1 (R 100, L 1 | R 0, S 175, L 2) -> R 300 each -> RESISTANCE 100
+    each to Pd 0."""
     bcs = [flow("IN0", [5.0] * 3), flow("IN1", [10.0] * 3), {"bc_name": "OUT", "bc_type": "RESISTANCE",
                                                             "bc_values": {"R": 100.0, "Pd": 100.0}},
            flow("DRAIN", [3.0] * 3), pressure("IN2", [1000.0] * 3), flow("DRAW", [1.0, 3.0, 1.0]),
-           flow("IN3", [2.0] * 3), pressure("HELD", [500.0, 900.0, 500.0])]
+           flow("IN3", [2.0] * 3), pressure("HELD", [500.0, 900.0, 500.0]), flow("IN4", [5.0] * 3)]
+    bcs += [{"bc_name": f"END{k}", "bc_type": "RESISTANCE", "bc_values": {"R": 100.0, "Pd": 0.0}} for k in (1, 2)]
     vessels = [vessel(0, "BloodVesselCRL", {"R_poiseuille": 100.0, "C": 1e-4, "L": 1.0}, {"inlet": "IN0"}),
                vessel(1, "BloodVesselRC", {"Rpd": 200.0, "Cp": 1e-4}, {"inlet": "IN1"}),
                vessel(2, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "OUT"}),
                vessel(3, "BloodVessel", {"R_poiseuille": 50.0}, {"outlet": "DRAIN"}),
                vessel(4, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN2", "outlet": "DRAW"}),
-               vessel(5, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN3", "outlet": "HELD"})]
+               vessel(5, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN3", "outlet": "HELD"}),
+               vessel(6, "BloodVessel", {"R_poiseuille": 300.0}, {"inlet": "IN4"}),
+               vessel(7, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "END1"}),
+               vessel(8, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "END2"})]
     return {"boundary_conditions": bcs, "vessels": vessels,
             "junctions": [{"junction_name": "J0", "junction_type": "NORMAL_JUNCTION", "inlet_vessels": [0, 1],
-                           "outlet_vessels": [2, 3]}],
+                           "outlet_vessels": [2, 3]},
+                          {"junction_name": "J1", "junction_type": "BloodVesselJunction", "inlet_vessels": [6],
+                           "outlet_vessels": [7, 8], "junction_values": {"R_poiseuille": [100.0, 0.0], "L": [1.0, 2.0],
+                                                                         "stenosis_coefficient": [0.0, 175.0]}}],
             "simulation_parameters": {"number_of_cardiac_cycles": 4, "number_of_time_pts_per_cardiac_cycle": 201}}
 
 
@@ -52,7 +62,7 @@ def run(tmp_path_factory):
     from generator.netlist import text
     from generator.run import engines
 
-    tree = svzerod.to_tree(three_networks())
+    tree = svzerod.to_tree(networks())
     circuit = open_tree.circuit(tree, 200, 4)
     check(circuit)
     folder = tmp_path_factory.mktemp("blocks")
@@ -78,6 +88,17 @@ def test_crl_rc_two_inflows_and_a_flow_outlet_reach_the_steady_pressures_by_hand
     assert at(raw, tree.root, 4.0) == pytest.approx(4900.0 + 5 * 100, rel=1e-6)  # the CRL's inlet
     assert at(raw, seg["branch1_seg0"].inlet, 4.0) == pytest.approx(4900.0 + 10 * 200, rel=1e-6)  # the RC's
     assert at(raw, seg["branch3_seg0"].outlet, 4.0) == pytest.approx(4900.0 - 3 * 50, rel=1e-6)
+
+
+@pytest.mark.simulator
+def test_a_blood_vessel_junction_splits_the_flow_through_its_own_r_s_and_l(run):
+    tree, raw = run
+    seg = {s.name: s for s in tree.segments}
+    assert (seg["J1_0"].inlet, seg["J1_1"].inlet) == (seg["branch6_seg0"].outlet,) * 2
+    # 5 splits 3 / 2: branch 1 (R 100 + 300 + 100) x 3 = 1500 = branch 2 (S 175 x 2^2 + (300 + 100) x 2)
+    assert at(raw, seg["J1_0"].inlet, 4.0) == pytest.approx(1500.0, rel=1e-6)
+    assert at(raw, seg["J1_0"].outlet, 4.0) == pytest.approx(1500.0 - 100 * 3, rel=1e-6)
+    assert at(raw, seg["J1_1"].outlet, 4.0) == pytest.approx(1500.0 - 175 * 2 ** 2, rel=1e-6)
 
 
 @pytest.mark.simulator
@@ -122,7 +143,7 @@ def test_a_time_varying_pim_is_a_pwl_source_in_place_of_the_dc_one():
 
 
 def test_periods_that_differ_and_a_time_varying_rcr_are_refused_as_svzerodsolver_does():
-    config = three_networks()
+    config = networks()
     config["boundary_conditions"][1]["bc_values"]["t"] = [0.0, 1.0, 2.0]
     config["boundary_conditions"][2] = {"bc_name": "OUT", "bc_type": "RCR", "bc_values": {
         "Rp": [100.0, 200.0], "C": 1e-4, "Rd": 100.0, "Pd": 0.0, "t": [0.0, 1.0]}}
@@ -130,7 +151,7 @@ def test_periods_that_differ_and_a_time_varying_rcr_are_refused_as_svzerodsolver
         svzerod.to_tree(config)
     text = str(exc.value)
     assert ("svZeroDSolver configuration: Inconsistent cardiac cycle period defined in parameters (svZeroDSolver "
-            "refuses it too) (value '1 s: IN0, OUT, DRAIN, IN2, DRAW, IN3, HELD; 2 s: IN1')") in text
+            "refuses it too) (value '1 s: IN0, OUT, DRAIN, IN2, DRAW, IN3, HELD, IN4; 2 s: IN1')") in text
     assert ("svZeroDSolver boundary condition OUT: a time-varying RCR is not supported (svZeroDSolver's values there "
             "are scalars) (value 'Rp')") in text
 
@@ -138,13 +159,27 @@ def test_periods_that_differ_and_a_time_varying_rcr_are_refused_as_svzerodsolver
 @pytest.mark.simulator
 def test_svzerodsolver_runs_the_same_file_to_the_same_last_cycle():
     """svZeroDSolver here on the hand-made file against the deck (the study's comparison; svZeroDSolver
-    writes no row for its BloodVesselRC): within 1e-6 of each quantity's range."""
+    writes no row for its BloodVesselRC, nor for a junction): within 1e-6 of each quantity's range."""
     pytest.importorskip("svzerod")
     require_ngspice()
     from generator.studies import svzerod_cases as sc
 
-    config = three_networks()
+    config = networks()
     tree = svzerod.to_tree(config)
     t, series = sc.deck_series(tree, 200, 4)
     worst = sc.compare_frames(tree, svzerod.run(config), series, t, 4)
     assert max(worst.values()) < 1e-6, worst
+
+
+def test_a_blood_vessel_junction_needs_one_inlet_and_a_value_an_outlet():
+    config = networks()
+    junction = config["junctions"][1]
+    junction["inlet_vessels"] = [6, 5]
+    del junction["junction_values"]["L"]
+    junction["junction_values"]["stenosis_coefficient"] = [0.0]
+    with pytest.raises(InputError) as exc:
+        svzerod.to_tree(config)
+    text = str(exc.value)
+    assert "svZeroDSolver junction J1: a BloodVesselJunction has one inlet vessel (value '2'); allowed: 1" in text
+    assert ("svZeroDSolver junction J1: junction_values missing or not one value an outlet vessel (value "
+            "'L, stenosis_coefficient'); allowed: lists of 2: R_poiseuille, L, stenosis_coefficient") in text
