@@ -182,11 +182,12 @@ def run(config: dict):
 
 # --- import: a configuration back into the open-loop tree -------------------------------------------
 SUPPORTED = {"vessels": tuple(svzerod_blocks.VESSELS), "junctions": ("NORMAL_JUNCTION", "BloodVesselJunction"),
-             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY")}
+             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY", "CORONARY_VAR_RES")}
 INFLOWS = ("FLOW", "PRESSURE")  # at a vessel's inlet: a flow (a current source) or a pressure (a voltage source)
-OUTLETS = ("RCR", "RESISTANCE", "PRESSURE", "CORONARY", "FLOW")  # RCR and RESISTANCE: constant values only
+OUTLETS = ("RCR", "RESISTANCE", "PRESSURE", "CORONARY", "FLOW", "CORONARY_VAR_RES")  # RCR and RESISTANCE: constant values only
 PARAMETERS = {"FLOW": ("Q", "t"), "PRESSURE": ("P",), "RCR": ("Rp", "C", "Rd", "Pd"), "RESISTANCE": ("R", "Pd"),
-              "CORONARY": ("Ra1", "Ra2", "Rv1", "Ca", "Cc", "Pim", "P_v")}  # what the import reads of each
+              "CORONARY": ("Ra1", "Ra2", "Rv1", "Ca", "Cc", "Pim", "P_v"),
+              "CORONARY_VAR_RES": ("Ra1", "Ra2_min", "Ra2_max", "Rv1", "Ca", "Cc", "Pim", "P_v", "T_vc", "T_vr")}  # what the import reads of each
 
 
 def _unsupported(config: dict) -> list[Problem]:
@@ -270,6 +271,10 @@ def _outlet(bc: dict, node: str) -> open_tree.Outlet | open_tree.Coronary:
     r, c, p = (units.CGS_PER_SI[k] for k in ("resistance", "compliance", "pressure"))
     if bc["bc_type"] == "RCR":
         return open_tree.Outlet(bc["bc_name"], node, v["Rp"] / r, v["C"] / c, v["Rd"] / r, v["Pd"] / p)
+    if bc["bc_type"] == "CORONARY_VAR_RES":
+        return open_tree.VarResCoronary(bc["bc_name"], node, v["Ra1"] / r, v["Ra2_min"] / r, v["Rv1"] / r, v["Ca"] / c,
+                                        v["Cc"] / c, v["Pim"] / p, v["P_v"] / p, ram_max=v["Ra2_max"] / r, t_vc=v["T_vc"],
+                                        t_vr=v["T_vr"])
     if bc["bc_type"] == "CORONARY":
         return open_tree.Coronary(bc["bc_name"], node, v["Ra1"] / r, v["Ra2"] / r, v["Rv1"] / r, v["Ca"] / c, v["Cc"] / c,
                                   v["Pim"] / p, v["P_v"] / p)
@@ -319,8 +324,11 @@ def _ends_of(config: dict, nodes: dict, bcs: dict) -> tuple[list, list, tuple[st
             if source is not None:
                 sources.append(source)
                 continue
-            pim = svzerod_blocks.pim_source(bc) if bc["bc_type"] == "CORONARY" else None
-            outlets.append(_outlet(bc, node) if pim is None else dataclasses.replace(_outlet(bc, node), pim_source=True))
+            pim = svzerod_blocks.pim_source(bc) if bc["bc_type"] in ("CORONARY", "CORONARY_VAR_RES") else None
+            outlet = _outlet(bc, node)
+            if isinstance(outlet, open_tree.VarResCoronary):
+                outlet = dataclasses.replace(outlet, cycle_s=svzerod_blocks.cycle_s(config))
+            outlets.append(outlet if pim is None else dataclasses.replace(outlet, pim_source=True))
             sources += [pim] if pim is not None else []
     return outlets, sources, first
 

@@ -69,10 +69,25 @@ def period_problems(config: dict) -> list[Problem]:
                     allowed="one period t[-1] - t[0] of every time-varying parameter and cardiac_period")]
 
 
+def cycle_s(config: dict) -> float:
+    """svZeroDSolver's cardiac cycle: the period of its time-varying parameters, else ``cardiac_period``, else 1 s."""
+    for b in config.get("boundary_conditions", []):
+        if _varying(b):
+            t = b["bc_values"]["t"]
+            return float(t[-1]) - float(t[0])
+    given = config.get("simulation_parameters", {}).get("cardiac_period", -1.0)
+    return float(given) if given >= 0 else 1.0
+
+
 def end_problems(b: dict, at_inlet: bool) -> list[Problem]:
-    """What the import cannot take of one boundary condition's time variation."""
+    """What the import cannot take of one boundary condition's time variation (a CORONARY_VAR_RES's
+    T_vc, T_vr must be positive)."""
     where = f"svZeroDSolver boundary condition {b.get('bc_name')}"
     varying = _varying(b)
+    if b.get("bc_type") == "CORONARY_VAR_RES" and not all(isinstance(b["bc_values"].get(k), (int, float))
+                                                          and b["bc_values"][k] > 0 for k in ("T_vc", "T_vr")):
+        return [Problem(where, "T_vc and T_vr must be positive times", value=", ".join(
+            str(b["bc_values"].get(k)) for k in ("T_vc", "T_vr")), allowed="> 0 s")]
     if varying and "t" not in b.get("bc_values", {}):
         return [Problem(where, "parameters missing", value="t", allowed="t with the time-varying " + ", ".join(varying))]
     if not at_inlet and b.get("bc_type") in ("RCR", "RESISTANCE") and _differs(b):

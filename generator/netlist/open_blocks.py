@@ -17,6 +17,15 @@ Vessel layouts (a ``Segment`` with ``layout`` set; SI values, consistent convent
   through a 0 V meter, and a B current source that puts the C's current back into the inner node (so
   no volume is stored), then a 0 V meter out (its Q_out).
 
+A coronary outlet with a time-varying microvascular resistance (svZeroDSolver's ``CORONARY_VAR_RES``):
+its Ram a B current source (``varying_resistance``) I = (v(a) - v(im)) / Ram(t) of the exact activation e(t)::
+
+    Ram(t) = [(sqrt(Ram_max) - sqrt(Ram_min)) e(t) + sqrt(Ram_min)]^2,
+    e = (1 - cos(pi t_c / T_vc)) / 2 for t_c <= T_vc, (1 + cos(pi (t_c - T_vc) / T_vr)) / 2 up to T_vc + T_vr, then 0,
+
+t_c = time - T floor(time / T) the time in the cycle T; in the deck e = (1 - cos(pi x)) / 2 (1 + cos(pi y)) / 2,
+x = min(t_c, T_vc) / T_vc, y = min(max(t_c - T_vc, 0), T_vr) / T_vr (the same three phases, one expression).
+
 Sources (``Source``): a flow injected at a node (a further FLOW inflow), a flow drawn from a node (a FLOW
 at an outlet: svZeroDSolver's Q is the flow leaving the vessel) or a pressure held at a node (a PRESSURE
 outlet, a coronary's Pim), each a PWL over one cycle repeated ``beats`` times.
@@ -24,6 +33,7 @@ outlet, a coronary's Pim), each a PWL over one cycle repeated ``beats`` times.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from generator.io.files import number
@@ -85,9 +95,12 @@ def rc_elements(s, conv: units.Convention) -> list[Element]:
 
 
 def varying_resistance(name: str, ends: tuple[str, str], conv: units.Convention, r_min: float, r_max: float,
-                       activation: str) -> Element:
-    """A B current source between ``ends`` of resistance [(sqrt(r_max) - sqrt(r_min)) e + sqrt(r_min)]^2,
-    e the voltage of node ``activation`` (0..1)."""
+                       t_vc: float, t_vr: float, cycle_s: float) -> Element:
+    """A B current source between ``ends`` of resistance Ram(t) (the module's docstring), SI in."""
     a, b = conv.ohm(r_max) ** 0.5, conv.ohm(r_min) ** 0.5
-    ram = f"({number(a - b)}*v({activation})+{number(b)})"
+    tc = f"(time-{number(cycle_s)}*floor(time/{number(cycle_s)}))"
+    x = f"(min({tc},{number(t_vc)})/{number(t_vc)})"
+    y = f"(min(max({tc}-{number(t_vc)},0),{number(t_vr)})/{number(t_vr)})"
+    e = f"(0.25*(1-cos({number(math.pi)}*{x}))*(1+cos({number(math.pi)}*{y})))"
+    ram = f"({number(a - b)}*{e}+{number(b)})"
     return Element(name, ends, expr=f"I=(v({ends[0]})-v({ends[1]}))/({ram}*{ram})")

@@ -106,6 +106,18 @@ class Coronary:
 
 
 @dataclass(frozen=True)
+class VarResCoronary(Coronary):
+    """svZeroDSolver's coronary outlet with a time-varying microvascular resistance (Yong et al.):
+    Ram(t) = [(sqrt(ram_max) - sqrt(ram)) e(t) + sqrt(ram)]^2, e(t) rising over ``t_vc``, falling over
+    ``t_vr``, then 0 until the cycle ``cycle_s`` ends (``open_blocks.varying_resistance``); ``ram`` is Ram's minimum."""
+
+    ram_max: float = 0.0
+    t_vc: float = 0.0
+    t_vr: float = 0.0
+    cycle_s: float = 1.0
+
+
+@dataclass(frozen=True)
 class OpenTree:
     """The open-loop tree: segments (parents before children), outlets, and the inflow at ``root``
     over one beat (``inflow_time_s`` from 0 to the period, the last flow equal to the first); an imported
@@ -279,7 +291,9 @@ def coronary_elements(o: Coronary, conv: units.Convention) -> list[Element]:
     def r(name: str, ends: tuple[str, str], value: float) -> Element:  # a zero R: a 0 V source
         return Element(f"R_{name}", ends, conv.ohm(value)) if value > 0 else _short(f"V_{name}", *ends)
 
-    out = [r(f"{o.name}_a", (o.node, a), o.ra), r(f"{o.name}_am", (a, im), o.ram), r(f"{o.name}_v", (im, pv), o.rv),
+    am = (open_blocks.varying_resistance(f"B_{o.name}_am", (a, im), conv, o.ram, o.ram_max, o.t_vc, o.t_vr, o.cycle_s)
+          if isinstance(o, VarResCoronary) else r(f"{o.name}_am", (a, im), o.ram))
+    out = [r(f"{o.name}_a", (o.node, a), o.ra), am, r(f"{o.name}_v", (im, pv), o.rv),
            Element(f"V_{o.name}_pv", (pv, GROUND), value=conv.volt(o.pv))]
     out += [Element(f"C_{o.name}_a", (a, GROUND), conv.farad(o.ca))] if o.ca > 0 else []
     if o.cim > 0:

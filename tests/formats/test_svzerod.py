@@ -182,12 +182,12 @@ def test_export_then_import_gives_the_same_elements(make):
 def test_import_names_each_block_it_does_not_support():
     config = svzerod.to_config(synthetic_tree(Model.default()))
     config["vessels"][3]["zero_d_element_type"] = "BloodVesselX"
-    config["boundary_conditions"].append({"bc_name": "OUT2", "bc_type": "CORONARY_VAR_RES", "bc_values": {}})
+    config["boundary_conditions"].append({"bc_name": "OUT2", "bc_type": "UNKNOWN_BC", "bc_values": {}})
     config["valves"] = []
     with pytest.raises(InputError) as exc:
         svzerod.to_tree(config)
     text = str(exc.value)
-    assert "block type not supported by the import" in text and "BloodVesselX" in text and "CORONARY_VAR_RES" in text
+    assert "block type not supported by the import" in text and "BloodVesselX" in text and "UNKNOWN_BC" in text
     assert "section not supported by the import" in text and "valves" in text
 
 

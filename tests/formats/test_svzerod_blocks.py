@@ -1,6 +1,6 @@
 """The import's further blocks (generator/formats/svzerod_blocks.py, generator/netlist/open_blocks.py):
-BloodVesselCRL, BloodVesselRC, BloodVesselJunction, several inflows, a FLOW outlet, a time-varying PRESSURE
-outlet and Pim, the cardiac-cycle check. One hand-made file of four networks, run once in ngspice, against
+BloodVesselCRL, BloodVesselRC, BloodVesselJunction, CORONARY_VAR_RES, several inflows, a FLOW outlet, a time-varying PRESSURE
+outlet and Pim, the cardiac-cycle check. One hand-made file of five networks, run once in ngspice, against
 values by hand."""
 
 import pytest
@@ -32,12 +32,16 @@ def networks():
     RESISTANCE 100 to Pd 100, and J0 -> R 50 -> a FLOW outlet drawing 3.  2. PRESSURE 1000 -> R 100 -> a FLOW
     outlet drawing 1, 3, 1 (t 0, 0.5, 1).  3. FLOW 2 -> R 100 -> a PRESSURE outlet 500, 900, 500.
     4. FLOW 5 -> R 300 -> a BloodVesselJunction J1 (R 100, L 1 | R 0, S 175, L 2) -> R 300 each -> RESISTANCE 100
-    each to Pd 0."""
+    each to Pd 0.  5. FLOW 2 -> R 100 -> a CORONARY_VAR_RES of nearly no Ca, Cc (1e-9: R C 1e-7 s; Ra1 100, Ram 100..400,
+    Rv1 100 to 0; T_vc 0.2, T_vr 0.4)."""
     bcs = [flow("IN0", [5.0] * 3), flow("IN1", [10.0] * 3), {"bc_name": "OUT", "bc_type": "RESISTANCE",
                                                             "bc_values": {"R": 100.0, "Pd": 100.0}},
            flow("DRAIN", [3.0] * 3), pressure("IN2", [1000.0] * 3), flow("DRAW", [1.0, 3.0, 1.0]),
            flow("IN3", [2.0] * 3), pressure("HELD", [500.0, 900.0, 500.0]), flow("IN4", [5.0] * 3)]
     bcs += [{"bc_name": f"END{k}", "bc_type": "RESISTANCE", "bc_values": {"R": 100.0, "Pd": 0.0}} for k in (1, 2)]
+    bcs += [flow("IN5", [2.0] * 3), {"bc_name": "VR", "bc_type": "CORONARY_VAR_RES", "bc_values": {
+        "Ra1": 100.0, "Ra2_min": 100.0, "Ra2_max": 400.0, "Rv1": 100.0, "Ca": 1e-9, "Cc": 1e-9, "Pim": [0.0, 0.0],
+        "t": [0.0, 1.0], "P_v": 0.0, "T_vc": 0.2, "T_vr": 0.4}}]
     vessels = [vessel(0, "BloodVesselCRL", {"R_poiseuille": 100.0, "C": 1e-4, "L": 1.0}, {"inlet": "IN0"}),
                vessel(1, "BloodVesselRC", {"Rpd": 200.0, "Cp": 1e-4}, {"inlet": "IN1"}),
                vessel(2, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "OUT"}),
@@ -46,7 +50,8 @@ def networks():
                vessel(5, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN3", "outlet": "HELD"}),
                vessel(6, "BloodVessel", {"R_poiseuille": 300.0}, {"inlet": "IN4"}),
                vessel(7, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "END1"}),
-               vessel(8, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "END2"})]
+               vessel(8, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "END2"}),
+               vessel(9, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN5", "outlet": "VR"})]
     return {"boundary_conditions": bcs, "vessels": vessels,
             "junctions": [{"junction_name": "J0", "junction_type": "NORMAL_JUNCTION", "inlet_vessels": [0, 1],
                            "outlet_vessels": [2, 3]},
@@ -130,6 +135,27 @@ def test_a_time_varying_flow_and_pressure_outlet_follow_their_points(run):
         assert at(raw, seg["branch5_seg0"].inlet, t) == pytest.approx(p + 200.0, rel=1e-6)
 
 
+@pytest.mark.simulator
+def test_a_coronary_var_res_follows_its_microvascular_resistance_by_hand(run):
+    import math
+
+    import numpy as np
+
+    tree, raw = run
+    seg = {s.name: s for s in tree.segments}
+    # C nearly 0: P_in = 2 (100 + 100 + Ram(t) + 100), Ram = [(20 - 10) e + 10]^2, e = (1 - cos(pi t / 0.2)) / 2
+    # rising to 1 at T_vc = 0.2, (1 + cos(pi (t - 0.2) / 0.4)) / 2 falling to 0 at 0.6, then 0 (t in the cycle)
+    def e(tc):
+        return (1 - math.cos(math.pi * tc / 0.2)) / 2 if tc <= 0.2 else (
+            (1 + math.cos(math.pi * (tc - 0.2) / 0.4)) / 2 if tc <= 0.6 else 0.0)
+
+    for t in (3.1, 3.2, 3.4, 3.8, 2.05):
+        k = int(np.argmin(np.abs(raw["time"] - t)))  # the deck's own time point nearest t
+        tk = float(raw["time"][k])
+        ram = (10 * e(tk - math.floor(tk)) + 10) ** 2
+        assert at(raw, seg["branch9_seg0"].inlet, tk) == pytest.approx(2 * (300.0 + ram), rel=1e-5), tk  # reltol 1e-6
+
+
 def test_a_time_varying_pim_is_a_pwl_source_in_place_of_the_dc_one():
     config = {"boundary_conditions": [flow("IN", [5.0] * 3), {"bc_name": "COR", "bc_type": "CORONARY", "bc_values": {
         "Ra1": 100.0, "Ra2": 100.0, "Rv1": 100.0, "Ca": 1e-4, "Cc": 1e-4, "Pim": [0.0, 1333.22387415, 0.0], "t": T,
@@ -151,7 +177,7 @@ def test_periods_that_differ_and_a_time_varying_rcr_are_refused_as_svzerodsolver
         svzerod.to_tree(config)
     text = str(exc.value)
     assert ("svZeroDSolver configuration: Inconsistent cardiac cycle period defined in parameters (svZeroDSolver "
-            "refuses it too) (value '1 s: IN0, OUT, DRAIN, IN2, DRAW, IN3, HELD, IN4; 2 s: IN1')") in text
+            "refuses it too) (value '1 s: IN0, OUT, DRAIN, IN2, DRAW, IN3, HELD, IN4, IN5, VR; 2 s: IN1')") in text
     assert ("svZeroDSolver boundary condition OUT: a time-varying RCR is not supported (svZeroDSolver's values there "
             "are scalars) (value 'Rp')") in text
 
@@ -159,20 +185,24 @@ def test_periods_that_differ_and_a_time_varying_rcr_are_refused_as_svzerodsolver
 @pytest.mark.simulator
 def test_svzerodsolver_runs_the_same_file_to_the_same_last_cycle():
     """svZeroDSolver here on the hand-made file against the deck (the study's comparison; svZeroDSolver
-    writes no row for its BloodVesselRC, nor for a junction): within 1e-6 of each quantity's range."""
+    writes no row for its BloodVesselRC, nor for a junction), both at 2000 steps a cycle: within 1e-5 of each
+    quantity's range (measured 1.2e-6; at svZeroDSolver's 200 steps its own step error in the CORONARY_VAR_RES,
+    0.27 of 1400 dyn/cm^2 at Ram's peak, makes it 5.6e-5)."""
     pytest.importorskip("svzerod")
     require_ngspice()
     from generator.studies import svzerod_cases as sc
 
     config = networks()
+    config["simulation_parameters"]["number_of_time_pts_per_cardiac_cycle"] = 2001
     tree = svzerod.to_tree(config)
-    t, series = sc.deck_series(tree, 200, 4)
+    t, series = sc.deck_series(tree, 2000, 4)
     worst = sc.compare_frames(tree, svzerod.run(config), series, t, 4)
-    assert max(worst.values()) < 1e-6, worst
+    assert max(worst.values()) < 1e-5, worst
 
 
-def test_a_blood_vessel_junction_needs_one_inlet_and_a_value_an_outlet():
+def test_a_blood_vessel_junction_needs_one_inlet_and_a_value_an_outlet_and_var_res_its_times():
     config = networks()
+    config["boundary_conditions"][-1]["bc_values"]["T_vc"] = 0.0
     junction = config["junctions"][1]
     junction["inlet_vessels"] = [6, 5]
     del junction["junction_values"]["L"]
@@ -183,3 +213,4 @@ def test_a_blood_vessel_junction_needs_one_inlet_and_a_value_an_outlet():
     assert "svZeroDSolver junction J1: a BloodVesselJunction has one inlet vessel (value '2'); allowed: 1" in text
     assert ("svZeroDSolver junction J1: junction_values missing or not one value an outlet vessel (value "
             "'L, stenosis_coefficient'); allowed: lists of 2: R_poiseuille, L, stenosis_coefficient") in text
+    assert "svZeroDSolver boundary condition VR: T_vc and T_vr must be positive times (value '0.0, 0.4'); allowed: > 0 s" in text

@@ -24,7 +24,7 @@ def test_every_case_of_the_suite_has_a_verdict(rows):
     assert set(rows) == {p.stem for p in (CASES / "cases").glob("*.json")}
     assert len(rows) >= 40
     assert all(r["verdict"] for r in rows.values())
-    assert "CORONARY_VAR_RES" in rows["pulsatileFlow_R_coronary_varres"]["verdict"]  # unsupported blocks are named
+    assert "calibration_parameters" in rows["steadyFlow_calibration"]["verdict"]  # unsupported sections are named
     assert rows["pulsatileFlow_R_RCR_mismatchPeriod"]["verdict"] == (  # svZeroDSolver's own refusal
         "not run: Inconsistent cardiac cycle period defined in parameters (svZeroDSolver refuses it too) "
         "(1 s: INFLOW; 1.2 s: simulation_parameters.cardiac_period)")
@@ -35,8 +35,9 @@ def test_at_least_eight_cases_run_and_the_steady_and_rcr_ones_pass(rows):
     assert len(ran) >= 8
     expected = [c for c in rows if c.startswith("steadyFlow_") and "ngspice" in rows[c]] + [
         "pulsatileFlow_R_RCR", "pulsatileFlow_R_RCR_variable", "pulsatileFlow_R_coronary",
-        "pulsatileFlow_R_coronary_cycle_error"]  # steadyFlow_confluenceR_R: two FLOW inflows
-    assert len(expected) >= 10 and {"steadyFlow_R_coronary", "steadyFlow_confluenceR_R"} <= set(expected)
+        "pulsatileFlow_R_coronary_cycle_error", "pulsatileFlow_R_coronary_varres"]  # steadyFlow_confluenceR_R: two inflows
+    assert len(expected) >= 10 and {"steadyFlow_R_coronary", "steadyFlow_confluenceR_R",
+                                     "steadyFlow_blood_vessel_junction"} <= set(expected)
     failed = {c: (rows[c]["verdict"], rows[c]["ngspice"]) for c in expected if rows[c]["verdict"] != "pass"}
     assert not failed, failed
     # svZeroDSolver run here reproduces its own stored results
