@@ -200,10 +200,10 @@ def _unsupported(config: dict) -> list[Problem]:
                 problems.append(Problem(f"svZeroDSolver {key}", f"block type not supported by the import", value=str(kind),
                                         allowed=", ".join(SUPPORTED[key])))
     for key in sorted(set(config) - {"vessels", "junctions", "boundary_conditions", "simulation_parameters",
-                                      "description", "hemospice"}):
+                                      "description", "hemospice", "initial_condition"}):
         problems.append(Problem("svZeroDSolver configuration", "section not supported by the import", value=key,
-                                allowed="vessels, junctions, boundary_conditions, simulation_parameters"))
-    return problems + _ends(config) + svzerod_blocks.junction_problems(config)
+                                allowed="vessels, junctions, boundary_conditions, simulation_parameters, initial_condition"))
+    return problems + _ends(config) + svzerod_blocks.junction_problems(config) + svzerod_blocks.initial_problems(config)
 
 
 def _ends(config: dict) -> list[Problem]:
@@ -352,7 +352,8 @@ def _read_tree(config: dict, root: str) -> open_tree.OpenTree:
     q = () if pressure else tuple(x / units.CGS_PER_SI["flow"] for x in values["Q"])
     p = tuple(x / units.CGS_PER_SI["pressure"] for x in values["P"]) if pressure else ()
     return open_tree.OpenTree(source, root, tuple(segments), tuple(outlets), tuple(float(t) for t in values["t"]), q,
-                              tuple(meta.get("approximations", ())), p, tuple(sources))
+                              tuple(meta.get("approximations", ())), p, tuple(sources),
+                              svzerod_blocks.initial_state(config, segments, outlets))
 
 
 # --- the import's file and what it says of it (``hemospice import --format svzerod``) ----------------
@@ -360,8 +361,9 @@ MAX_CONFIG_BYTES = 50_000_000  # a configuration of thousands of vessels is a fe
 IMPORT_APPROXIMATIONS = (
     "BloodVessel: R, the stenosis loss, C and L in svZeroDSolver's order (C between R and L): the same equations",
     "a zero vessel (R = C = L = 0) joins its two ends; a zero R or L of a vessel is a 0 V source, a zero C left out",
-    "the deck starts from rest (every C and L at 0); svZeroDSolver may start from its steady solution "
-    "(steady_initial): the same periodic state, a different first cycle",
+    "the deck starts from rest (every C and L at 0), or from the file's initial_condition (its C voltages and L "
+    "currents); svZeroDSolver may start from its steady solution (steady_initial): the same periodic state, a "
+    "different first cycle",
     "a time-varying boundary condition is linear between its points, as svZeroDSolver interpolates it; the deck "
     "differentiates the pieces exactly (a C at a held pressure carries C times each piece's slope), svZeroDSolver "
     "over its own time steps",
@@ -408,4 +410,6 @@ def describe(config: dict, tree: open_tree.OpenTree) -> list[str]:
     if tree.sources:  # further inflows, FLOW and time-varying PRESSURE outlets, a varying Pim
         lines.append(f"further sources: {len(tree.sources)} (" + ", ".join(f"{x.element} {x.drive} at {x.node}"
                                                                              for x in tree.sources) + ")")
+    if tree.initial:
+        lines.append(f"initial state: {len(tree.initial)} capacitors and inductors from initial_condition")
     return lines + ["approximations:"] + [f"  {a}" for a in IMPORT_APPROXIMATIONS + tuple(tree.approximations)]

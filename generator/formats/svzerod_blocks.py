@@ -175,3 +175,79 @@ def junction_segments(config: dict, nodes: dict) -> list[open_tree.Segment]:
                                          values["R_poiseuille"][k] / CGS["resistance"], 0.0, values["L"][k] / CGS["inertance"],
                                          values["stenosis_coefficient"][k] / CGS["stenosis_coefficient"]))
     return out
+
+
+# --- initial_condition: svZeroDSolver's starting state as the deck's capacitor voltages and inductor currents
+def _connections(config: dict) -> dict[str, tuple[str, str]]:
+    """vessel name -> (the block upstream, the block downstream): svZeroDSolver names a connection
+    '<upstream>:<downstream>' and its variables 'pressure:<connection>', 'flow:<connection>'."""
+    by_id = {v.get("vessel_id"): v.get("vessel_name") for v in config.get("vessels", [])}
+    ends = {v.get("vessel_name"): [v.get("boundary_conditions", {}).get("inlet"), v.get("boundary_conditions", {}).get("outlet")]
+            for v in config.get("vessels", [])}
+    for j in config.get("junctions", []):
+        for side, index in (("inlet", 1), ("outlet", 0)):
+            for vid in _vessel_ids(config, j, side):
+                ends.setdefault(by_id.get(vid, vid), [None, None])[index] = j.get("junction_name")
+    return {name: (up, down) for name, (up, down) in ends.items()}
+
+
+def _state(ic: dict, name: str, defaults: dict) -> float:
+    """A variable's initial value: its own, else pressure_all / flow_all where svZeroDSolver applies them, else 0."""
+    if name in ic:
+        return float(ic[name])
+    kind = "pressure_all" if name.startswith(("pressure:", "P_c:")) else "flow_all" if name.startswith("flow:") else ""
+    return float(defaults.get(kind, 0.0))
+
+
+def _known(config: dict) -> set[str]:
+    """The initial_condition names the import maps: pressure_all, flow_all, every vessel's and BloodVesselJunction
+    outlet's connection pressure and flow (those the deck computes from its states are taken as implied),
+    an RCR's pressure_c."""
+    known = {"pressure_all", "flow_all"}
+    for name, (up, down) in _connections(config).items():
+        known |= {f"{kind}:{a}:{b}" for kind in ("pressure", "flow") for a, b in ((up, name), (name, down))}
+    return known | {f"pressure_c:{b.get('bc_name')}" for b in config.get("boundary_conditions", []) if b.get("bc_type") == "RCR"}
+
+
+def initial_problems(config: dict) -> list[Problem]:
+    """What of ``initial_condition`` the import cannot map: a coronary's state, any other variable (a chamber's)."""
+    ic = config.get("initial_condition", {})
+    if not isinstance(ic, dict) or not ic:
+        return []
+    coronaries = [str(b.get("bc_name")) for b in config.get("boundary_conditions", [])
+                  if str(b.get("bc_type")).startswith("CORONARY")]
+    problems = [Problem("svZeroDSolver initial_condition", "an initial state with a CORONARY outlet is not mapped (its "
+                        "volume_im and Ca)", value=", ".join(coronaries), allowed="RCR, RESISTANCE, PRESSURE, FLOW outlets")
+                ] if coronaries else []
+    left = sorted(set(ic) - _known(config))
+    return problems + ([Problem("svZeroDSolver initial_condition", "variables the import does not map onto the deck",
+                                value=", ".join(left), allowed="pressure_all, flow_all, pressure:/flow:<block>:<block> "
+                                "of the vessels, pressure_c:<RCR>")] if left else [])
+
+
+def initial_state(config: dict, segments, outlets) -> tuple[tuple[str, float], ...]:
+    """The deck's initial (element name, SI value) pairs of ``initial_condition`` (svZeroDSolver's start when
+    ``steady_initial`` is false): a BloodVessel's C at P_in - (R + S |Q_in|) Q_in and its L at Q_out, a CRL's
+    or RC's C at P_in, a CRL's L at Q_out, a BloodVesselJunction's L at its outlet's flow, an RCR's C at its
+    pressure_c; a variable not given is pressure_all or flow_all where svZeroDSolver applies them, else 0."""
+    ic = config.get("initial_condition", {})
+    if not ic:
+        return ()
+    defaults = {k: ic[k] for k in ("pressure_all", "flow_all") if k in ic}
+    value = lambda name, kind: _state(ic, name, defaults) / CGS[kind]  # noqa: E731
+    links, out = _connections(config), []
+    by_id = {v.get("vessel_id"): v.get("vessel_name") for v in config.get("vessels", [])}
+    junction_outlets = {f"{j['junction_name']}_{k}": by_id.get(vid) for j in config.get("junctions", [])
+                        if j.get("junction_type") == "BloodVesselJunction" for k, vid in enumerate(_vessel_ids(config, j, "outlet"))}
+    for s in segments:
+        if s.name in links:
+            up, down = links[s.name]
+            p_in, q_in = value(f"pressure:{up}:{s.name}", "pressure"), value(f"flow:{up}:{s.name}", "flow")
+            p_c = p_in - (s.r + s.s * abs(q_in)) * q_in if not s.layout else p_in
+            out += [(f"C_{s.name}", p_c)] if s.c > 0 else []
+            out += [(f"L_{s.name}", value(f"flow:{s.name}:{down}", "flow"))] if s.l > 0 and s.layout != "RC" else []
+        elif s.name in junction_outlets and s.l > 0:  # a BloodVesselJunction's outlet k: the flow into its vessel
+            out.append((f"L_{s.name}", value(f"flow:{s.vessel}:{junction_outlets[s.name]}", "flow")))
+    out += [(f"C_{o.name}", value(f"pressure_c:{o.name}", "pressure")) for o in outlets
+            if isinstance(o, open_tree.Outlet) and o.c > 0]
+    return tuple(out)

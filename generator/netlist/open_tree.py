@@ -29,7 +29,7 @@ inductances are taken as its deck simulates them (Table 1's label: 1e-9 of formu
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -132,6 +132,7 @@ class OpenTree:
     approximations: tuple[str, ...]
     inflow_pressure_pa: tuple[float, ...] = ()
     sources: tuple[open_blocks.Source, ...] = ()  # further time-varying sources (an imported file's), same period
+    initial: tuple[tuple[str, float], ...] = ()  # (a C's or L's name, its starting pressure or flow, SI); else rest
 
     @property
     def period_s(self) -> float:
@@ -242,6 +243,10 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
     for src in tree.sources:
         sections.append(Section(f"source {src.element}: the {src.drive} of one cycle at {src.node}, repeated", [],
                                 [open_blocks.source_element(src, conv, period, beats)]))
+    if tree.initial:  # an imported file's starting state: the C's voltage, the L's current
+        start = {name: conv.volt(v) if name.startswith("C") else v * conv.amp_per_si for name, v in tree.initial}
+        for section in sections:
+            section.elements = [replace(e, ic=start[e.name]) if e.name in start else e for e in section.elements]
     step = period / steps_per_beat
     return Circuit("* hemospice open-loop arterial tree (the svZeroDSolver export's network)",
                    [f"model: {tree.model_name}; {len(tree.segments)} segments, {len(tree.outlets)} outlets"], [],

@@ -3,6 +3,7 @@ BloodVesselCRL, BloodVesselRC, BloodVesselJunction, CORONARY_VAR_RES, several in
 outlet and Pim, the cardiac-cycle check. One hand-made file of five networks, run once in ngspice, against
 values by hand."""
 
+import numpy as np
 import pytest
 
 from generator.errors import InputError
@@ -214,3 +215,64 @@ def test_a_blood_vessel_junction_needs_one_inlet_and_a_value_an_outlet_and_var_r
     assert ("svZeroDSolver junction J1: junction_values missing or not one value an outlet vessel (value "
             "'L, stenosis_coefficient'); allowed: lists of 2: R_poiseuille, L, stenosis_coefficient") in text
     assert "svZeroDSolver boundary condition VR: T_vc and T_vr must be positive times (value '0.0, 0.4'); allowed: > 0 s" in text
+
+
+def started(pressure_all=1000.0):
+    """(cgs) From a given state, no inflow: 1. FLOW 0 -> BloodVessel (R 100, C 1e-4) -> RESISTANCE 900 to 0, every
+    pressure at ``pressure_all``, its outflow pressure_all / 900; 2. PRESSURE 0 -> BloodVessel (R 100, L 1) -> RCR (Rp 100, C 1e-4, Rd 900, Pd 0), its
+    C at pressure_c 500 and its vessel's flow 2 (its pressures consistent: 0 at the inlet, 500 + 100 x 2 at the outlet)."""
+    bcs = [flow("IN1", [0.0] * 3), {"bc_name": "OUT1", "bc_type": "RESISTANCE", "bc_values": {"R": 900.0, "Pd": 0.0}},
+           pressure("IN2", [0.0] * 3), {"bc_name": "OUT2", "bc_type": "RCR", "bc_values": {"Rp": 100.0, "C": 1e-4, "Rd": 900.0,
+                                                                                      "Pd": 0.0}}]
+    vessels = [vessel(1, "BloodVessel", {"R_poiseuille": 100.0, "C": 1e-4}, {"inlet": "IN1", "outlet": "OUT1"}),
+               vessel(2, "BloodVessel", {"R_poiseuille": 100.0, "L": 1.0}, {"inlet": "IN2", "outlet": "OUT2"})]
+    return {"boundary_conditions": bcs, "vessels": vessels,
+            "initial_condition": {"pressure_all": pressure_all, "pressure_c:OUT2": 500.0, "flow:branch2_seg0:OUT2": 2.0,
+                                  "flow:IN2:branch2_seg0": 2.0, "pressure:IN2:branch2_seg0": 0.0,
+                                  "pressure:branch2_seg0:OUT2": 700.0,
+                                  "flow:branch1_seg0:OUT1": pressure_all / 900.0},
+            "simulation_parameters": {"number_of_cardiac_cycles": 1, "number_of_time_pts_per_cardiac_cycle": 2001,
+                                      "steady_initial": False}}
+
+
+@pytest.mark.simulator
+def test_an_initial_condition_starts_the_deck_where_svzerodsolver_starts():
+    require_ngspice()
+    import math
+
+    from generator.studies import svzerod_cases as sc
+
+    config = started()
+    tree = svzerod.to_tree(config)
+    assert dict(tree.initial) == pytest.approx({"C_branch1_seg0": 100.0, "L_branch2_seg0": 2e-6, "C_OUT2": 50.0})  # SI
+    t, series = sc.deck_series(tree, 2000, 1)
+    # 1: the vessel's C (1000) empties through R 900 alone (no inflow): P_in = 1000 exp(-t / 0.09), in cgs
+    p_in = series["branch1_seg0"]["pressure_in"]
+    for when in (0.0, 0.09, 0.2):
+        assert float(np.interp(when, t, p_in)) == pytest.approx(1000.0 * math.exp(-when / 0.09), rel=1e-4)
+    # 2: the L's 2 cm^3/s at the start, falling at (0 - 500 - (100 + 100) 2) / L = -900 cm^3/s^2 (the deck's first
+    # output point is its first step)
+    assert series["branch2_seg0"]["flow_out"][0] == pytest.approx(2.0 - 900.0 * t[0], rel=1e-5)  # to first order in t
+    # svZeroDSolver from the same state: its integrator starts with every derivative 0 (the file gives no
+    # initial_condition_d; measured: 4 % of the flow at its first step), an error that decays; from 0.05 s on
+    # within 1e-3 of each quantity's largest magnitude (measured 5.7e-4)
+    pytest.importorskip("svzerod")
+    result = svzerod.run(config)
+    for name, rows in result[result["time"] >= 0.05].groupby("name"):
+        for q in sc.QUANTITIES:
+            scale = max(float(result[q].abs().max()), 1e-30)
+            diff = np.abs(np.interp(rows["time"], t, series[name][q]) - rows[q].to_numpy()) / scale
+            assert float(diff.max()) < 1e-3, (name, q)
+
+
+def test_an_initial_condition_it_cannot_map_is_refused_by_name():
+    config = started()
+    config["initial_condition"]["Vc:ventricle"] = 96.07
+    config["boundary_conditions"][1] = {"bc_name": "OUT1", "bc_type": "CORONARY", "bc_values": {
+        "Ra1": 100.0, "Ra2": 100.0, "Rv1": 100.0, "Ca": 1e-4, "Cc": 1e-4, "Pim": [0.0, 0.0], "t": [0.0, 1.0], "P_v": 0.0}}
+    with pytest.raises(InputError) as exc:
+        svzerod.to_tree(config)
+    text = str(exc.value)
+    assert ("svZeroDSolver initial_condition: an initial state with a CORONARY outlet is not mapped (its volume_im and "
+            "Ca) (value 'OUT1')") in text
+    assert "svZeroDSolver initial_condition: variables the import does not map onto the deck (value 'Vc:ventricle')" in text
