@@ -276,3 +276,15 @@ def test_an_initial_condition_it_cannot_map_is_refused_by_name():
     assert ("svZeroDSolver initial_condition: an initial state with a CORONARY outlet is not mapped (its volume_im and "
             "Ca) (value 'OUT1')") in text
     assert "svZeroDSolver initial_condition: variables the import does not map onto the deck (value 'Vc:ventricle')" in text
+
+
+def test_an_inlet_that_is_no_flow_or_pressure_and_a_varying_parameter_without_t_are_refused():
+    config = networks()
+    config["boundary_conditions"][0] = {"bc_name": "IN0", "bc_type": "RESISTANCE", "bc_values": {"R": 1.0, "Pd": 0.0}}
+    del config["boundary_conditions"][5]["bc_values"]["t"]  # DRAW: Q over t, its t gone
+    with pytest.raises(InputError) as exc:
+        svzerod.to_tree(config)
+    text = str(exc.value)
+    assert ("svZeroDSolver boundary_conditions: the import needs inflows FLOW or PRESSURE at vessels' inlets (at least "
+            "one) (value 'RESISTANCE, FLOW, PRESSURE, FLOW, FLOW, FLOW'); allowed: FLOW, PRESSURE") in text
+    assert "svZeroDSolver boundary condition DRAW: parameters missing (value 't'); allowed: Q, t" in text
