@@ -1,6 +1,6 @@
 """The import's further blocks (generator/formats/svzerod_blocks.py, generator/netlist/open_blocks.py):
 BloodVesselCRL, BloodVesselRC, BloodVesselJunction, CORONARY_VAR_RES, several inflows, a FLOW outlet, a time-varying PRESSURE
-outlet and Pim, the cardiac-cycle check. One hand-made file of five networks, run once in ngspice, against
+outlet and Pim, the cardiac-cycle check. One hand-made file of six networks, run once in ngspice, against
 values by hand."""
 
 import numpy as np
@@ -34,7 +34,7 @@ def networks():
     outlet drawing 1, 3, 1 (t 0, 0.5, 1).  3. FLOW 2 -> R 100 -> a PRESSURE outlet 500, 900, 500.
     4. FLOW 5 -> R 300 -> a BloodVesselJunction J1 (R 100, L 1 | R 0, S 175, L 2) -> R 300 each -> RESISTANCE 100
     each to Pd 0.  5. FLOW 2 -> R 100 -> a CORONARY_VAR_RES of nearly no Ca, Cc (1e-9: R C 1e-7 s; Ra1 100, Ram 100..400,
-    Rv1 100 to 0; T_vc 0.2, T_vr 0.4)."""
+    Rv1 100 to 0; T_vc 0.2, T_vr 0.4).  6. FLOW 2 -> R 100 -> a CORONARY whose Pim goes 0, 1000, 0 over the cycle."""
     bcs = [flow("IN0", [5.0] * 3), flow("IN1", [10.0] * 3), {"bc_name": "OUT", "bc_type": "RESISTANCE",
                                                             "bc_values": {"R": 100.0, "Pd": 100.0}},
            flow("DRAIN", [3.0] * 3), pressure("IN2", [1000.0] * 3), flow("DRAW", [1.0, 3.0, 1.0]),
@@ -43,6 +43,8 @@ def networks():
     bcs += [flow("IN5", [2.0] * 3), {"bc_name": "VR", "bc_type": "CORONARY_VAR_RES", "bc_values": {
         "Ra1": 100.0, "Ra2_min": 100.0, "Ra2_max": 400.0, "Rv1": 100.0, "Ca": 1e-9, "Cc": 1e-9, "Pim": [0.0, 0.0],
         "t": [0.0, 1.0], "P_v": 0.0, "T_vc": 0.2, "T_vr": 0.4}}]
+    bcs += [flow("IN6", [2.0] * 3), {"bc_name": "CV", "bc_type": "CORONARY", "bc_values": {
+        "Ra1": 100.0, "Ra2": 100.0, "Rv1": 100.0, "Ca": 1e-4, "Cc": 1e-4, "Pim": [0.0, 1000.0, 0.0], "t": T, "P_v": 0.0}}]
     vessels = [vessel(0, "BloodVesselCRL", {"R_poiseuille": 100.0, "C": 1e-4, "L": 1.0}, {"inlet": "IN0"}),
                vessel(1, "BloodVesselRC", {"Rpd": 200.0, "Cp": 1e-4}, {"inlet": "IN1"}),
                vessel(2, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "OUT"}),
@@ -52,7 +54,8 @@ def networks():
                vessel(6, "BloodVessel", {"R_poiseuille": 300.0}, {"inlet": "IN4"}),
                vessel(7, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "END1"}),
                vessel(8, "BloodVessel", {"R_poiseuille": 300.0}, {"outlet": "END2"}),
-               vessel(9, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN5", "outlet": "VR"})]
+               vessel(9, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN5", "outlet": "VR"}),
+               vessel(10, "BloodVessel", {"R_poiseuille": 100.0}, {"inlet": "IN6", "outlet": "CV"})]
     return {"boundary_conditions": bcs, "vessels": vessels,
             "junctions": [{"junction_name": "J0", "junction_type": "NORMAL_JUNCTION", "inlet_vessels": [0, 1],
                            "outlet_vessels": [2, 3]},
@@ -178,7 +181,7 @@ def test_periods_that_differ_and_a_time_varying_rcr_are_refused_as_svzerodsolver
         svzerod.to_tree(config)
     text = str(exc.value)
     assert ("svZeroDSolver configuration: Inconsistent cardiac cycle period defined in parameters (svZeroDSolver "
-            "refuses it too) (value '1 s: IN0, OUT, DRAIN, IN2, DRAW, IN3, HELD, IN4, IN5, VR; 2 s: IN1')") in text
+            "refuses it too) (value '1 s: IN0, OUT, DRAIN, IN2, DRAW, IN3, HELD, IN4, IN5, VR, IN6, CV; 2 s: IN1')") in text
     assert ("svZeroDSolver boundary condition OUT: a time-varying RCR is not supported (svZeroDSolver's values there "
             "are scalars) (value 'Rp')") in text
 
@@ -186,7 +189,8 @@ def test_periods_that_differ_and_a_time_varying_rcr_are_refused_as_svzerodsolver
 @pytest.mark.simulator
 def test_svzerodsolver_runs_the_same_file_to_the_same_last_cycle():
     """svZeroDSolver here on the hand-made file against the deck (the study's comparison; svZeroDSolver
-    writes no row for its BloodVesselRC, nor for a junction), both at 2000 steps a cycle: within 1e-5 of each
+    writes no row for its BloodVesselRC, nor for a junction; the coronary's varying Pim checked here alone), both
+    at 2000 steps a cycle: within 1e-5 of each
     quantity's range (measured 1.2e-6; at svZeroDSolver's 200 steps its own step error in the CORONARY_VAR_RES,
     0.27 of 1400 dyn/cm^2 at Ram's peak, makes it 5.6e-5)."""
     pytest.importorskip("svzerod")
@@ -203,7 +207,7 @@ def test_svzerodsolver_runs_the_same_file_to_the_same_last_cycle():
 
 def test_a_blood_vessel_junction_needs_one_inlet_and_a_value_an_outlet_and_var_res_its_times():
     config = networks()
-    config["boundary_conditions"][-1]["bc_values"]["T_vc"] = 0.0
+    next(b for b in config["boundary_conditions"] if b["bc_name"] == "VR")["bc_values"]["T_vc"] = 0.0
     junction = config["junctions"][1]
     junction["inlet_vessels"] = [6, 5]
     del junction["junction_values"]["L"]
@@ -286,5 +290,5 @@ def test_an_inlet_that_is_no_flow_or_pressure_and_a_varying_parameter_without_t_
         svzerod.to_tree(config)
     text = str(exc.value)
     assert ("svZeroDSolver boundary_conditions: the import needs inflows FLOW or PRESSURE at vessels' inlets (at least "
-            "one) (value 'RESISTANCE, FLOW, PRESSURE, FLOW, FLOW, FLOW'); allowed: FLOW, PRESSURE") in text
+            "one) (value 'RESISTANCE, FLOW, PRESSURE, FLOW, FLOW, FLOW, FLOW'); allowed: FLOW, PRESSURE") in text
     assert "svZeroDSolver boundary condition DRAW: parameters missing (value 't'); allowed: Q, t" in text
