@@ -29,7 +29,7 @@ inductances are taken as its deck simulates them (Table 1's label: 1e-9 of formu
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -38,7 +38,7 @@ from generator.model import units
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.model.variants import ROOT_NODE, TERMINAL_NODE
-from generator.netlist import compartments
+from generator.netlist import compartments, open_blocks
 from generator.netlist.blocks import base, bed as bed_block
 from generator.netlist.blocks.vessel import young_tsai_coefficient
 from generator.netlist.circuit import GROUND, Circuit, Element, Section
@@ -73,6 +73,7 @@ class Segment:
     c: float
     l: float
     s: float = 0.0  # stenosis coefficient: Delta P = s |Q| Q
+    layout: str = ""  # "": svZeroDSolver's BloodVessel (R, S, C, L); else open_blocks.LAYOUTS ("CRL", "RC")
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,19 @@ class Coronary:
     cim: float
     pim: float
     pv: float
+    pim_source: bool = False  # Pim varies: the tree's Source V_<name>_pim holds it (open_blocks), no DC source
+
+
+@dataclass(frozen=True)
+class VarResCoronary(Coronary):
+    """svZeroDSolver's coronary outlet with a time-varying microvascular resistance (Yong et al.):
+    Ram(t) = [(sqrt(ram_max) - sqrt(ram)) e(t) + sqrt(ram)]^2, e(t) rising over ``t_vc``, falling over
+    ``t_vr``, then 0 until the cycle ``cycle_s`` ends (``open_blocks.varying_resistance``); ``ram`` is Ram's minimum."""
+
+    ram_max: float = 0.0
+    t_vc: float = 0.0
+    t_vr: float = 0.0
+    cycle_s: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -117,6 +131,8 @@ class OpenTree:
     inflow_m3_s: tuple[float, ...]
     approximations: tuple[str, ...]
     inflow_pressure_pa: tuple[float, ...] = ()
+    sources: tuple[open_blocks.Source, ...] = ()  # further time-varying sources (an imported file's), same period
+    initial: tuple[tuple[str, float], ...] = ()  # (a C's or L's name, its starting pressure or flow, SI); else rest
 
     @property
     def period_s(self) -> float:
@@ -224,6 +240,13 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
     for o in tree.outlets:
         kind = "coronary" if isinstance(o, Coronary) else "RCR"
         sections.append(Section(f"outlet {o.name} ({kind})", [], outlet_elements(o, conv)))
+    for src in tree.sources:
+        sections.append(Section(f"source {src.element}: the {src.drive} of one cycle at {src.node}, repeated", [],
+                                [open_blocks.source_element(src, conv, period, beats)]))
+    if tree.initial:  # an imported file's starting state: the C's voltage, the L's current
+        start = {name: conv.volt(v) if name.startswith("C") else v * conv.amp_per_si for name, v in tree.initial}
+        for section in sections:
+            section.elements = [replace(e, ic=start[e.name]) if e.name in start else e for e in section.elements]
     step = period / steps_per_beat
     return Circuit("* hemospice open-loop arterial tree (the svZeroDSolver export's network)",
                    [f"model: {tree.model_name}; {len(tree.segments)} segments, {len(tree.outlets)} outlets"], [],
@@ -242,7 +265,11 @@ def _short(name: str, a: str, b: str) -> Element:
 
 def segment_elements(s: Segment, conv: units.Convention) -> list[Element]:
     """R, the stenosis loss (a B source of the segment's inflow), C and L of one segment; a zero R or L
-    is a 0 V source, a zero C left out (an imported file's R-only vessel)."""
+    is a 0 V source, a zero C left out (an imported file's R-only vessel). Other layouts: ``open_blocks``."""
+    if s.layout == "CRL":
+        return open_blocks.crl_elements(s, conv, segment_elements)
+    if s.layout == "RC":
+        return open_blocks.rc_elements(s, conv)
     r_node, c_node = after_r(s), f"{s.name}_c"
     if s.r > 0:
         out = [Element(f"R_{s.name}", (s.inlet, r_node), conv.ohm(s.r))]
@@ -269,12 +296,14 @@ def coronary_elements(o: Coronary, conv: units.Convention) -> list[Element]:
     def r(name: str, ends: tuple[str, str], value: float) -> Element:  # a zero R: a 0 V source
         return Element(f"R_{name}", ends, conv.ohm(value)) if value > 0 else _short(f"V_{name}", *ends)
 
-    out = [r(f"{o.name}_a", (o.node, a), o.ra), r(f"{o.name}_am", (a, im), o.ram), r(f"{o.name}_v", (im, pv), o.rv),
+    am = (open_blocks.varying_resistance(f"B_{o.name}_am", (a, im), conv, o.ram, o.ram_max, o.t_vc, o.t_vr, o.cycle_s)
+          if isinstance(o, VarResCoronary) else r(f"{o.name}_am", (a, im), o.ram))
+    out = [r(f"{o.name}_a", (o.node, a), o.ra), am, r(f"{o.name}_v", (im, pv), o.rv),
            Element(f"V_{o.name}_pv", (pv, GROUND), value=conv.volt(o.pv))]
     out += [Element(f"C_{o.name}_a", (a, GROUND), conv.farad(o.ca))] if o.ca > 0 else []
     if o.cim > 0:
-        out += [Element(f"C_{o.name}_im", (im, pim), conv.farad(o.cim)),
-                Element(f"V_{o.name}_pim", (pim, GROUND), value=conv.volt(o.pim))]
+        out += [Element(f"C_{o.name}_im", (im, pim), conv.farad(o.cim))]
+        out += [] if o.pim_source else [Element(f"V_{o.name}_pim", (pim, GROUND), value=conv.volt(o.pim))]
     return out
 
 
