@@ -26,6 +26,7 @@ so the geometry is Table 1's again and ``Model.load(DIR)`` in that convention si
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -185,9 +186,37 @@ def _zero_problems(tree: open_tree.OpenTree, ids: dict[str, int], source: str) -
 def _outlet_problems(tree: open_tree.OpenTree, source: str) -> list[Problem]:
     return [Problem(f"svZeroDSolver file {source}, boundary condition {o.name}",
                     "only RCR outlets become beds (three-element Windkessels) of a tree; the deck import (without --tree) "
-                    "still works for it", value="CORONARY" if isinstance(o, open_tree.Coronary) else "RESISTANCE or PRESSURE",
-                    allowed="RCR with Rp >= 0, C > 0, Rd > 0")
-            for o in tree.outlets if isinstance(o, open_tree.Coronary) or not (o.c > 0 and o.rd > 0)]
+                    "still works for it", value=_outlet_kind(o), allowed="RCR with Rp >= 0, C > 0, Rd > 0")
+            for o in tree.outlets if not isinstance(o, open_tree.Outlet) or not (o.c > 0 and o.rd > 0)]
+
+
+def _outlet_kind(o) -> str:
+    if isinstance(o, open_tree.Outlet):
+        return "RESISTANCE or PRESSURE"
+    return "CORONARY" if isinstance(o, open_tree.Coronary) else type(o).__name__
+
+
+# what a tree folder holds of an OpenTree: every other field of it must be empty (a further source, an
+# initial state, or whatever else a later reader adds: a tree is fed by hemospice's heart at its root)
+TREE_FIELDS = {"model_name", "root", "segments", "outlets", "inflow_time_s", "inflow_m3_s", "approximations",
+               "inflow_pressure_pa", "initial"}
+
+
+def _beyond_a_tree(tree: open_tree.OpenTree, ids: dict[str, int], source: str) -> list[Problem]:
+    """A vessel of another layout than svZeroDSolver's BloodVessel (CRL, RC), a further source (a second
+    inflow, a time-varying outlet) or any other part of the network a tree folder cannot hold."""
+    where = f"svZeroDSolver file {source}"
+    out = [Problem(f"{where}, vessel {ids.get(s.name)} ({s.name})", f"a {s.layout} vessel has no tube of formulas "
+                   "(1)-(3) (its C is not between its R and L); the deck import (without --tree) still works for it",
+                   value=s.layout, allowed="BloodVessel") for s in tree.segments if s.layout]
+    for f in dataclasses.fields(tree):
+        value = getattr(tree, f.name)
+        if f.name not in TREE_FIELDS and value:
+            names = ", ".join(sorted({getattr(v, "element", getattr(v, "name", str(v))) for v in value}))
+            out.append(Problem(f"{where}: {f.name}", "a tree folder is fed by hemospice's heart at its root alone: no "
+                               "second inflow, time-varying outlet or other block; the deck import (without --tree) "
+                               "still works for it", value=names, allowed="one inflow at the root, RCR outlets"))
+    return out
 
 
 def _convention(config: dict, convention: str | None) -> tuple[str, float]:
@@ -203,11 +232,9 @@ def read(config: dict, source: str, sha256: str, convention: str | None = None) 
     tree = svzerod.to_tree(config)
     conv, label = _convention(config, convention)
     if label != 1.0:  # the paper label undone: formula (2)'s inductance again
-        tree = open_tree.OpenTree(tree.model_name, tree.root, tuple(
-            open_tree.Segment(s.name, s.vessel, s.inlet, s.outlet, s.r, s.c, s.l / label, s.s) for s in tree.segments),
-            tree.outlets, tree.inflow_time_s, tree.inflow_m3_s, tree.approximations, tree.inflow_pressure_pa)
+        tree = dataclasses.replace(tree, segments=tuple(dataclasses.replace(s, l=s.l / label) for s in tree.segments))
     ids = {v["vessel_name"]: v["vessel_id"] for v in config["vessels"]}
-    problems = _zero_problems(tree, ids, source) + _outlet_problems(tree, source)
+    problems = _zero_problems(tree, ids, source) + _outlet_problems(tree, source) + _beyond_a_tree(tree, ids, source)
     if problems:
         raise InputError(problems)
     taken: set[str] = set()

@@ -119,7 +119,8 @@ def _dropped(imp: Imported) -> list[str]:
            "heart drives the tree in its closed loop (the heart rate is the shipped model.csv's)",
            "- each outlet's Pd (" + ", ".join(f"{o.name} {_cgs('pressure', o.pd)}" for o in t.outlets) +
            " dyn/cm^2): the beds drain to the venules of the closed loop",
-           "- simulation_parameters: hemospice simulates to its own periodic steady state"]
+           "- simulation_parameters" + (" and initial_condition" if t.initial else "") +
+           ": hemospice simulates to its own periodic steady state"]
     stenoses = [f"{p.name} {_cgs('stenosis_coefficient', p.s)} dyn s^2/cm^8" for v in imp.vessels for p in v.parts if p.s > 0]
     out.append("- stenosis coefficients: " + ("; ".join(stenoses) + ". Not in the tree: a tree folder has no stenosis; "
                "give one as a model change (`Model.with_stenosis`, a scenario's [[stenosis]] table)" if stenoses

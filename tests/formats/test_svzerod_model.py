@@ -270,3 +270,20 @@ def test_an_exported_small_tree_imported_simulates_to_a_steady_state(tmp_path, c
     inflow = next(b for b in json.loads(x.read_text())["boundary_conditions"] if b["bc_type"] == "FLOW")["bc_values"]
     exported_output = np.trapezoid(inflow["Q"], inflow["t"]) / inflow["t"][-1]  # the original's cardiac output, ml/s
     assert sol.summary["cardiac_output_ml_s"] == pytest.approx(exported_output, rel=2e-3)
+
+
+def test_what_a_tree_cannot_hold_is_refused_by_name(tmp_path):
+    """A CRL vessel (C at its inlet: no tube of formulas (1)-(3)) and a second inflow (a further source): one
+    InputError naming each; nothing written."""
+    config = config_of([("a", *AORTA), ("b", *AORTA), ("c", *AORTA)])
+    config["vessels"][1]["zero_d_element_type"] = "BloodVesselCRL"
+    config["vessels"][2]["boundary_conditions"]["inlet"] = "SECOND"
+    config["boundary_conditions"].append({"bc_name": "SECOND", "bc_type": "FLOW", "bc_values": {"Q": [1.0, 1.0], "t": [0.0, 1.0]}})
+    folder = tmp_path / "tree"
+    with pytest.raises(InputError) as err:
+        svzerod_tree.import_tree(config, folder)
+    text = str(err.value)
+    assert "vessel 1 (b): a CRL vessel has no tube of formulas (1)-(3)" in text
+    assert "sources: a tree folder is fed by hemospice's heart at its root alone" in text
+    assert "the deck import (without --tree) still works for it" in text
+    assert not folder.exists()
