@@ -291,11 +291,14 @@ def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
     """An svZeroDSolver configuration of vessels (``BloodVessel``), ``NORMAL_JUNCTION``s, one ``FLOW`` or
     ``PRESSURE`` inflow and constant ``RCR``, ``RESISTANCE``, ``PRESSURE`` or ``CORONARY`` outlets as hemospice's open-loop tree (SI; its deck: ``open_tree.circuit``); zero
     vessels join their two ends. Other blocks: an InputError naming each."""
-    problems = _unsupported(config)
+    from generator.formats import svzerod_loop  # valves and chambers: its network reader
+
+    loop = svzerod_loop.applies(config)
+    problems = svzerod_loop.problems(config, SUPPORTED) if loop else _unsupported(config)
     if problems:
         raise InputError(problems)
     try:
-        return _read_tree(config, root)
+        return svzerod_loop.to_tree(config, root, _outlet) if loop else _read_tree(config, root)
     except (KeyError, TypeError, IndexError, StopIteration) as exc:  # a key, a vessel or a name the file lacks
         raise InputError([Problem("svZeroDSolver configuration", "malformed: an entry lacks or misnames a key, a vessel "
                                   "id or a boundary condition", value=f"{type(exc).__name__}: {exc}",

@@ -29,7 +29,7 @@ inductances are taken as its deck simulates them (Table 1's label: 1e-9 of formu
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -38,7 +38,7 @@ from generator.model import units
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.model.variants import ROOT_NODE, TERMINAL_NODE
-from generator.netlist import compartments
+from generator.netlist import compartments, open_blocks
 from generator.netlist.blocks import base, bed as bed_block
 from generator.netlist.blocks.vessel import young_tsai_coefficient
 from generator.netlist.circuit import GROUND, Circuit, Element, Section
@@ -117,6 +117,9 @@ class OpenTree:
     inflow_m3_s: tuple[float, ...]
     approximations: tuple[str, ...]
     inflow_pressure_pa: tuple[float, ...] = ()
+    blocks: tuple[open_blocks.Valve | open_blocks.Chamber, ...] = ()  # an imported file's valves and chambers
+    # an imported file's connections "A:B" (svZeroDSolver's names): (name, node, how its flow is measured)
+    probes: tuple[tuple[str, str, tuple[str, str]], ...] = ()
 
     @property
     def period_s(self) -> float:
@@ -217,13 +220,21 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
               for t, v in zip(tree.inflow_time_s[:-1] if k < beats - 1 else tree.inflow_time_s, values)]
     source = (Element("V_inflow", (tree.root, GROUND), pwl=tuple(points)) if pressure
               else Element("I_inflow", (GROUND, tree.root), pwl=tuple(points)))
-    sections.append(Section(f"inflow: the {'pressure' if pressure else 'flow'} of one beat at the root, repeated", [],
-                            [source]))
-    for s in tree.segments:
-        sections.append(Section(f"segment {s.name}", [], segment_elements(s, conv)))
+    if values:  # none in a closed loop (chambers drive it)
+        sections.append(Section(f"inflow: the {'pressure' if pressure else 'flow'} of one beat at the root, repeated", [],
+                                [source]))
+    for s in tree.segments:  # behind a valve's current source, a C's start (0, uic's) is written as its IC
+        elements = segment_elements(s, conv)
+        if tree.blocks:
+            elements = [replace(e, ic=0.0) if e.kind == "C" and e.ic is None else e for e in elements]
+        sections.append(Section(f"segment {s.name}", [], elements))
     for o in tree.outlets:
         kind = "coronary" if isinstance(o, Coronary) else "RCR"
         sections.append(Section(f"outlet {o.name} ({kind})", [], outlet_elements(o, conv)))
+    for b in tree.blocks:
+        valve = isinstance(b, open_blocks.Valve)
+        elements = open_blocks.valve_elements(b, conv) if valve else open_blocks.chamber_elements(b, conv)
+        sections.append(Section(f"{'valve' if valve else 'chamber'} {b.name} ({b.kind}, svZeroDSolver)", [], elements))
     step = period / steps_per_beat
     return Circuit("* hemospice open-loop arterial tree (the svZeroDSolver export's network)",
                    [f"model: {tree.model_name}; {len(tree.segments)} segments, {len(tree.outlets)} outlets"], [],

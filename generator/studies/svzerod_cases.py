@@ -21,13 +21,14 @@ from generator.errors import InputError
 from generator.formats import svzerod
 from generator.io.scratch import private_folder
 from generator.model import units
-from generator.netlist import open_tree, text
+from generator.netlist import open_blocks, open_tree, text
 from generator.netlist.circuit import check
 from generator.run import engines
 
 TOLERANCE = 1e-3  # of the quantity's largest magnitude
 QUANTITIES = ("pressure_in", "pressure_out", "flow_in", "flow_out")
 MIN_STEPS = 1000  # deck steps a cycle at least (and ten a stored point)
+REFINE = 50  # a case that differs: svZeroDSolver run here with REFINE x its time points, against the deck
 
 
 def blocks(config: dict) -> list[str]:
@@ -59,15 +60,39 @@ def deck_series(tree: open_tree.OpenTree, steps: int, beats: int) -> tuple[np.nd
         return raw[key] if key in raw else raw[f"{element.lower()}#branch"]
 
     out = {}
+    pressure = lambda node: conv.pressure_mmhg(raw[f"v({node.lower()})"]) * units.PA_PER_MMHG * cgs["pressure"]
+    flow = lambda amps: conv.flow_ml_s(amps)  # ml/s = cm^3/s
     for s in tree.segments:
-        pressure = lambda node: conv.pressure_mmhg(raw[f"v({node.lower()})"]) * units.PA_PER_MMHG * cgs["pressure"]
-        flow = lambda amps: conv.flow_ml_s(amps)  # ml/s = cm^3/s
         q_in = (flow((raw[f"v({s.inlet.lower()})"] - raw[f"v({open_tree.after_r(s).lower()})"]) / conv.ohm(s.r))
                 if s.r > 0 else flow(current(f"V_{s.name}_r")))
         q_out = flow(current(f"L_{s.name}") if s.l > 0 else current(f"V_{s.name}_l"))
         out[s.name] = {"pressure_in": pressure(s.inlet), "pressure_out": pressure(s.outlet),
                        "flow_in": q_in, "flow_out": q_out}
+    for name, node, (how, what) in tree.probes:  # svZeroDSolver's variables by connection (output_variable_based)
+        out[f"pressure:{name}"] = pressure(node)
+        out[f"flow:{name}"] = flow(current(what)) if how == "i" else out[what][f"flow_{how}"]
+    for b in tree.blocks:
+        if isinstance(b, open_blocks.Chamber):
+            out[f"Vc:{b.name}"] = raw[f"v({b.name.lower()}_vol)"]  # ml = cm^3
     return raw["time"], out
+
+
+def compare_variables(tree, stored, series: dict, t_series: np.ndarray, beats: int) -> dict[str, float]:
+    """A variable-based result (name "pressure:A:B", "flow:A:B", "Vc:X"; column y): the largest difference of each
+    kind over the stored last cycle, relative to the largest magnitude of that kind in the stored results."""
+    period = tree.period_s
+    last, start, _ = _last_cycle(stored, period)
+    t0 = (beats - 1) * period
+    prefix = stored["name"].str.split(":").str[0]
+    worst: dict[str, float] = {}
+    for name, rows in last.groupby("name"):
+        k = name.split(":")[0]
+        if name not in series:
+            continue  # a status (valve_status) or a connection of two zero blocks
+        scale = max(float(np.max(np.abs(stored["y"][prefix == k].to_numpy(dtype=float)))), 1e-30)
+        got = np.interp(t0 + rows["time"].to_numpy(dtype=float) - start, t_series, series[name])
+        worst[k] = max(worst.get(k, 0.0), float(np.max(np.abs(got - rows["y"].to_numpy(dtype=float)))) / scale)
+    return worst
 
 
 def compare_frames(tree, stored, series: dict, t_series: np.ndarray, beats: int) -> dict[str, float]:
@@ -95,11 +120,19 @@ def compare_frames(tree, stored, series: dict, t_series: np.ndarray, beats: int)
 def svzerod_vs_stored(here, stored) -> float:
     """svZeroDSolver run here against its stored result: the largest relative difference of the
     quantities both have (nan when the tables differ in shape)."""
-    common = [q for q in QUANTITIES if q in here.columns and q in stored.columns]
+    common = [q for q in QUANTITIES + ("y",) if q in here.columns and q in stored.columns]
     if not common or len(here) != len(stored):
         return float("nan")
     return max(float(np.max(np.abs(here[q].to_numpy(dtype=float) - stored[q].to_numpy(dtype=float))))
                / max(float(np.max(np.abs(stored[q].to_numpy(dtype=float)))), 1e-30) for q in common)
+
+
+def refined(config: dict, factor: int = 0) -> dict:
+    """``config`` with ``factor`` (REFINE) times the time points a cycle (svZeroDSolver's step / factor)."""
+    params = dict(config.get("simulation_parameters", {}))
+    params["number_of_time_pts_per_cardiac_cycle"] = (int(params.get("number_of_time_pts_per_cardiac_cycle", 101)) - 1) * (
+        factor or REFINE) + 1
+    return {**config, "simulation_parameters": params}
 
 
 def run_case(case: Path, results_dir: Path, with_svzerod: bool = True) -> dict:
@@ -118,7 +151,9 @@ def run_case(case: Path, results_dir: Path, with_svzerod: bool = True) -> dict:
         row["verdict"] = "not run: no stored result"
         return row
     stored = pd.read_json(result)
-    missing = [q for q in ("name", "time") + QUANTITIES if q not in stored.columns or stored[q].isna().any()]
+    variables = "y" in stored.columns and bool(tree.probes)  # output_variable_based, a network read by svzerod_loop
+    wanted = ("name", "time", "y") if variables else ("name", "time") + QUANTITIES
+    missing = [q for q in wanted if q not in stored.columns or stored[q].isna().any()]
     if missing:
         row["verdict"] = "not compared: the stored result has no " + ", ".join(missing) + " (an output option)"
         return row
@@ -127,11 +162,16 @@ def run_case(case: Path, results_dir: Path, with_svzerod: bool = True) -> dict:
     beats = max(int(params.get("number_of_cardiac_cycles", 1)), math.ceil(float(stored["time"].max()) / tree.period_s - 1e-6))
     steps = max(MIN_STEPS, 10 * (pts - 1))
     t, series = deck_series(tree, steps, beats)
-    row["ngspice"] = compare_frames(tree, stored, series, t, beats)
+    row["ngspice"] = (compare_variables if variables else compare_frames)(tree, stored, series, t, beats)
     if with_svzerod:
         row["svzerod"] = svzerod_vs_stored(svzerod.run(config), stored)
+    if not row["ngspice"]:
+        row["verdict"] = "not compared: no stored quantity is one the deck has"
+        return row
     ok = all(v <= TOLERANCE for v in row["ngspice"].values())
     row["verdict"] = "pass" if ok else "differs"
+    if with_svzerod and not ok and variables:  # is it svZeroDSolver's time step? run it with REFINE x the points
+        row["deck_vs_refined_svzerod"] = compare_variables(tree, svzerod.run(refined(config)), series, t, beats)
     return row
 
 

@@ -183,12 +183,12 @@ def test_import_names_each_block_it_does_not_support():
     config = svzerod.to_config(synthetic_tree(Model.default()))
     config["vessels"][3]["zero_d_element_type"] = "BloodVesselCRL"
     config["boundary_conditions"].append({"bc_name": "OUT2", "bc_type": "CORONARY_VAR_RES", "bc_values": {}})
-    config["valves"] = []
+    config["closed_loop_blocks"] = []
     with pytest.raises(InputError) as exc:
         svzerod.to_tree(config)
     text = str(exc.value)
     assert "block type not supported by the import" in text and "BloodVesselCRL" in text and "CORONARY_VAR_RES" in text
-    assert "section not supported by the import" in text and "valves" in text
+    assert "section not supported by the import" in text and "closed_loop_blocks" in text
 
 
 def hand_made_case(q_cm3_s=2.2):

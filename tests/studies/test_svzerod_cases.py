@@ -37,3 +37,16 @@ def test_at_least_eight_cases_run_and_the_steady_and_rcr_ones_pass(rows):
     assert not failed, failed
     # svZeroDSolver run here reproduces its own stored results
     assert all(rows[c]["svzerod"] < 1e-6 for c in expected)
+
+
+def test_valve_and_chamber_cases_run_and_reach_svzerodsolver_refined(rows):
+    """valve_tanh and chamber_elastance_inductor (ValveTanh, ChamberElastanceInductor) run; they differ from the
+    stored results (100 points a cycle) by svZeroDSolver's own step: against it run here with REFINE x the points
+    the pressures and volume agree within the tolerance and the flows' difference shrinks (docs/verification.md)."""
+    for case in ("valve_tanh", "chamber_elastance_inductor"):
+        row = rows[case]
+        assert "ngspice" in row and row["svzerod"] < 1e-6, row
+        refined = row["deck_vs_refined_svzerod"]
+        assert refined["pressure"] <= sc.TOLERANCE and refined.get("Vc", 0.0) <= sc.TOLERANCE, row
+        assert refined["flow"] < row["ngspice"]["flow"] / 5, row
+    assert "ChamberSphere" in rows["chamber_sphere"]["verdict"]

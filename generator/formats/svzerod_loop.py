@@ -1,0 +1,225 @@
+"""svZeroDSolver configurations with valves and chambers: the import's network reader (``svzerod.to_tree`` hands a
+file with ``valves`` or ``chambers`` here).
+
+svZeroDSolver connects blocks by name (SimulationParameters.cpp): a vessel's ``inlet``/``outlet`` boundary
+condition, a junction's ``inlet_vessels``/``inlet_blocks`` and ``outlet_*``, a valve's ``upstream_block`` and
+``downstream_block``; each connection (A, B) is one node "A:B" (its pressure and flow). Here every connection
+joins A's outlet end and B's inlet end; a junction, a boundary condition and a zero vessel (R = C = L = 0) join
+their own ends. A boundary condition upstream of a block is the inflow (FLOW or PRESSURE, at most one); one
+downstream of a block is an outlet. A file with chambers and no inflow is a closed loop: no source, driven by
+the chambers' elastance over the cardiac cycle (``simulation_parameters.cardiac_period``, else 1 s: svZeroDSolver's
+Solver.cpp); with an inflow the cycle is the inflow's last time (Model.cpp). ``initial_condition`` entries
+``Vc:CHAMBER`` (ml) set the chambers' initial volumes; other entries are refused by name.
+"""
+
+from __future__ import annotations
+
+from generator.errors import InputError, Problem
+from generator.model import units
+from generator.netlist import open_blocks, open_tree
+
+CGS = units.CGS_PER_SI
+SECTIONS = ("vessels", "junctions", "boundary_conditions", "simulation_parameters", "description", "hemospice",
+            "valves", "chambers", "initial_condition")
+NOT_READ = {"closed_loop_blocks": "svZeroDSolver's lumped heart and pulmonary blocks (ClosedLoopHeartAndPulmonary, "
+                                  "ClosedLoopRCR and coronary closed-loop outlets)",
+            "external_solver_coupling_blocks": "coupling to an external solver"}
+CHAMBER_PARAMETERS = {"ChamberElastanceInductor": ("Emax", "Emin", "Vrd", "Vrs", "Impedance"),
+                      "LinearElastanceChamber": ("Emax", "Epass", "Vrest")}
+VALVE_PARAMETERS = {"ValveTanh": ("Rmin", "Rmax", "Steepness", "upstream_block", "downstream_block"),
+                    "PiecewiseValve": ("Rmin", "Rmax", "upstream_block", "downstream_block")}
+WHY_NOT = {"ChamberSphere": "ChamberSphere (a spherical chamber with active stress and wall mechanics) is not read",
+           "ChamberElastanceInductorExponential": "its exponential passive law is not read"}
+
+
+def applies(config: dict) -> bool:
+    return any(k in config for k in ("valves", "chambers"))
+
+
+def _block_problems(config: dict, supported: dict) -> list[Problem]:
+    problems = []
+    for key, field in (("vessels", "zero_d_element_type"), ("junctions", "junction_type"), ("boundary_conditions", "bc_type")):
+        for item in config.get(key, []):
+            kind = item.get(field, "NORMAL_JUNCTION" if key == "junctions" else None)
+            if kind not in supported[key]:
+                problems.append(Problem(f"svZeroDSolver {key}", "block type not supported by the import", value=str(kind),
+                                        allowed=", ".join(supported[key])))
+    for v in config.get("valves", []):
+        kind, where = v.get("type"), f"svZeroDSolver valve {v.get('name')}"
+        if kind not in VALVE_PARAMETERS:
+            problems.append(Problem(where, "valve type not supported by the import", value=str(kind), allowed=", ".join(VALVE_PARAMETERS)))
+        elif missing := [k for k in VALVE_PARAMETERS[kind] if k not in v.get("params", {})]:
+            problems.append(Problem(where, "parameters missing", value=", ".join(missing), allowed=", ".join(VALVE_PARAMETERS[kind])))
+    for c in config.get("chambers", []):
+        problems += _chamber_problems(c)
+    return problems
+
+
+def _chamber_problems(c: dict) -> list[Problem]:
+    kind, where = c.get("type"), f"svZeroDSolver chamber {c.get('name')}"
+    if kind not in CHAMBER_PARAMETERS:
+        why = WHY_NOT.get(str(kind), "chamber type not supported by the import")
+        return [Problem(where, f"chamber type not supported by the import: {why}" if kind in WHY_NOT else why,
+                        value=str(kind), allowed=", ".join(CHAMBER_PARAMETERS))]
+    problems = []
+    if missing := [k for k in CHAMBER_PARAMETERS[kind] if k not in c.get("values", {}) and k != "Impedance"]:
+        problems.append(Problem(where, "parameters missing", value=", ".join(missing), allowed=", ".join(CHAMBER_PARAMETERS[kind])))
+    act = c.get("activation_function", {})
+    if act.get("type") not in open_blocks.ACTIVATIONS:
+        problems.append(Problem(where, "activation function not supported by the import", value=str(act.get("type")),
+                                allowed=", ".join(open_blocks.ACTIVATIONS)))
+    elif missing := [k for k in open_blocks.ACTIVATIONS[act["type"]] if k not in act]:
+        problems.append(Problem(where, "activation function parameters missing", value=", ".join(missing),
+                                allowed=", ".join(open_blocks.ACTIVATIONS[act["type"]])))
+    return problems
+
+
+def _connections(config: dict) -> list[tuple[str, str]]:
+    """svZeroDSolver's (upstream, downstream) block pairs, in its order of creation."""
+    by_id = {v["vessel_id"]: v["vessel_name"] for v in config["vessels"]}
+    out = []
+    for v in config["vessels"]:
+        ends = v.get("boundary_conditions", {})
+        if "inlet" in ends:
+            out.append((ends["inlet"], v["vessel_name"]))
+        if "outlet" in ends:
+            out.append((v["vessel_name"], ends["outlet"]))
+    for j in config.get("junctions", []):
+        out += [(by_id[i], j["junction_name"]) for i in j.get("inlet_vessels", [])]
+        out += [(j["junction_name"], by_id[i]) for i in j.get("outlet_vessels", [])]
+        out += [(b, j["junction_name"]) for b in j.get("inlet_blocks", [])]
+        out += [(j["junction_name"], b) for b in j.get("outlet_blocks", [])]
+    for v in config.get("valves", []):
+        out += [(v["params"]["upstream_block"], v["name"]), (v["name"], v["params"]["downstream_block"])]
+    return out
+
+
+def _zero(v: dict) -> bool:
+    return not any(v["zero_d_element_values"].get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient"))
+
+
+def _nodes(config: dict, pairs: list[tuple[str, str]]) -> dict[str, str]:
+    """'BLOCK:in' / 'BLOCK:out' -> node name: a junction's name where a junction joins, else the first 'A_B'."""
+    parent: dict[str, str] = {}
+
+    def find(n: str) -> str:
+        while parent.setdefault(n, n) != n:
+            n = parent[n]
+        return n
+
+    for a, b in pairs:
+        parent[find(f"{b}:in")] = find(f"{a}:out")
+    merged = [j["junction_name"] for j in config.get("junctions", [])] + [b["bc_name"] for b in config["boundary_conditions"]]
+    merged += [v["vessel_name"] for v in config["vessels"] if _zero(v)]
+    for name in merged:
+        if find(f"{name}:in") != find(f"{name}:out"):
+            parent[find(f"{name}:in")] = find(f"{name}:out")
+    junctions = {j["junction_name"] for j in config.get("junctions", [])}
+    names: dict[str, str] = {}
+    for a, b in pairs:
+        names.setdefault(find(f"{a}:out"), f"{a}_{b}")
+    for j in junctions:
+        names[find(f"{j}:in")] = j
+    return {end: names.get(find(end), end.replace(":", "_")) for end in list(parent)}
+
+
+def _chamber(c: dict, nodes: dict[str, str], period: float, volume_ml: float) -> open_blocks.Chamber:
+    v, name = c["values"], c["name"]
+    e, vol = CGS["pressure"] / CGS["flow"], CGS["flow"]  # (dyn/cm^2)/cm^3 per Pa/m^3; cm^3 per m^3
+    act = c["activation_function"]
+    activation = open_blocks.Activation(act["type"], period, tuple((k, float(act[k])) for k in open_blocks.ACTIVATIONS[act["type"]]))
+    if c["type"] == "LinearElastanceChamber":
+        gain, low, vd, vs, ind = v["Emax"], v["Epass"], v["Vrest"], v["Vrest"], 0.0
+    else:
+        gain, low, vd, vs, ind = v["Emax"] - v["Emin"], v["Emin"], v["Vrd"], v["Vrs"], v.get("Impedance", 0.0)
+    return open_blocks.Chamber(name, c["type"], nodes[f"{name}:in"], nodes[f"{name}:out"], activation, low / e, gain / e,
+                               vd / vol, vs / vol, ind / CGS["inertance"], volume_ml * units.M3_PER_ML)
+
+
+def _ends(config: dict, pairs) -> tuple[list[Problem], list[dict], list[tuple[str, dict]]]:
+    """Problems, the inflow boundary conditions (upstream of a block) and the outlets (name, bc)."""
+    bcs = {b["bc_name"]: b for b in config["boundary_conditions"]}
+    inflows = [bcs[a] for a in dict.fromkeys(a for a, _ in pairs if a in bcs)]  # each once
+    outlets = [(a, bcs[b]) for a, b in pairs if b in bcs]
+    problems = [Problem(f"svZeroDSolver boundary condition {b['bc_name']}", "an inflow must be FLOW or PRESSURE",
+                        value=b["bc_type"], allowed="FLOW, PRESSURE") for b in inflows if b["bc_type"] not in ("FLOW", "PRESSURE")]
+    problems += [Problem(f"svZeroDSolver boundary condition {b['bc_name']}", "a time-varying outlet is not supported by the import",
+                         value=b["bc_type"], allowed="constant RCR, RESISTANCE, PRESSURE or CORONARY values")
+                 for _, b in outlets if any(isinstance(x, list) and len(set(x)) > 1 for k, x in b["bc_values"].items() if k != "t")]
+    if len(inflows) > 1 or (not inflows and not config.get("chambers")):
+        problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs one inflow (FLOW or PRESSURE upstream "
+                                "of a block), or none in a closed loop driven by chambers",
+                                value=", ".join(b["bc_name"] for b in inflows) or "none", allowed="1, or 0 with chambers"))
+    ic = config.get("initial_condition", {})
+    chambers = {c.get("name") for c in config.get("chambers", [])}
+    if other := sorted(k for k in ic if not (k.startswith("Vc:") and k[3:] in chambers)):
+        problems.append(Problem("svZeroDSolver initial_condition", "entries not read by the import (only chamber volumes "
+                                "Vc:NAME)", value=", ".join(other[:5]) + (" ..." if len(other) > 5 else ""),
+                                allowed=", ".join(f"Vc:{c}" for c in sorted(chambers))))
+    return problems, inflows, outlets
+
+
+def problems(config: dict, supported: dict) -> list[Problem]:
+    out = _block_problems(config, supported)
+    out += [Problem("svZeroDSolver configuration", f"section not supported by the import: {NOT_READ[k]}", value=k,
+                    allowed=", ".join(SECTIONS)) for k in sorted(NOT_READ) if k in config]
+    out += [Problem("svZeroDSolver configuration", "section not supported by the import", value=k, allowed=", ".join(SECTIONS))
+            for k in sorted(set(config) - set(SECTIONS) - set(NOT_READ)) if not k.startswith("_")]
+    if not out:
+        out = _ends(config, _connections(config))[0]
+    return out
+
+
+def _probe(a: str, b: str, kinds: dict[str, object]) -> tuple[str, str] | None:
+    """How the deck measures the flow of connection (a, b): a segment's inflow or outflow, or a source's current."""
+    for block, end in ((b, 0), (a, 1)):
+        k = kinds.get(block)
+        if isinstance(k, open_tree.Segment):
+            return ("in" if end == 0 else "out", k.name)
+        if isinstance(k, (open_blocks.Valve, open_blocks.Chamber)):
+            return "i", open_blocks.flows(k)[end]
+    return None
+
+
+def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
+    """The network of ``config`` (checked by ``problems``) as an OpenTree with valves and chambers; ``outlet_of(bc,
+    node)`` makes an outlet (``svzerod._outlet``)."""
+    pairs = _connections(config)
+    _, inflows, outlets = _ends(config, pairs)
+    nodes = _nodes(config, pairs)
+    if inflows:
+        nodes = {k: (root if n == nodes[f"{inflows[0]['bc_name']}:in"] else n) for k, n in nodes.items()}
+    node = lambda end: nodes.get(end, end.replace(":", "_"))
+    kinds: dict[str, object] = {}
+    segments = []
+    for v in config["vessels"]:
+        if _zero(v):
+            continue
+        x, name = v["zero_d_element_values"], v["vessel_name"]
+        kinds[name] = open_tree.Segment(name, name, node(f"{name}:in"), node(f"{name}:out"),
+                                        x.get("R_poiseuille", 0.0) / CGS["resistance"], x.get("C", 0.0) / CGS["compliance"],
+                                        x.get("L", 0.0) / CGS["inertance"],
+                                        x.get("stenosis_coefficient", 0.0) / CGS["stenosis_coefficient"])
+        segments.append(kinds[name])
+    params = config.get("simulation_parameters", {})
+    t = tuple(float(x) for x in inflows[0]["bc_values"]["t"]) if inflows else (0.0, float(params.get("cardiac_period", 1.0)))
+    period = t[-1] - t[0]
+    ic = config.get("initial_condition", {})
+    blocks: list = []
+    for v in config.get("valves", []):
+        p = v["params"]
+        kinds[v["name"]] = open_blocks.Valve(v["name"], v["type"], node(f"{v['name']}:in"), node(f"{v['name']}:out"),
+                                             p["Rmin"] / CGS["resistance"], p["Rmax"] / CGS["resistance"],
+                                             p.get("Steepness", 0.0) * CGS["pressure"])
+        blocks.append(kinds[v["name"]])
+    for c in config.get("chambers", []):
+        kinds[c["name"]] = _chamber(c, {e: node(e) for e in (f"{c['name']}:in", f"{c['name']}:out")}, period,
+                                    float(ic.get(f"Vc:{c['name']}", 0.0)))
+        blocks.append(kinds[c["name"]])
+    probes = tuple((f"{a}:{b}", node(f"{a}:out"), probe) for a, b in pairs if (probe := _probe(a, b, kinds)))
+    outs = tuple(outlet_of(bc, node(f"{bc['bc_name']}:in")) for _, bc in outlets)
+    inflow = inflows[0] if inflows else None
+    pressure = inflow is not None and inflow["bc_type"] == "PRESSURE"
+    q = tuple(x / CGS["flow"] for x in inflow["bc_values"]["Q"]) if inflow and not pressure else ()
+    p = tuple(x / CGS["pressure"] for x in inflow["bc_values"]["P"]) if pressure else ()
+    return open_tree.OpenTree("svzerod", root, tuple(segments), outs, t, q, (), p, tuple(blocks), probes)

@@ -1,0 +1,156 @@
+"""svZeroDSolver's valves and chambers read by the import (generator/formats/svzerod_loop.py ->
+generator/netlist/open_blocks.py): equations checked by hand, refusals named, a closed loop against svZeroDSolver."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+
+from generator.errors import InputError
+from generator.formats import svzerod
+from generator.netlist import open_blocks
+from generator.studies import svzerod_cases as sc
+from simulators import require_ngspice
+
+
+def _params(cycles: int, points: int, period: float | None = None) -> dict:
+    out = {"number_of_cardiac_cycles": cycles, "number_of_time_pts_per_cardiac_cycle": points, "steady_initial": False,
+           "output_variable_based": True}
+    return out | ({"cardiac_period": period} if period else {})
+
+
+def _pressure(name: str, p: float, period: float = 1.0) -> dict:
+    return {"bc_name": name, "bc_type": "PRESSURE", "bc_values": {"P": [p, p], "t": [0.0, period]}}
+
+
+def _valve(kind: str, name: str, up: str, down: str, **extra) -> dict:
+    return {"type": kind, "name": name, "params": {"Rmin": 100.0, "Rmax": 10000.0, "upstream_block": up,
+                                                    "downstream_block": down, **extra}}
+
+
+def _run(config: dict, steps: int, beats: int):
+    require_ngspice()
+    tree = svzerod.to_tree(config)
+    t, series = sc.deck_series(tree, steps, beats)
+    return tree, t, series
+
+
+@pytest.mark.simulator
+def test_valves_between_fixed_pressures_give_the_flow_by_hand():
+    """Q = (P_in - P_out) / R: ValveTanh R = Rmin + (Rmax - Rmin)/2 (1 + tanh(k (P_out - P_in))), forward and
+    backward; PiecewiseValve R = Rmin forward, Rmax backward (cgs, one inlet at 10 dyn/cm^2)."""
+    config = {"simulation_parameters": _params(1, 11), "vessels": [], "boundary_conditions": [
+        _pressure("INLET", 10.0), _pressure("LOW", 4.0), _pressure("HIGH", 12.0), _pressure("LOW2", 4.0), _pressure("HIGH2", 12.0)],
+        "valves": [_valve("ValveTanh", "forward", "INLET", "LOW", Steepness=0.1),
+                   _valve("ValveTanh", "backward", "INLET", "HIGH", Steepness=0.1),
+                   _valve("PiecewiseValve", "open", "INLET", "LOW2"), _valve("PiecewiseValve", "shut", "INLET", "HIGH2")]}
+    _, _, series = _run(config, 10, 1)
+    r = lambda dp_out_minus_in: 100.0 + (10000.0 - 100.0) / 2 * (1 + math.tanh(0.1 * dp_out_minus_in))
+    expected = {"forward:LOW": 6.0 / r(-6.0), "backward:HIGH": -2.0 / r(2.0), "open:LOW2": 6.0 / 100.0,
+                "shut:HIGH2": -2.0 / 10000.0}
+    for name, q in expected.items():
+        assert series[f"flow:{name}"][-1] == pytest.approx(q, rel=1e-6), name
+    assert series["pressure:INLET:forward"][-1] == pytest.approx(10.0, rel=1e-9)
+
+
+@pytest.mark.simulator
+def test_a_chamber_of_constant_elastance_charges_as_a_capacitor_of_one_over_e():
+    """LinearElastanceChamber with Emax = 0: P = Epass (V - Vrest), filled through R from a constant P0 and closed
+    behind by a valve towards a high pressure: P(t) = P0 (1 - exp(-t Epass / R)) (C = 1/Epass)."""
+    e, r, p0 = 2.0, 50.0, 100.0  # tau = R / E = 25 s; one cycle of 60 s (the inlet's t, as svZeroDSolver's cycle)
+    config = {"simulation_parameters": _params(1, 61), "boundary_conditions": [
+        _pressure("INLET", p0, 60.0), {"bc_name": "SHUT", "bc_type": "PRESSURE", "bc_values": {"P": [1e4]}}],
+        "vessels": [{"vessel_id": 0, "vessel_name": "feed", "zero_d_element_type": "BloodVessel",
+                     "boundary_conditions": {"inlet": "INLET"}, "zero_d_element_values": {"R_poiseuille": r}}],
+        "junctions": [{"junction_name": "J0", "inlet_vessels": [0], "outlet_blocks": ["chamber"]}],
+        "valves": [{"type": "PiecewiseValve", "name": "out", "params": {"Rmin": 1.0, "Rmax": 1e15,
+                    "upstream_block": "chamber", "downstream_block": "SHUT"}}],
+        "chambers": [{"type": "LinearElastanceChamber", "name": "chamber", "values": {"Emax": 0.0, "Epass": e, "Vrest": 30.0},
+                      "activation_function": {"type": "half_cosine", "t_active": 0.2, "t_twitch": 0.3}}],
+        "initial_condition": {"Vc:chamber": 30.0}}
+    _, t, series = _run(config, 6000, 1)
+    tau = r / e
+    for at in (tau, 2 * tau):
+        got = np.interp(at, t, series["pressure:chamber:out"])
+        assert got == pytest.approx(p0 * (1 - math.exp(-at / tau)), rel=2e-3), at
+    v = np.interp(tau, t, series["Vc:chamber"])
+    assert v == pytest.approx(30.0 + p0 * (1 - math.exp(-1)) / e, rel=2e-3)  # V = Vrest + P / E
+
+
+def _evaluate(expr: str, time: float) -> float:
+    functions = {"time": time, "u": lambda x: float(x > 0), "min": min, "max": max, "floor": math.floor,
+                 "cos": math.cos, "pow": pow}
+    return eval(expr, {"__builtins__": {}}, functions)  # the B-source expression, read as Python
+
+
+@pytest.mark.parametrize("kind, params", [
+    ("half_cosine", {"t_active": 0.2, "t_twitch": 0.3}),
+    ("piecewise_cosine", {"contract_start": 0.207, "relax_start": 0.29625, "contract_duration": 0.08925,
+                          "relax_duration": 0.26975}),
+    ("two_hill", {"t_shift": 0.207, "tau_1": 0.1855, "tau_2": 0.3117, "m1": 1.32, "m2": 27.4})])
+def test_each_activation_expression_is_svzerodsolvers_function(kind, params):
+    a = open_blocks.Activation(kind, 0.689, tuple(params.items()))
+    times = np.linspace(0.0, 3 * 0.689, 997)
+    expected = open_blocks.activation_values(a, times)
+    expr = open_blocks.activation_expr(a)
+    got = np.array([_evaluate(expr, t) for t in times])
+    assert np.max(np.abs(got - expected)) < 1e-9
+    assert 0.99 < expected.max() <= 1.0 + 1e-9 and expected.min() >= 0.0
+
+
+LOOP = {"simulation_parameters": _params(6, 401, 1.0) | {"output_all_cycles": False},
+        "boundary_conditions": [],
+        "vessels": [{"vessel_id": 0, "vessel_name": "artery", "zero_d_element_type": "BloodVessel",
+                     "zero_d_element_values": {"R_poiseuille": 100.0, "C": 0.0001}},
+                    {"vessel_id": 1, "vessel_name": "vein", "zero_d_element_type": "BloodVessel",
+                     "zero_d_element_values": {"R_poiseuille": 1000.0, "C": 0.01}}],
+        "junctions": [{"junction_name": "J0", "junction_type": "NORMAL_JUNCTION", "inlet_blocks": ["artery"],
+                       "outlet_blocks": ["vein"]}],
+        "valves": [_valve("ValveTanh", "aortic", "ventricle", "artery", Steepness=100.0),
+                   _valve("ValveTanh", "mitral", "vein", "ventricle", Steepness=100.0)],
+        "chambers": [{"type": "ChamberElastanceInductor", "name": "ventricle",
+                      "values": {"Emax": 1.057, "Emin": 0.091, "Vrd": 26.1, "Vrs": 18.0, "Impedance": 0.000351787},
+                      "activation_function": {"type": "half_cosine", "t_active": 0.2, "t_twitch": 0.3}}],
+        "initial_condition": {"Vc:ventricle": 96.07}}
+
+
+@pytest.mark.simulator
+def test_a_closed_loop_runs_without_a_source_and_approaches_svzerodsolver_as_its_step_shrinks():
+    """No inflow: the ventricle drives the loop over simulation_parameters.cardiac_period; the deck's last cycle
+    against svZeroDSolver run here at 400 and 4000 steps a cycle: pressures and volume within 1e-3 of their range,
+    the flows' difference shrinking with svZeroDSolver's step (its own time discretisation)."""
+    pytest.importorskip("svzerod")
+    tree, t, series = _run(LOOP, 4000, 6)
+    assert not tree.inflow_m3_s and not tree.inflow_pressure_pa and tree.period_s == 1.0
+    coarse = sc.compare_variables(tree, svzerod.run(LOOP), series, t, 6)
+    fine = sc.compare_variables(tree, svzerod.run(sc.refined(LOOP, 10)), series, t, 6)
+    assert fine["pressure"] < 1e-3 and fine["Vc"] < 1e-6, fine
+    assert fine["flow"] < coarse["flow"] / 3, (coarse, fine)
+    assert np.ptp(series["pressure:ventricle:aortic"][t > 5.0]) > 50.0  # it beats
+
+
+def test_refusals_name_each_block_and_entry_in_one_error():
+    config = copy.deepcopy(LOOP)
+    config["chambers"].append({"type": "ChamberSphere", "name": "sphere", "values": {}})
+    config["chambers"].append({"type": "LinearElastanceChamber", "name": "la", "values": {"Emax": 1.0},
+                               "activation_function": {"type": "fourier"}})
+    config["valves"].append({"type": "ValveTanh", "name": "leaky", "params": {"Rmin": 1.0}})
+    config["closed_loop_blocks"] = []
+    with pytest.raises(InputError) as exc:
+        svzerod.to_tree(config)
+    text = str(exc.value)
+    assert "svZeroDSolver chamber sphere: chamber type not supported by the import: ChamberSphere (a spherical chamber" in text
+    assert "svZeroDSolver chamber la: parameters missing (value 'Epass, Vrest')" in text
+    assert "svZeroDSolver chamber la: activation function not supported by the import (value 'fourier')" in text
+    assert "svZeroDSolver valve leaky: parameters missing (value 'Rmax, Steepness, upstream_block, downstream_block')" in text
+    assert "section not supported by the import: svZeroDSolver's lumped heart" in text
+    other = copy.deepcopy(LOOP)
+    other["initial_condition"]["pressure:J0:vein"] = 5.0
+    with pytest.raises(InputError, match=r"initial_condition: entries not read by the import \(only chamber volumes "
+                                         r"Vc:NAME\) \(value 'pressure:J0:vein'\)"):
+        svzerod.to_tree(other)
+    open_loop = copy.deepcopy(LOOP)
+    del open_loop["chambers"], open_loop["initial_condition"]
+    with pytest.raises(InputError, match="the import needs one inflow .* or none in a closed loop driven by chambers"):
+        svzerod.to_tree(open_loop)
