@@ -413,5 +413,5 @@ def cmd_import(args: argparse.Namespace) -> int:
     check(circuit)
     print("\n".join(svzerod.describe(config, tree)))
     atomic_write_text(out, text.write(circuit))
-    print(f"wrote {out} (no diode library: the open-loop network has no valves)")
+    print(f"wrote {out} (no diode library: the network has no diode valves; svZeroDSolver's valves are B sources)")
     return Exit.DONE

@@ -371,6 +371,10 @@ def deck_run(config: dict) -> tuple[int, int]:
 
 def describe(config: dict, tree: open_tree.OpenTree) -> list[str]:
     """What the import read (vessels, junctions, outlets by type, the inflow) and its approximations."""
+    from generator.formats import svzerod_loop
+
+    if svzerod_loop.applies(config):
+        return svzerod_loop.describe(config, tree, IMPORT_APPROXIMATIONS[:2])
     kinds: dict[str, int] = {}
     outlet_names = {o.name for o in tree.outlets}
     for b in config["boundary_conditions"]:

@@ -14,7 +14,8 @@ Solver.cpp); with an inflow the cycle is the inflow's last time (Model.cpp). ``i
 
 from __future__ import annotations
 
-from generator.errors import InputError, Problem
+from generator.errors import Problem
+from generator.formats import svzerod
 from generator.model import units
 from generator.netlist import open_blocks, open_tree
 
@@ -143,20 +144,61 @@ def _ends(config: dict, pairs) -> tuple[list[Problem], list[dict], list[tuple[st
     outlets = [(a, bcs[b]) for a, b in pairs if b in bcs]
     problems = [Problem(f"svZeroDSolver boundary condition {b['bc_name']}", "an inflow must be FLOW or PRESSURE",
                         value=b["bc_type"], allowed="FLOW, PRESSURE") for b in inflows if b["bc_type"] not in ("FLOW", "PRESSURE")]
-    problems += [Problem(f"svZeroDSolver boundary condition {b['bc_name']}", "a time-varying outlet is not supported by the import",
-                         value=b["bc_type"], allowed="constant RCR, RESISTANCE, PRESSURE or CORONARY values")
-                 for _, b in outlets if any(isinstance(x, list) and len(set(x)) > 1 for k, x in b["bc_values"].items() if k != "t")]
+    for b in [b for b in bcs.values() if b["bc_name"] in {x["bc_name"] for x in inflows} | {x["bc_name"] for _, x in outlets}]:
+        where = f"svZeroDSolver boundary condition {b['bc_name']}"
+        if missing := [k for k in svzerod.PARAMETERS.get(b["bc_type"], ()) if k not in b["bc_values"]]:
+            problems.append(Problem(where, "parameters missing", value=", ".join(missing),
+                                    allowed=", ".join(svzerod.PARAMETERS[b["bc_type"]])))
+    for _, b in outlets:
+        where = f"svZeroDSolver boundary condition {b['bc_name']}"
+        varying = sorted(k for k, x in b["bc_values"].items() if k != "t" and isinstance(x, list) and len(set(x)) > 1)
+        if b["bc_type"] == "CORONARY" and "Pim" in varying:
+            problems.append(Problem(where, "a time-varying intramyocardial pressure Pim is not supported by the import",
+                                    value="Pim", allowed="a constant Pim (every value equal)"))
+        elif varying:
+            problems.append(Problem(where, "a time-varying outlet is not supported by the import", value=b["bc_type"],
+                                    allowed="constant RCR, RESISTANCE, PRESSURE or CORONARY values"))
     if len(inflows) > 1 or (not inflows and not config.get("chambers")):
         problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs one inflow (FLOW or PRESSURE upstream "
                                 "of a block), or none in a closed loop driven by chambers",
                                 value=", ".join(b["bc_name"] for b in inflows) or "none", allowed="1, or 0 with chambers"))
-    ic = config.get("initial_condition", {})
     chambers = {c.get("name") for c in config.get("chambers", [])}
-    if other := sorted(k for k in ic if not (k.startswith("Vc:") and k[3:] in chambers)):
-        problems.append(Problem("svZeroDSolver initial_condition", "entries not read by the import (only chamber volumes "
-                                "Vc:NAME)", value=", ".join(other[:5]) + (" ..." if len(other) > 5 else ""),
-                                allowed=", ".join(f"Vc:{c}" for c in sorted(chambers))))
+    if other := sorted(k for k in config.get("initial_condition", {}) if not _read_ic(k, chambers)):
+        problems.append(Problem("svZeroDSolver initial_condition", "entries not read by the import", value=", ".join(other[:5])
+                                + (" ..." if len(other) > 5 else ""), allowed=IC_ALLOWED))
     return problems, inflows, outlets
+
+
+IC_ALLOWED = "pressure:A:B, flow:A:B (a connection's), Vc:CHAMBER, pressure_all, flow_all"
+
+
+def _read_ic(key: str, chambers: set) -> bool:
+    variable, _, rest = key.partition(":")
+    return key in ("pressure_all", "flow_all") or (variable in ("pressure", "flow") and ":" in rest) or (
+        variable == "Vc" and rest in chambers)
+
+
+def _initial(config: dict, pairs, kinds: dict) -> tuple[tuple[tuple[str, float], ...], tuple[str, ...]]:
+    """svZeroDSolver's initial_condition as the deck's element ICs (SI; load_initial_condition in
+    SimulationParameters.cpp: a variable not named is pressure_all / flow_all, else 0): a vessel's C at P_in - (R + S
+    |Q_in|) Q_in, its L at Q_out; a chamber's L at its Q_out. Entries that name no connection are ignored, as there."""
+    ic = config.get("initial_condition", {})
+    p_all, q_all = ic.get("pressure_all", 0.0), ic.get("flow_all", 0.0)
+    value = lambda var, default: float(ic.get(var, default))
+    out = []
+    for a, b in pairs:
+        if isinstance(s := kinds.get(b), open_tree.Segment) and s.c > 0:
+            p_in, q_in = value(f"pressure:{a}:{b}", p_all) / CGS["pressure"], value(f"flow:{a}:{b}", q_all) / CGS["flow"]
+            out.append((f"C_{s.name}", p_in - (s.r + s.s * abs(q_in)) * q_in))
+        up = kinds.get(a)
+        if isinstance(up, open_tree.Segment) and up.l > 0:
+            out.append((f"L_{up.name}", value(f"flow:{a}:{b}", q_all) / CGS["flow"]))
+        elif isinstance(up, open_blocks.Chamber) and up.inductance > 0:
+            out.append((f"L_chamber_{up.name}", value(f"flow:{a}:{b}", q_all) / CGS["flow"]))
+    names = {f"{kind}:{a}:{b}" for a, b in pairs for kind in ("pressure", "flow")}
+    unused = sorted(k for k in ic if k.partition(":")[0] in ("pressure", "flow") and k not in names)
+    notes = (f"initial_condition entries naming no connection ignored (as svZeroDSolver does): {', '.join(unused)}",) if unused else ()
+    return tuple(x for x in out if x[1] != 0.0), notes
 
 
 def problems(config: dict, supported: dict) -> list[Problem]:
@@ -165,8 +207,10 @@ def problems(config: dict, supported: dict) -> list[Problem]:
                     allowed=", ".join(SECTIONS)) for k in sorted(NOT_READ) if k in config]
     out += [Problem("svZeroDSolver configuration", "section not supported by the import", value=k, allowed=", ".join(SECTIONS))
             for k in sorted(set(config) - set(SECTIONS) - set(NOT_READ)) if not k.startswith("_")]
-    if not out:
-        out = _ends(config, _connections(config))[0]
+    try:
+        out += _ends(config, _connections(config))[0]
+    except (KeyError, TypeError):  # a malformed entry: svzerod.to_tree names it when it reads the file
+        pass
     return out
 
 
@@ -222,4 +266,31 @@ def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
     pressure = inflow is not None and inflow["bc_type"] == "PRESSURE"
     q = tuple(x / CGS["flow"] for x in inflow["bc_values"]["Q"]) if inflow and not pressure else ()
     p = tuple(x / CGS["pressure"] for x in inflow["bc_values"]["P"]) if pressure else ()
-    return open_tree.OpenTree("svzerod", root, tuple(segments), outs, t, q, (), p, tuple(blocks), probes)
+    initial, notes = _initial(config, pairs, kinds)
+    return open_tree.OpenTree("svzerod", root, tuple(segments), outs, t, q, notes, p, tuple(blocks), probes, initial)
+
+
+APPROXIMATIONS = (
+    "valves and chambers: svZeroDSolver's equations as B sources (ValveTanh smooth; PiecewiseValve's switch a step "
+    "u() of the pressure difference); the chamber's volume on a 1 F capacitor (1 V = 1 ml)",
+    "the deck starts from the file's initial_condition (else 0); svZeroDSolver's steady_initial (31 steps of a tenth "
+    "of a cycle from it, the volume kept) is not run: the same periodic state, a different first cycle",
+)
+
+
+def describe(config: dict, tree: open_tree.OpenTree, common: tuple[str, ...]) -> list[str]:
+    """What the import read of a network with valves and chambers, and its approximations."""
+    count = lambda items: ", ".join(f"{n} {k}" for k, n in sorted(
+        {k: sum(1 for i in items if i.get("type") == k) for k in {i.get("type") for i in items}}.items()))
+    kinds: dict[str, int] = {}
+    for o in tree.outlets:
+        kinds[type(o).__name__] = kinds.get(type(o).__name__, 0) + 1
+    lines = [f"read {len(config['vessels'])} vessels ({len(tree.segments)} with elements), "
+             f"{len(config.get('junctions', []))} junctions, {len(tree.outlets)} outlets, valves: "
+             f"{count(config.get('valves', [])) or 'none'}, chambers: {count(config.get('chambers', [])) or 'none'}"]
+    if tree.inflow_m3_s or tree.inflow_pressure_pa:
+        lines.append(f"inflow: {'pressure' if tree.inflow_pressure_pa else 'flow'} over a period of {tree.period_s:.10g} s, "
+                     f"at {tree.root}")
+    else:
+        lines.append(f"no inflow: a closed loop driven by its chambers, cardiac cycle {tree.period_s:.10g} s")
+    return lines + ["approximations:"] + [f"  {a}" for a in common + APPROXIMATIONS + tuple(tree.approximations)]

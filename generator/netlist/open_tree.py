@@ -120,6 +120,7 @@ class OpenTree:
     blocks: tuple[open_blocks.Valve | open_blocks.Chamber, ...] = ()  # an imported file's valves and chambers
     # an imported file's connections "A:B" (svZeroDSolver's names): (name, node, how its flow is measured)
     probes: tuple[tuple[str, str, tuple[str, str]], ...] = ()
+    initial: tuple[tuple[str, float], ...] = ()  # an imported file's initial state: (C or L element, Pa or m^3/s)
 
     @property
     def period_s(self) -> float:
@@ -235,6 +236,11 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
         valve = isinstance(b, open_blocks.Valve)
         elements = open_blocks.valve_elements(b, conv) if valve else open_blocks.chamber_elements(b, conv)
         sections.append(Section(f"{'valve' if valve else 'chamber'} {b.name} ({b.kind}, svZeroDSolver)", [], elements))
+    if tree.initial:  # C: its pressure (V); L: its flow (A)
+        start = dict(tree.initial)
+        scale = {"C": conv.volt(1.0), "L": conv.amp_per_si}
+        for section in sections:
+            section.elements = [replace(e, ic=start[e.name] * scale[e.kind]) if e.name in start else e for e in section.elements]
     step = period / steps_per_beat
     return Circuit("* hemospice open-loop arterial tree (the svZeroDSolver export's network)",
                    [f"model: {tree.model_name}; {len(tree.segments)} segments, {len(tree.outlets)} outlets"], [],

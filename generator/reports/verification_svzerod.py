@@ -96,20 +96,30 @@ def cases_lines(cases_dir=None, rows: list[dict] | None = None) -> list[str]:
            "svZeroDSolver's test suite (`tests/data/svzerod_cases/`: its `tests/cases/*.json` and stored results, BSD-3-Clause,",
            "source commit in `SOURCE.md`). Every case the import reads (`generator.formats.svzerod.to_tree`: `BloodVessel`,",
            "`NORMAL_JUNCTION`, one `FLOW` or `PRESSURE` inflow, constant `RCR`, `RESISTANCE`, `PRESSURE` or `CORONARY`",
-           "outlets) runs as hemospice's open-loop deck in",
+           "outlets; valves, chambers and closed loops: `generator.formats.svzerod_loop`, docs/svzerod.md) runs as hemospice's deck in",
            f"ngspice (at least {svzerod_cases.MIN_STEPS} steps a cycle, ten a stored point) and is compared with the stored result on",
            "its last cycle: the largest difference of each quantity over every vessel, relative to that quantity's largest",
            f"magnitude; pass within {svzerod_cases.TOLERANCE:g}. The last column is svZeroDSolver run here against its own stored",
            f"result. {len(ran)} of {len(rows)} cases run, {len(passed)} pass.", "",
            "| case | blocks | pressure (in / out) | flow (in / out) | svZeroDSolver here | verdict |", "|---|---|---|---|---|---|"]
     for r in rows:
-        if "ngspice" in r:
+        verdict = r["verdict"]
+        if "ngspice" in r and "pressure_in" in r["ngspice"]:
             d = r["ngspice"]
             cells = (f"{d['pressure_in']:.2g} / {d['pressure_out']:.2g} | {d['flow_in']:.2g} / {d['flow_out']:.2g} | "
                      f"{r['svzerod']:.2g}")
+        elif "ngspice" in r:  # variable-based: by connection, and the chambers' volumes
+            d = r["ngspice"]
+            volume = f"; volume {d['Vc']:.2g}" if "Vc" in d else ""
+            cells = f"{d['pressure']:.2g} (connections) | {d['flow']:.2g} (connections){volume} | {r['svzerod']:.2g}"
+            if "deck_vs_refined_svzerod" in r:
+                f = r["deck_vs_refined_svzerod"]
+                verdict += (f" (svZeroDSolver here at {svzerod_cases.REFINE}x its points, at most "
+                            f"{svzerod_cases.REFINED_POINTS} a cycle, against the deck: pressure {f['pressure']:.2g}, "
+                            f"flow {f['flow']:.2g})")
         else:
             cells = " | | "
-        out.append(f"| {r['case']} | {r['blocks']} | {cells} | {r['verdict']} |")
+        out.append(f"| {r['case']} | {r['blocks']} | {cells} | {verdict} |")
     return out + ["", "Where a run case differs (both checked by hand): `pulsatileFlow_bifurcationR_RCR_cycle_error` stores",
                   "svZeroDSolver's run at 5 points a cycle; the same case at 1001 points a cycle in svZeroDSolver agrees with",
                   "the deck to 1e-6. In `pulsatileFlow_CStenosis_steadyPressure*` (a vessel of C and a stenosis alone, R = L = 0,",

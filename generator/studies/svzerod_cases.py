@@ -28,7 +28,8 @@ from generator.run import engines
 TOLERANCE = 1e-3  # of the quantity's largest magnitude
 QUANTITIES = ("pressure_in", "pressure_out", "flow_in", "flow_out")
 MIN_STEPS = 1000  # deck steps a cycle at least (and ten a stored point)
-REFINE = 50  # a case that differs: svZeroDSolver run here with REFINE x its time points, against the deck
+REFINE = 50  # a case that differs: svZeroDSolver run here with REFINE x its time points (at most REFINED_POINTS a
+REFINED_POINTS = 5000  # cycle, for the run's cost), against the deck
 
 
 def blocks(config: dict) -> list[str]:
@@ -128,10 +129,11 @@ def svzerod_vs_stored(here, stored) -> float:
 
 
 def refined(config: dict, factor: int = 0) -> dict:
-    """``config`` with ``factor`` (REFINE) times the time points a cycle (svZeroDSolver's step / factor)."""
+    """``config`` with ``factor`` times the time points a cycle (svZeroDSolver's step / factor); by default REFINE
+    times, at most REFINED_POINTS steps a cycle."""
     params = dict(config.get("simulation_parameters", {}))
-    params["number_of_time_pts_per_cardiac_cycle"] = (int(params.get("number_of_time_pts_per_cardiac_cycle", 101)) - 1) * (
-        factor or REFINE) + 1
+    steps = int(params.get("number_of_time_pts_per_cardiac_cycle", 101)) - 1
+    params["number_of_time_pts_per_cardiac_cycle"] = steps * (factor or max(1, min(REFINE, REFINED_POINTS // steps))) + 1
     return {**config, "simulation_parameters": params}
 
 
@@ -160,7 +162,7 @@ def run_case(case: Path, results_dir: Path, with_svzerod: bool = True) -> dict:
     params = config.get("simulation_parameters", {})
     pts = int(params.get("number_of_time_pts_per_cardiac_cycle", 101))
     beats = max(int(params.get("number_of_cardiac_cycles", 1)), math.ceil(float(stored["time"].max()) / tree.period_s - 1e-6))
-    steps = max(MIN_STEPS, 10 * (pts - 1))
+    steps = max(MIN_STEPS * (5 if tree.blocks else 1), 10 * (pts - 1))  # a valve switches within a few steps
     t, series = deck_series(tree, steps, beats)
     row["ngspice"] = (compare_variables if variables else compare_frames)(tree, stored, series, t, beats)
     if with_svzerod:

@@ -93,12 +93,12 @@ def test_the_imported_deck_runs_in_ngspice_to_the_steady_pressure_by_hand(make, 
 def test_import_lists_every_unsupported_block_in_one_error(tmp_path, capsys):
     config = coronary_case(pim=(1000.0, 2000.0))
     config["vessels"][0]["zero_d_element_type"] = "BloodVesselCRL"
-    config["valves"] = []
+    config["closed_loop_blocks"] = []
     out = tmp_path / "case.cir"
     assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "case.json", config)), "-o", str(out)]) == 2
     err = capsys.readouterr().err
     assert "block type not supported by the import" in err and "BloodVesselCRL" in err
-    assert "section not supported by the import" in err and "valves" in err
+    assert "section not supported by the import" in err and "closed_loop_blocks" in err
     assert "a time-varying intramyocardial pressure Pim is not supported by the import" in err
     assert not out.exists()
 

@@ -9,6 +9,8 @@ import pytest
 
 from generator.errors import InputError
 from generator.formats import svzerod
+from generator.model import units
+from generator.netlist import open_tree
 from generator.netlist import open_blocks
 from generator.studies import svzerod_cases as sc
 from simulators import require_ngspice
@@ -130,6 +132,26 @@ def test_a_closed_loop_runs_without_a_source_and_approaches_svzerodsolver_as_its
     assert np.ptp(series["pressure:ventricle:aortic"][t > 5.0]) > 50.0  # it beats
 
 
+def test_initial_condition_sets_each_vessels_c_and_l_and_each_chambers_volume():
+    """svZeroDSolver's initial state: a vessel's C at P_in - R Q_in (its inlet connection's pressure and flow), its L
+    at Q_out (its outlet connection's flow), pressure_all where a pressure is not named; a chamber's Vc (ml)."""
+    config = copy.deepcopy(LOOP)
+    config["vessels"][0]["zero_d_element_values"]["L"] = 2.0
+    config["initial_condition"] = {"Vc:ventricle": 80.0, "pressure:aortic:artery": 90.0, "flow:aortic:artery": 0.02,
+                                   "flow:artery:J0": 0.05, "pressure_all": 7.0, "flow:nowhere:J0": 1.0}
+    tree = svzerod.to_tree(config)
+    start = dict(tree.initial)
+    cgs = units.CGS_PER_SI
+    assert start["C_artery"] * cgs["pressure"] == pytest.approx(90.0 - 100.0 * 0.02)
+    assert start["L_artery"] * cgs["flow"] == pytest.approx(0.05)
+    assert start["C_vein"] * cgs["pressure"] == pytest.approx(7.0)  # pressure_all, no flow named
+    assert next(b for b in tree.blocks if b.name == "ventricle").volume0 == pytest.approx(80.0e-6)
+    assert any("flow:nowhere:J0" in note for note in tree.approximations)  # ignored, as svZeroDSolver does
+    deck = open_tree.circuit(tree, 10, 1)
+    c = next(e for s in deck.sections for e in s.elements if e.name == "C_artery")
+    assert c.ic == pytest.approx(open_tree.CONSISTENT.volt((90.0 - 2.0) / cgs["pressure"]))
+
+
 def test_refusals_name_each_block_and_entry_in_one_error():
     config = copy.deepcopy(LOOP)
     config["chambers"].append({"type": "ChamberSphere", "name": "sphere", "values": {}})
@@ -146,9 +168,9 @@ def test_refusals_name_each_block_and_entry_in_one_error():
     assert "svZeroDSolver valve leaky: parameters missing (value 'Rmax, Steepness, upstream_block, downstream_block')" in text
     assert "section not supported by the import: svZeroDSolver's lumped heart" in text
     other = copy.deepcopy(LOOP)
-    other["initial_condition"]["pressure:J0:vein"] = 5.0
-    with pytest.raises(InputError, match=r"initial_condition: entries not read by the import \(only chamber volumes "
-                                         r"Vc:NAME\) \(value 'pressure:J0:vein'\)"):
+    other["initial_condition"]["P_c:J0"] = 5.0
+    with pytest.raises(InputError, match=r"initial_condition: entries not read by the import \(value 'P_c:J0'\); "
+                                         r"allowed: pressure:A:B, flow:A:B"):
         svzerod.to_tree(other)
     open_loop = copy.deepcopy(LOOP)
     del open_loop["chambers"], open_loop["initial_condition"]

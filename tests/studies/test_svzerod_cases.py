@@ -40,10 +40,11 @@ def test_at_least_eight_cases_run_and_the_steady_and_rcr_ones_pass(rows):
 
 
 def test_valve_and_chamber_cases_run_and_reach_svzerodsolver_refined(rows):
-    """valve_tanh and chamber_elastance_inductor (ValveTanh, ChamberElastanceInductor) run; they differ from the
-    stored results (100 points a cycle) by svZeroDSolver's own step: against it run here with REFINE x the points
+    """valve_tanh, chamber_elastance_inductor (ValveTanh, ChamberElastanceInductor) and the closed loop
+    piecewise_Chamber_and_Valve (PiecewiseValve, LinearElastanceChamber, initial_condition) run; they differ from the
+    stored results by svZeroDSolver's own step: against it run here with REFINE x the points
     the pressures and volume agree within the tolerance and the flows' difference shrinks (docs/verification.md)."""
-    for case in ("valve_tanh", "chamber_elastance_inductor"):
+    for case in ("valve_tanh", "chamber_elastance_inductor", "piecewise_Chamber_and_Valve"):
         row = rows[case]
         assert "ngspice" in row and row["svzerod"] < 1e-6, row
         refined = row["deck_vs_refined_svzerod"]
