@@ -8,11 +8,15 @@ joins A's outlet end and B's inlet end; a junction, a boundary condition and a z
 their own ends. A boundary condition upstream of a block is the inflow (FLOW or PRESSURE, at most one); one
 downstream of a block is an outlet. A file with chambers and no inflow is a closed loop: no source, driven by
 the chambers' elastance over the cardiac cycle (``simulation_parameters.cardiac_period``, else 1 s: svZeroDSolver's
-Solver.cpp); with an inflow the cycle is the inflow's last time (Model.cpp). ``initial_condition`` entries
-``Vc:CHAMBER`` (ml) set the chambers' initial volumes; other entries are refused by name.
+Solver.cpp); with an inflow the cycle is the inflow's last time (Model.cpp). ``initial_condition`` (``_initial``):
+``Vc:CHAMBER`` a chamber's volume (ml), ``pressure:A:B``/``flow:A:B`` a connection's values, ``pressure_all``/``flow_all``
+the rest; other keys are refused by name. The equations of each block: ``netlist.open_blocks``.
 """
 
 from __future__ import annotations
+
+import csv
+from pathlib import Path
 
 from generator.errors import Problem
 from generator.formats import svzerod
@@ -26,11 +30,11 @@ NOT_READ = {"closed_loop_blocks": "svZeroDSolver's lumped heart and pulmonary bl
                                   "ClosedLoopRCR and coronary closed-loop outlets)",
             "external_solver_coupling_blocks": "coupling to an external solver"}
 CHAMBER_PARAMETERS = {"ChamberElastanceInductor": ("Emax", "Emin", "Vrd", "Vrs", "Impedance"),
-                      "LinearElastanceChamber": ("Emax", "Epass", "Vrest")}
+                      "LinearElastanceChamber": ("Emax", "Epass", "Vrest"),
+                      "ChamberElastanceInductorExponential": ("Emax", "Kxp", "Kxv", "Vaso", "Impedance")}
 VALVE_PARAMETERS = {"ValveTanh": ("Rmin", "Rmax", "Steepness", "upstream_block", "downstream_block"),
                     "PiecewiseValve": ("Rmin", "Rmax", "upstream_block", "downstream_block")}
-WHY_NOT = {"ChamberSphere": "ChamberSphere (a spherical chamber with active stress and wall mechanics) is not read",
-           "ChamberElastanceInductorExponential": "its exponential passive law is not read"}
+WHY_NOT = {"ChamberSphere": "ChamberSphere (a spherical chamber with active stress and wall mechanics) is not read"}
 
 
 def applies(config: dict) -> bool:
@@ -124,17 +128,31 @@ def _nodes(config: dict, pairs: list[tuple[str, str]]) -> dict[str, str]:
     return {end: names.get(find(end), end.replace(":", "_")) for end in list(parent)}
 
 
+FOURIER_FILE = Path(__file__).with_name("svzerod_fourier.csv")  # svZeroDSolver's Fourier activation coefficients
+
+
+def fourier() -> tuple[tuple[str, float], ...]:
+    """svZeroDSolver's 25 Fourier coefficients (FourierActivation, ActivationFunction.cpp) as cos0, sin0, ..."""
+    rows = [r for r in csv.DictReader(line for line in FOURIER_FILE.read_text().splitlines() if not line.startswith("#"))]
+    return tuple(p for r in rows for p in ((f"cos{r['mode']}", float(r["cos"])), (f"sin{r['mode']}", float(r["sin"]))))
+
+
 def _chamber(c: dict, nodes: dict[str, str], period: float, volume_ml: float) -> open_blocks.Chamber:
     v, name = c["values"], c["name"]
     e, vol = CGS["pressure"] / CGS["flow"], CGS["flow"]  # (dyn/cm^2)/cm^3 per Pa/m^3; cm^3 per m^3
     act = c["activation_function"]
-    activation = open_blocks.Activation(act["type"], period, tuple((k, float(act[k])) for k in open_blocks.ACTIVATIONS[act["type"]]))
+    params = tuple((k, float(act[k])) for k in open_blocks.ACTIVATIONS[act["type"]]) if act["type"] != "fourier" else fourier()
+    activation = open_blocks.Activation(act["type"], period, params)
+    kxp = kxv = 0.0
     if c["type"] == "LinearElastanceChamber":
         gain, low, vd, vs, ind = v["Emax"], v["Epass"], v["Vrest"], v["Vrest"], 0.0
+    elif c["type"] == "ChamberElastanceInductorExponential":  # E = a Emax, Vrest = Vaso, the exponential passive law
+        gain, low, vd, vs, ind, kxp, kxv = v["Emax"], 0.0, v["Vaso"], v["Vaso"], v.get("Impedance", 0.0), v["Kxp"], v["Kxv"]
     else:
         gain, low, vd, vs, ind = v["Emax"] - v["Emin"], v["Emin"], v["Vrd"], v["Vrs"], v.get("Impedance", 0.0)
     return open_blocks.Chamber(name, c["type"], nodes[f"{name}:in"], nodes[f"{name}:out"], activation, low / e, gain / e,
-                               vd / vol, vs / vol, ind / CGS["inertance"], volume_ml * units.M3_PER_ML)
+                               vd / vol, vs / vol, ind / CGS["inertance"], volume_ml * units.M3_PER_ML,
+                               kxp / CGS["pressure"], kxv * vol)
 
 
 def _ends(config: dict, pairs) -> tuple[list[Problem], list[dict], list[tuple[str, dict]]]:

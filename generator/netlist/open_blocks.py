@@ -10,9 +10,13 @@ as svZeroDSolver solves them (its ``src/model/*.cpp`` at the commit of tests/dat
 * ``ChamberElastanceInductor`` (ChamberElastanceInductor.cpp): P_in = E(t) (V - Vrest(t)), P_in - P_out = L dQ_out/dt,
   dV/dt = Q_in - Q_out; E = Emin + (Emax - Emin) a(t), Vrest = Vrs + (1 - a(t)) (Vrd - Vrs).
 * ``LinearElastanceChamber`` (LinearElastanceChamber.cpp): E = Epass + Emax a(t), Vrest constant, no L (P_out = P_in).
+* ``ChamberElastanceInductorExponential`` (ChamberElastanceInductorExponential.cpp): P_in = a(t) Emax (V - Vaso) +
+  (1 - a(t)) Kxp (exp(Kxv (V - Vaso)) - 1); L and V as ChamberElastanceInductor's.
 
 The activation a(t) (ActivationFunction.cpp) is periodic over the cardiac cycle T: ``half_cosine``,
-``piecewise_cosine`` and ``two_hill`` (normalised to a peak of 1 on svZeroDSolver's grid of 1e-5 s).
+``piecewise_cosine``, ``two_hill`` (normalised to a peak of 1 on svZeroDSolver's grid of 1e-5 s),
+``wrapping_cosine`` and ``fourier`` (its 25 coefficients given as the parameters cos0, sin0, ...; normalised to
+[0, 1] on svZeroDSolver's grid of 10000 points a cycle).
 
 Deck of a chamber X: a 0 V meter from the inlet to X_p; a B voltage source X_p -> ground with the elastance law of
 v(X_vol); the L (or a 0 V meter) from X_p to the outlet; the volume X_vol (ml) on a 1 F capacitor charged by a B
@@ -32,10 +36,11 @@ from generator.model import units
 from generator.netlist.circuit import GROUND, Element
 
 VALVES = ("ValveTanh", "PiecewiseValve")  # smooth; a step
-CHAMBERS = ("ChamberElastanceInductor", "LinearElastanceChamber")
+CHAMBERS = ("ChamberElastanceInductor", "LinearElastanceChamber", "ChamberElastanceInductorExponential")
 ACTIVATIONS = {"half_cosine": ("t_active", "t_twitch"),
                "piecewise_cosine": ("contract_start", "relax_start", "contract_duration", "relax_duration"),
-               "two_hill": ("t_shift", "tau_1", "tau_2", "m1", "m2")}
+               "two_hill": ("t_shift", "tau_1", "tau_2", "m1", "m2"), "wrapping_cosine": ("Tsa", "tpwave"),
+               "fourier": ()}  # fourier: svZeroDSolver's own coefficients (formats/svzerod_fourier.csv)
 TWO_HILL_DT = 1e-5  # svZeroDSolver's grid for the two-hill normalisation (TwoHillActivation)
 
 
@@ -66,8 +71,9 @@ class Activation:
 
 @dataclass(frozen=True)
 class Chamber:
-    """A time-varying elastance chamber (SI): E = e_min + e_gain a(t), Vrest = v_s + (1 - a(t)) (v_d - v_s),
-    ``inductance`` at its outlet (0: none), ``volume0`` its initial volume."""
+    """A time-varying elastance chamber (SI): P = E (V - Vrest) + (1 - a(t)) kxp (exp(kxv (V - Vrest)) - 1),
+    E = e_min + e_gain a(t), Vrest = v_s + (1 - a(t)) (v_d - v_s), ``inductance`` at its outlet (0: none),
+    ``volume0`` its initial volume; kxp = 0 but in ChamberElastanceInductorExponential."""
 
     name: str
     kind: str
@@ -80,6 +86,8 @@ class Chamber:
     v_s: float
     inductance: float = 0.0
     volume0: float = 0.0
+    kxp: float = 0.0  # Pa
+    kxv: float = 0.0  # 1/m^3
 
 
 def _phase(shift: float, period: float) -> str:
@@ -141,8 +149,54 @@ def _two_hill(a: Activation, t: np.ndarray) -> np.ndarray:
     return two_hill_norm(a) * g1 / (1 + g1) / (1 + g2)
 
 
-EXPRESSIONS = {"half_cosine": _half_cosine_expr, "piecewise_cosine": _piecewise_cosine_expr, "two_hill": _two_hill_expr}
-VALUES = {"half_cosine": _half_cosine, "piecewise_cosine": _piecewise_cosine, "two_hill": _two_hill}
+def _wrapping_cosine_expr(a: Activation) -> str:  # a raised cosine of width Tsa T ending at T/tpwave, wrapped
+    T = a.period_s
+    tsa, tp, t = T * a.value("Tsa"), T / a.value("tpwave"), _phase(0.0, a.period_s)
+    first = f"(1-u({t}-{number(tp)}))*0.5*(1-cos({number(2 * math.pi / tsa)}*({t}-{number(tp - tsa)})))"
+    second = f"(1-u({number(T - tsa + tp)}-{t}))*0.5*(1-cos({number(2 * math.pi / tsa)}*({t}-{number(tp + T - tsa)})))"
+    return f"({first}+{second})"
+
+
+def _wrapping_cosine(a: Activation, t: np.ndarray) -> np.ndarray:
+    T = a.period_s
+    tsa, tp, tc = T * a.value("Tsa"), T / a.value("tpwave"), np.fmod(t, T)
+    return np.where(tc <= tp, 0.5 * (1 - np.cos(2 * math.pi * (tc - tp + tsa) / tsa)),
+                    np.where((tc >= T - tsa + tp) & (tc < T), 0.5 * (1 - np.cos(2 * math.pi * (tc - tp - (T - tsa)) / tsa)), 0.0))
+
+
+FOURIER_GRID = 10000  # svZeroDSolver's grid for the Fourier normalisation (FourierActivation)
+
+
+def _fourier_raw(a: Activation, t) -> np.ndarray:
+    w, v = 2 * math.pi / a.period_s, dict(a.params)
+    modes = range(sum(1 for k in v if k.startswith("cos")))
+    return sum(v[f"cos{k}"] * np.cos(w * k * t) - v[f"sin{k}"] * np.sin(w * k * t) for k in modes)
+
+
+def fourier_range(a: Activation) -> tuple[float, float]:
+    """(min, max - min) of the raw series over one cycle on svZeroDSolver's grid."""
+    raw = _fourier_raw(a, np.arange(FOURIER_GRID) * a.period_s / FOURIER_GRID)
+    low, span = float(np.min(raw)), float(np.max(raw) - np.min(raw))
+    return low, span if span > 0 else 1.0
+
+
+def _fourier_expr(a: Activation) -> str:  # the series of the Fourier coefficients (``params`` cos0, sin0, ...), normalised
+    w, v, t = 2 * math.pi / a.period_s, dict(a.params), _phase(0.0, a.period_s)
+    terms = "".join(f"+{number(v[f'cos{k}'])}*cos({number(w * k)}*{t})-{number(v[f'sin{k}'])}*sin({number(w * k)}*{t})"
+                    for k in range(sum(1 for key in v if key.startswith("cos"))))
+    low, span = fourier_range(a)
+    return f"(({terms.replace('+-', '-').replace('--', '+')})-({number(low)}))/{number(span)}"
+
+
+def _fourier(a: Activation, t: np.ndarray) -> np.ndarray:
+    low, span = fourier_range(a)
+    return (_fourier_raw(a, np.fmod(t, a.period_s)) - low) / span
+
+
+EXPRESSIONS = {"half_cosine": _half_cosine_expr, "piecewise_cosine": _piecewise_cosine_expr, "two_hill": _two_hill_expr,
+               "wrapping_cosine": _wrapping_cosine_expr, "fourier": _fourier_expr}
+VALUES = {"half_cosine": _half_cosine, "piecewise_cosine": _piecewise_cosine, "two_hill": _two_hill,
+          "wrapping_cosine": _wrapping_cosine, "fourier": _fourier}
 
 
 def activation_expr(a: Activation) -> str:
@@ -178,8 +232,11 @@ def chamber_elements(c: Chamber, conv: units.Convention) -> list[Element]:
     e0, e1 = conv.volt(c.e_min * ml), conv.volt(c.e_gain * ml)  # V per ml
     vrest = f"({number(c.v_s / ml)}+(1-{act})*{number((c.v_d - c.v_s) / ml)})" if c.v_d != c.v_s else number(c.v_s / ml)
     out_meter = f"L_chamber_{c.name}" if c.inductance > 0 else f"V_chamber_{c.name}_out"
+    law = f"({number(e0)}+{number(e1)}*{act})*(v({vol})-{vrest})"
+    if c.kxp > 0:  # the exponential passive law, weighted by 1 - a(t)
+        law += f"+(1-{act})*{number(conv.volt(c.kxp))}*(exp({number(c.kxv * ml)}*(v({vol})-{vrest}))-1)"
     out = [Element(f"V_chamber_{c.name}_in", (c.inlet, p), value=0.0),
-           Element(f"B_chamber_{c.name}", (p, GROUND), expr=f"V=({number(e0)}+{number(e1)}*{act})*(v({vol})-{vrest})"),
+           Element(f"B_chamber_{c.name}", (p, GROUND), expr=f"V={law}"),
            Element(out_meter, (p, c.outlet), conv.henry(c.inductance)) if c.inductance > 0
            else Element(out_meter, (p, c.outlet), value=0.0),
            Element(f"C_chamber_{c.name}_vol", (vol, GROUND), 1.0, ic=c.volume0 / ml),

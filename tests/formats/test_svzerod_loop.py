@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from generator.errors import InputError
-from generator.formats import svzerod
+from generator.formats import svzerod, svzerod_loop
 from generator.model import units
 from generator.netlist import open_tree
 from generator.netlist import open_blocks
@@ -80,9 +80,32 @@ def test_a_chamber_of_constant_elastance_charges_as_a_capacitor_of_one_over_e():
     assert v == pytest.approx(30.0 + p0 * (1 - math.exp(-1)) / e, rel=2e-3)  # V = Vrest + P / E
 
 
+@pytest.mark.simulator
+def test_an_exponential_chamber_at_rest_follows_its_passive_law_and_fills_to_it():
+    """ChamberElastanceInductorExponential with a(t) = 0 (t_active = the cycle): P = Kxp (exp(Kxv (V - Vaso)) - 1),
+    filled through R from a constant P0 to V = Vaso + ln(1 + P0/Kxp)/Kxv (cgs: Kxp 10, Kxv 0.01 per ml, P0 100)."""
+    config = {"simulation_parameters": _params(1, 101), "boundary_conditions": [
+        _pressure("INLET", 100.0, 100.0), {"bc_name": "SHUT", "bc_type": "PRESSURE", "bc_values": {"P": [1e4]}}],
+        "vessels": [{"vessel_id": 0, "vessel_name": "feed", "zero_d_element_type": "BloodVessel",
+                     "boundary_conditions": {"inlet": "INLET"}, "zero_d_element_values": {"R_poiseuille": 1.0}}],
+        "junctions": [{"junction_name": "J0", "inlet_vessels": [0], "outlet_blocks": ["atrium"]}],
+        "valves": [{"type": "PiecewiseValve", "name": "out", "params": {"Rmin": 1.0, "Rmax": 1e15,
+                    "upstream_block": "atrium", "downstream_block": "SHUT"}}],
+        "chambers": [{"type": "ChamberElastanceInductorExponential", "name": "atrium",
+                      "values": {"Emax": 5.0, "Kxp": 10.0, "Kxv": 0.01, "Vaso": 20.0, "Impedance": 0.001},
+                      "activation_function": {"type": "half_cosine", "t_active": 100.0, "t_twitch": 0.3}}],
+        "initial_condition": {"Vc:atrium": 20.0}}
+    _, t, series = _run(config, 4000, 1)
+    v, p = series["Vc:atrium"], series["pressure:J0:atrium"]
+    for at in (2.0, 10.0):
+        volume = np.interp(at, t, v)
+        assert np.interp(at, t, p) == pytest.approx(10.0 * (math.exp(0.01 * (volume - 20.0)) - 1), rel=1e-4), at
+    assert v[-1] == pytest.approx(20.0 + math.log(1 + 100.0 / 10.0) / 0.01, rel=1e-4)
+
+
 def _evaluate(expr: str, time: float) -> float:
     functions = {"time": time, "u": lambda x: float(x > 0), "min": min, "max": max, "floor": math.floor,
-                 "cos": math.cos, "pow": pow}
+                 "cos": math.cos, "sin": math.sin, "pow": pow}
     return eval(expr, {"__builtins__": {}}, functions)  # the B-source expression, read as Python
 
 
@@ -90,9 +113,11 @@ def _evaluate(expr: str, time: float) -> float:
     ("half_cosine", {"t_active": 0.2, "t_twitch": 0.3}),
     ("piecewise_cosine", {"contract_start": 0.207, "relax_start": 0.29625, "contract_duration": 0.08925,
                           "relax_duration": 0.26975}),
-    ("two_hill", {"t_shift": 0.207, "tau_1": 0.1855, "tau_2": 0.3117, "m1": 1.32, "m2": 27.4})])
+    ("two_hill", {"t_shift": 0.207, "tau_1": 0.1855, "tau_2": 0.3117, "m1": 1.32, "m2": 27.4}),
+    ("wrapping_cosine", {"Tsa": 0.4, "tpwave": 8.97}),
+    ("fourier", None)])
 def test_each_activation_expression_is_svzerodsolvers_function(kind, params):
-    a = open_blocks.Activation(kind, 0.689, tuple(params.items()))
+    a = open_blocks.Activation(kind, 0.689, tuple(params.items()) if params else svzerod_loop.fourier())
     times = np.linspace(0.0, 3 * 0.689, 997)
     expected = open_blocks.activation_values(a, times)
     expr = open_blocks.activation_expr(a)
@@ -117,16 +142,26 @@ LOOP = {"simulation_parameters": _params(6, 401, 1.0) | {"output_all_cycles": Fa
         "initial_condition": {"Vc:ventricle": 96.07}}
 
 
+EXPONENTIAL = {"type": "ChamberElastanceInductorExponential", "name": "ventricle",
+               "values": {"Emax": 1.057, "Kxp": 0.5, "Kxv": 0.05, "Vaso": 18.0, "Impedance": 0.000351787},
+               "activation_function": {"type": "wrapping_cosine", "Tsa": 0.4, "tpwave": 8.97}}
+
+
+FOURIER = copy.deepcopy(LOOP["chambers"][0]) | {"activation_function": {"type": "fourier"}}
+
+
 @pytest.mark.simulator
-def test_a_closed_loop_runs_without_a_source_and_approaches_svzerodsolver_as_its_step_shrinks():
+@pytest.mark.parametrize("chamber", [None, EXPONENTIAL, FOURIER], ids=["elastance_inductor", "exponential", "fourier"])
+def test_a_closed_loop_runs_without_a_source_and_approaches_svzerodsolver_as_its_step_shrinks(chamber):
     """No inflow: the ventricle drives the loop over simulation_parameters.cardiac_period; the deck's last cycle
     against svZeroDSolver run here at 400 and 4000 steps a cycle: pressures and volume within 1e-3 of their range,
     the flows' difference shrinking with svZeroDSolver's step (its own time discretisation)."""
     pytest.importorskip("svzerod")
-    tree, t, series = _run(LOOP, 4000, 6)
+    loop = copy.deepcopy(LOOP) | ({"chambers": [chamber]} if chamber else {})
+    tree, t, series = _run(loop, 4000, 6)
     assert not tree.inflow_m3_s and not tree.inflow_pressure_pa and tree.period_s == 1.0
-    coarse = sc.compare_variables(tree, svzerod.run(LOOP), series, t, 6)
-    fine = sc.compare_variables(tree, svzerod.run(sc.refined(LOOP, 10)), series, t, 6)
+    coarse = sc.compare_variables(tree, svzerod.run(loop), series, t, 6)
+    fine = sc.compare_variables(tree, svzerod.run(sc.refined(loop, 10)), series, t, 6)
     assert fine["pressure"] < 1e-3 and fine["Vc"] < 1e-6, fine
     assert fine["flow"] < coarse["flow"] / 3, (coarse, fine)
     assert np.ptp(series["pressure:ventricle:aortic"][t > 5.0]) > 50.0  # it beats
@@ -156,7 +191,7 @@ def test_refusals_name_each_block_and_entry_in_one_error():
     config = copy.deepcopy(LOOP)
     config["chambers"].append({"type": "ChamberSphere", "name": "sphere", "values": {}})
     config["chambers"].append({"type": "LinearElastanceChamber", "name": "la", "values": {"Emax": 1.0},
-                               "activation_function": {"type": "fourier"}})
+                               "activation_function": {"type": "sawtooth"}})
     config["valves"].append({"type": "ValveTanh", "name": "leaky", "params": {"Rmin": 1.0}})
     config["closed_loop_blocks"] = []
     with pytest.raises(InputError) as exc:
@@ -164,7 +199,7 @@ def test_refusals_name_each_block_and_entry_in_one_error():
     text = str(exc.value)
     assert "svZeroDSolver chamber sphere: chamber type not supported by the import: ChamberSphere (a spherical chamber" in text
     assert "svZeroDSolver chamber la: parameters missing (value 'Epass, Vrest')" in text
-    assert "svZeroDSolver chamber la: activation function not supported by the import (value 'fourier')" in text
+    assert "svZeroDSolver chamber la: activation function not supported by the import (value 'sawtooth')" in text
     assert "svZeroDSolver valve leaky: parameters missing (value 'Rmax, Steepness, upstream_block, downstream_block')" in text
     assert "section not supported by the import: svZeroDSolver's lumped heart" in text
     other = copy.deepcopy(LOOP)
