@@ -95,7 +95,9 @@ def _connections(config: dict) -> list[tuple[str, str]]:
         out += [(b, j["junction_name"]) for b in j.get("inlet_blocks", [])]
         out += [(j["junction_name"], b) for b in j.get("outlet_blocks", [])]
     for v in config.get("valves", []):
-        out += [(v["params"]["upstream_block"], v["name"]), (v["name"], v["params"]["downstream_block"])]
+        p = v.get("params", {})
+        if "upstream_block" in p and "downstream_block" in p:  # else refused by _block_problems
+            out += [(p["upstream_block"], v["name"]), (v["name"], p["downstream_block"])]
     return out
 
 

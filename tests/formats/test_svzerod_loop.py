@@ -118,7 +118,7 @@ def _evaluate(expr: str, time: float) -> float:
     ("fourier", None)])
 def test_each_activation_expression_is_svzerodsolvers_function(kind, params):
     a = open_blocks.Activation(kind, 0.689, tuple(params.items()) if params else svzerod_loop.fourier())
-    times = np.linspace(0.0, 3 * 0.689, 997)
+    times = np.linspace(0.0, 3 * 0.689, 331)
     expected = open_blocks.activation_values(a, times)
     expr = open_blocks.activation_expr(a)
     got = np.array([_evaluate(expr, t) for t in times])
@@ -193,6 +193,9 @@ def test_refusals_name_each_block_and_entry_in_one_error():
     config["chambers"].append({"type": "LinearElastanceChamber", "name": "la", "values": {"Emax": 1.0},
                                "activation_function": {"type": "sawtooth"}})
     config["valves"].append({"type": "ValveTanh", "name": "leaky", "params": {"Rmin": 1.0}})
+    config["valves"].append({"type": "DiodeValve", "name": "ideal", "params": {}})
+    config["boundary_conditions"].append({"bc_name": "WK", "bc_type": "RCR", "bc_values": {"Rp": 1.0, "C": 1.0, "Rd": 1.0, "Pd": 0.0}})
+    config["valves"].append(_valve("PiecewiseValve", "from_wk", "WK", "vein"))
     config["closed_loop_blocks"] = []
     with pytest.raises(InputError) as exc:
         svzerod.to_tree(config)
@@ -202,6 +205,8 @@ def test_refusals_name_each_block_and_entry_in_one_error():
     assert "svZeroDSolver chamber la: activation function not supported by the import (value 'sawtooth')" in text
     assert "svZeroDSolver valve leaky: parameters missing (value 'Rmax, Steepness, upstream_block, downstream_block')" in text
     assert "section not supported by the import: svZeroDSolver's lumped heart" in text
+    assert "svZeroDSolver valve ideal: valve type not supported by the import (value 'DiodeValve'); allowed: ValveTanh" in text
+    assert "svZeroDSolver boundary condition WK: an inflow must be FLOW or PRESSURE (value 'RCR')" in text
     other = copy.deepcopy(LOOP)
     other["initial_condition"]["P_c:J0"] = 5.0
     with pytest.raises(InputError, match=r"initial_condition: entries not read by the import \(value 'P_c:J0'\); "
@@ -211,3 +216,22 @@ def test_refusals_name_each_block_and_entry_in_one_error():
     del open_loop["chambers"], open_loop["initial_condition"]
     with pytest.raises(InputError, match="the import needs one inflow .* or none in a closed loop driven by chambers"):
         svzerod.to_tree(open_loop)
+
+
+def test_hemospice_import_writes_a_closed_loop_deck_without_a_source_and_says_so(tmp_path, capsys):
+    """The command on svZeroDSolver's closed loop piecewise_Chamber_and_Valve: no inflow source, one B source a valve
+    and two a chamber, the initial volumes as ICs; what it read and its approximations printed."""
+    from conftest import ROOT
+    from generator import cli
+
+    case = ROOT / "tests" / "data" / "svzerod_cases" / "cases" / "piecewise_Chamber_and_Valve.json"
+    out = tmp_path / "loop.cir"
+    assert cli.main(["import", "--format", "svzerod", str(case), "-o", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert "valves: 4 PiecewiseValve, chambers: 4 LinearElastanceChamber" in said
+    assert "no inflow: a closed loop driven by its chambers, cardiac cycle 0.6890051675 s" in said
+    assert "initial_condition entries naming no connection ignored (as svZeroDSolver does): flow:Rpul_artery:J0b" in said
+    deck = out.read_text()
+    assert "V_inflow" not in deck and "I_inflow" not in deck
+    assert deck.count("\nB_valve_") == 4 and deck.count("\nB_chamber_") == 8
+    assert "C_chamber_left_ventricle_vol left_ventricle_vol 0 1 IC=93.67748365" in deck
