@@ -221,6 +221,24 @@ def _initial(config: dict, pairs, kinds: dict) -> tuple[tuple[tuple[str, float],
     return tuple(x for x in out if x[1] != 0.0), notes
 
 
+def _link_problems(config: dict, pairs: list[tuple[str, str]]) -> list[Problem]:
+    """A connection naming a block the file lacks; a valve or chamber without a block on each side."""
+    names = ({v["vessel_name"] for v in config["vessels"]} | {j.get("junction_name") for j in config.get("junctions", [])}
+             | {b.get("bc_name") for b in config["boundary_conditions"]} | {v.get("name") for v in config.get("valves", [])}
+             | {c.get("name") for c in config.get("chambers", [])})
+    out = [Problem(f"svZeroDSolver connection {a} -> {b}", "names a block the file lacks", value=x,
+                   allowed="a vessel, junction, boundary condition, valve or chamber of the file")
+           for a, b in pairs for x in (a, b) if x not in names]
+    ups, downs = {b for _, b in pairs}, {a for a, _ in pairs}
+    for kind, key in (("valve", "valves"), ("chamber", "chambers")):
+        for item in config.get(key, []):
+            if (sides := [s for s, ends in (("upstream", ups), ("downstream", downs)) if item.get("name") not in ends]):
+                out.append(Problem(f"svZeroDSolver {kind} {item.get('name')}", "not connected", value=", ".join(sides),
+                                   allowed="a block upstream and one downstream (a valve's upstream_block/downstream_block, "
+                                           "a junction's inlet/outlet blocks)"))
+    return out
+
+
 def problems(config: dict, supported: dict) -> list[Problem]:
     out = _block_problems(config, supported)
     out += [Problem("svZeroDSolver configuration", f"section not supported by the import: {NOT_READ[k]}", value=k,
@@ -228,7 +246,8 @@ def problems(config: dict, supported: dict) -> list[Problem]:
     out += [Problem("svZeroDSolver configuration", "section not supported by the import", value=k, allowed=", ".join(SECTIONS))
             for k in sorted(set(config) - set(SECTIONS) - set(NOT_READ)) if not k.startswith("_")]
     try:
-        out += _ends(config, _connections(config))[0]
+        pairs = _connections(config)
+        out += _link_problems(config, pairs) + _ends(config, pairs)[0]
     except (KeyError, TypeError):  # a malformed entry: svzerod.to_tree names it when it reads the file
         pass
     return out

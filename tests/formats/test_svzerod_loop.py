@@ -212,6 +212,14 @@ def test_refusals_name_each_block_and_entry_in_one_error():
     with pytest.raises(InputError, match=r"initial_condition: entries not read by the import \(value 'P_c:J0'\); "
                                          r"allowed: pressure:A:B, flow:A:B"):
         svzerod.to_tree(other)
+    linked = copy.deepcopy(LOOP)
+    linked["valves"][0]["params"]["downstream_block"] = "nowhere"
+    linked["chambers"].append({"type": "LinearElastanceChamber", "name": "la", "values": {"Emax": 1.0, "Epass": 1.0, "Vrest": 1.0},
+                               "activation_function": {"type": "half_cosine", "t_active": 0.1, "t_twitch": 0.2}})
+    with pytest.raises(InputError) as exc:
+        svzerod.to_tree(linked)
+    assert "svZeroDSolver connection aortic -> nowhere: names a block the file lacks (value 'nowhere')" in str(exc.value)
+    assert "svZeroDSolver chamber la: not connected (value 'upstream, downstream')" in str(exc.value)
     open_loop = copy.deepcopy(LOOP)
     del open_loop["chambers"], open_loop["initial_condition"]
     with pytest.raises(InputError, match="the import needs one inflow .* or none in a closed loop driven by chambers"):
