@@ -289,11 +289,14 @@ def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
     """An svZeroDSolver configuration of vessels (``BloodVessel``), ``NORMAL_JUNCTION``s, one ``FLOW`` or
     ``PRESSURE`` inflow and constant ``RCR``, ``RESISTANCE``, ``PRESSURE`` or ``CORONARY`` outlets as hemospice's open-loop tree (SI; its deck: ``open_tree.circuit``); zero
     vessels join their two ends. Other blocks: an InputError naming each."""
-    problems = _unsupported(config)
+    from generator.formats import svzerod_loop  # valves and chambers: its network reader
+
+    loop = svzerod_loop.applies(config)
+    problems = svzerod_loop.problems(config, SUPPORTED) if loop else _unsupported(config)
     if problems:
         raise InputError(problems)
     try:
-        return _read_tree(config, root)
+        return svzerod_loop.to_tree(config, root, _outlet) if loop else _read_tree(config, root)
     except (KeyError, TypeError, IndexError, StopIteration) as exc:  # a key, a vessel or a name the file lacks
         raise InputError([Problem("svZeroDSolver configuration", "malformed: an entry lacks or misnames a key, a vessel "
                                   "id or a boundary condition", value=f"{type(exc).__name__}: {exc}",
@@ -395,6 +398,10 @@ def deck_run(config: dict) -> tuple[int, int]:
 
 def describe(config: dict, tree: open_tree.OpenTree) -> list[str]:
     """What the import read (vessels, junctions, outlets by type, the inflow) and its approximations."""
+    from generator.formats import svzerod_loop
+
+    if svzerod_loop.applies(config):
+        return svzerod_loop.describe(config, tree, IMPORT_APPROXIMATIONS[:2])
     kinds: dict[str, int] = {}
     outlet_names = {o.name for o in tree.outlets}
     for b in config["boundary_conditions"]:

@@ -38,7 +38,7 @@ from generator.model import units
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.model.variants import ROOT_NODE, TERMINAL_NODE
-from generator.netlist import compartments, open_blocks
+from generator.netlist import compartments, open_blocks, open_heart
 from generator.netlist.blocks import base, bed as bed_block
 from generator.netlist.blocks.vessel import young_tsai_coefficient
 from generator.netlist.circuit import GROUND, Circuit, Element, Section
@@ -132,7 +132,10 @@ class OpenTree:
     approximations: tuple[str, ...]
     inflow_pressure_pa: tuple[float, ...] = ()
     sources: tuple[open_blocks.Source, ...] = ()  # further time-varying sources (an imported file's), same period
-    initial: tuple[tuple[str, float], ...] = ()  # (a C's or L's name, its starting pressure or flow, SI); else rest
+    blocks: tuple[open_heart.Valve | open_heart.Chamber, ...] = ()  # an imported file's valves and chambers
+    # an imported file's connections "A:B" (svZeroDSolver's names): (name, node, how its flow is measured)
+    probes: tuple[tuple[str, str, tuple[str, str]], ...] = ()
+    initial: tuple[tuple[str, float], ...] = ()  # an imported file's initial state: (C or L element, Pa or m^3/s); else rest
 
     @property
     def period_s(self) -> float:
@@ -233,20 +236,29 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
               for t, v in zip(tree.inflow_time_s[:-1] if k < beats - 1 else tree.inflow_time_s, values)]
     source = (Element("V_inflow", (tree.root, GROUND), pwl=tuple(points)) if pressure
               else Element("I_inflow", (GROUND, tree.root), pwl=tuple(points)))
-    sections.append(Section(f"inflow: the {'pressure' if pressure else 'flow'} of one beat at the root, repeated", [],
-                            [source]))
-    for s in tree.segments:
-        sections.append(Section(f"segment {s.name}", [], segment_elements(s, conv)))
+    if values:  # none in a closed loop (chambers drive it)
+        sections.append(Section(f"inflow: the {'pressure' if pressure else 'flow'} of one beat at the root, repeated", [],
+                                [source]))
+    for s in tree.segments:  # behind a valve's current source, a C's start (0, uic's) is written as its IC
+        elements = segment_elements(s, conv)
+        if tree.blocks:
+            elements = [replace(e, ic=0.0) if e.kind == "C" and e.ic is None else e for e in elements]
+        sections.append(Section(f"segment {s.name}", [], elements))
     for o in tree.outlets:
         kind = "coronary" if isinstance(o, Coronary) else "RCR"
         sections.append(Section(f"outlet {o.name} ({kind})", [], outlet_elements(o, conv)))
     for src in tree.sources:
         sections.append(Section(f"source {src.element}: the {src.drive} of one cycle at {src.node}, repeated", [],
                                 [open_blocks.source_element(src, conv, period, beats)]))
-    if tree.initial:  # an imported file's starting state: the C's voltage, the L's current
-        start = {name: conv.volt(v) if name.startswith("C") else v * conv.amp_per_si for name, v in tree.initial}
+    for b in tree.blocks:
+        valve = isinstance(b, open_heart.Valve)
+        elements = open_heart.valve_elements(b, conv) if valve else open_heart.chamber_elements(b, conv)
+        sections.append(Section(f"{'valve' if valve else 'chamber'} {b.name} ({b.kind}, svZeroDSolver)", [], elements))
+    if tree.initial:  # an imported file's starting state: a C's pressure (V), an L's flow (A)
+        start = dict(tree.initial)
+        scale = {"C": conv.volt(1.0), "L": conv.amp_per_si}
         for section in sections:
-            section.elements = [replace(e, ic=start[e.name]) if e.name in start else e for e in section.elements]
+            section.elements = [replace(e, ic=start[e.name] * scale[e.kind]) if e.name in start else e for e in section.elements]
     step = period / steps_per_beat
     return Circuit("* hemospice open-loop arterial tree (the svZeroDSolver export's network)",
                    [f"model: {tree.model_name}; {len(tree.segments)} segments, {len(tree.outlets)} outlets"], [],

@@ -94,12 +94,12 @@ def test_import_lists_every_unsupported_block_in_one_error(tmp_path, capsys):
     config = coronary_case(pim=(1000.0, 2000.0))
     config["boundary_conditions"][1]["bc_values"]["t"] = [0.0, 2.0]  # Pim's cycle 2 s, the inflow's 1 s
     config["vessels"][0]["zero_d_element_type"] = "BloodVesselX"
-    config["valves"] = []
+    config["closed_loop_blocks"] = []
     out = tmp_path / "case.cir"
     assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "case.json", config)), "-o", str(out)]) == 2
     err = capsys.readouterr().err
     assert "block type not supported by the import" in err and "BloodVesselX" in err
-    assert "section not supported by the import" in err and "valves" in err
+    assert "section not supported by the import" in err and "closed_loop_blocks" in err
     assert ("Inconsistent cardiac cycle period defined in parameters (svZeroDSolver refuses it too) "
             "(value '1 s: INFLOW; 2 s: OUT')") in err
     assert not out.exists()

@@ -51,3 +51,17 @@ def test_the_crl_case_runs_and_differs_only_in_its_inflow_by_the_pwl_slope(rows)
     assert row["svzerod"] < 1e-6
     assert max(row["ngspice"][q] for q in ("pressure_in", "pressure_out", "flow_out")) <= sc.TOLERANCE
     assert sc.TOLERANCE < row["ngspice"]["flow_in"] < 3e-3
+
+
+def test_valve_and_chamber_cases_run_and_reach_svzerodsolver_refined(rows):
+    """valve_tanh, chamber_elastance_inductor (ValveTanh, ChamberElastanceInductor) and the closed loop
+    piecewise_Chamber_and_Valve (PiecewiseValve, LinearElastanceChamber, initial_condition) run; they differ from the
+    stored results by svZeroDSolver's own step: against it run here with REFINE x the points
+    the pressures and volume agree within the tolerance and the flows' difference shrinks (docs/verification.md)."""
+    for case in ("valve_tanh", "chamber_elastance_inductor", "piecewise_Chamber_and_Valve"):
+        row = rows[case]
+        assert "ngspice" in row and row["svzerod"] < 1e-6, row
+        refined = row["deck_vs_refined_svzerod"]
+        assert refined["pressure"] <= sc.TOLERANCE and refined.get("Vc", 0.0) <= sc.TOLERANCE, row
+        assert refined["flow"] < row["ngspice"]["flow"] / 5, row
+    assert "ChamberSphere" in rows["chamber_sphere"]["verdict"]
