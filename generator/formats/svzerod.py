@@ -292,7 +292,7 @@ def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
     from generator.formats import svzerod_loop  # valves and chambers: its network reader
 
     loop = svzerod_loop.applies(config)
-    problems = svzerod_loop.problems(config, SUPPORTED) if loop else _unsupported(config)
+    problems = svzerod_loop.problems(config) if loop else _unsupported(config)
     if problems:
         raise InputError(problems)
     try:
@@ -357,8 +357,8 @@ def _read_tree(config: dict, root: str) -> open_tree.OpenTree:
     q = () if pressure else tuple(x / units.CGS_PER_SI["flow"] for x in values["Q"])
     p = tuple(x / units.CGS_PER_SI["pressure"] for x in values["P"]) if pressure else ()
     return open_tree.OpenTree(source, root, tuple(segments), tuple(outlets), tuple(float(t) for t in values["t"]), q,
-                              tuple(meta.get("approximations", ())), p, tuple(sources),
-                              svzerod_blocks.initial_state(config, segments, outlets))
+                              tuple(meta.get("approximations", ())), p, sources=tuple(sources),
+                              initial=svzerod_blocks.initial_state(config, segments, outlets))
 
 
 # --- the import's file and what it says of it (``hemospice import --format svzerod``) ----------------

@@ -19,7 +19,7 @@ import csv
 from pathlib import Path
 
 from generator.errors import Problem
-from generator.formats import svzerod
+from generator.formats import svzerod, svzerod_blocks
 from generator.model import units
 from generator.netlist import open_heart, open_tree
 
@@ -35,6 +35,13 @@ CHAMBER_PARAMETERS = {"ChamberElastanceInductor": ("Emax", "Emin", "Vrd", "Vrs",
 VALVE_PARAMETERS = {"ValveTanh": ("Rmin", "Rmax", "Steepness", "upstream_block", "downstream_block"),
                     "PiecewiseValve": ("Rmin", "Rmax", "upstream_block", "downstream_block")}
 WHY_NOT = {"ChamberSphere": "ChamberSphere (a spherical chamber with active stress and wall mechanics) is not read"}
+
+
+# the blocks this reader joins (a file with valves or chambers): BloodVessel and svZeroDSolver's CRL and RC vessels
+# (``svzerod_blocks.VESSELS``), NORMAL_JUNCTIONs, one inflow and constant outlets; a BloodVesselJunction, a
+# CORONARY_VAR_RES, further inflows and time-varying outlets only in a file without them (``svzerod._read_tree``)
+SUPPORTED = {"vessels": tuple(svzerod_blocks.VESSELS), "junctions": ("NORMAL_JUNCTION",),
+             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY")}
 
 
 def applies(config: dict) -> bool:
@@ -201,7 +208,7 @@ def _read_ic(key: str, chambers: set) -> bool:
 def _initial(config: dict, pairs, kinds: dict) -> tuple[tuple[tuple[str, float], ...], tuple[str, ...]]:
     """svZeroDSolver's initial_condition as the deck's element ICs (SI; load_initial_condition in
     SimulationParameters.cpp: a variable not named is pressure_all / flow_all, else 0): a vessel's C at P_in - (R + S
-    |Q_in|) Q_in, its L at Q_out; a chamber's L at its Q_out. Entries that name no connection are ignored, as there."""
+    |Q_in|) Q_in (a CRL's or RC's at P_in), its L at Q_out; a chamber's L at its Q_out. Entries that name no connection are ignored, as there."""
     ic = config.get("initial_condition", {})
     p_all, q_all = ic.get("pressure_all", 0.0), ic.get("flow_all", 0.0)
     value = lambda var, default: float(ic.get(var, default))
@@ -209,9 +216,9 @@ def _initial(config: dict, pairs, kinds: dict) -> tuple[tuple[tuple[str, float],
     for a, b in pairs:
         if isinstance(s := kinds.get(b), open_tree.Segment) and s.c > 0:
             p_in, q_in = value(f"pressure:{a}:{b}", p_all) / CGS["pressure"], value(f"flow:{a}:{b}", q_all) / CGS["flow"]
-            out.append((f"C_{s.name}", p_in - (s.r + s.s * abs(q_in)) * q_in))
+            out.append((f"C_{s.name}", p_in - (s.r + s.s * abs(q_in)) * q_in if not s.layout else p_in))  # CRL, RC: C at P_in
         up = kinds.get(a)
-        if isinstance(up, open_tree.Segment) and up.l > 0:
+        if isinstance(up, open_tree.Segment) and up.l > 0 and up.layout != "RC":
             out.append((f"L_{up.name}", value(f"flow:{a}:{b}", q_all) / CGS["flow"]))
         elif isinstance(up, open_heart.Chamber) and up.inductance > 0:
             out.append((f"L_chamber_{up.name}", value(f"flow:{a}:{b}", q_all) / CGS["flow"]))
@@ -239,8 +246,8 @@ def _link_problems(config: dict, pairs: list[tuple[str, str]]) -> list[Problem]:
     return out
 
 
-def problems(config: dict, supported: dict) -> list[Problem]:
-    out = _block_problems(config, supported)
+def problems(config: dict) -> list[Problem]:
+    out = _block_problems(config, SUPPORTED)
     out += [Problem("svZeroDSolver configuration", f"section not supported by the import: {NOT_READ[k]}", value=k,
                     allowed=", ".join(SECTIONS)) for k in sorted(NOT_READ) if k in config]
     out += [Problem("svZeroDSolver configuration", "section not supported by the import", value=k, allowed=", ".join(SECTIONS))
@@ -278,11 +285,12 @@ def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
     for v in config["vessels"]:
         if _zero(v):
             continue
-        x, name = v["zero_d_element_values"], v["vessel_name"]
+        x, name = svzerod_blocks.vessel_values(v), v["vessel_name"]
         kinds[name] = open_tree.Segment(name, name, node(f"{name}:in"), node(f"{name}:out"),
                                         x.get("R_poiseuille", 0.0) / CGS["resistance"], x.get("C", 0.0) / CGS["compliance"],
                                         x.get("L", 0.0) / CGS["inertance"],
-                                        x.get("stenosis_coefficient", 0.0) / CGS["stenosis_coefficient"])
+                                        x.get("stenosis_coefficient", 0.0) / CGS["stenosis_coefficient"],
+                                        svzerod_blocks.layout(v))
         segments.append(kinds[name])
     params = config.get("simulation_parameters", {})
     t = tuple(float(x) for x in inflows[0]["bc_values"]["t"]) if inflows else (0.0, float(params.get("cardiac_period", 1.0)))
@@ -306,7 +314,8 @@ def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
     q = tuple(x / CGS["flow"] for x in inflow["bc_values"]["Q"]) if inflow and not pressure else ()
     p = tuple(x / CGS["pressure"] for x in inflow["bc_values"]["P"]) if pressure else ()
     initial, notes = _initial(config, pairs, kinds)
-    return open_tree.OpenTree("svzerod", root, tuple(segments), outs, t, q, notes, p, tuple(blocks), probes, initial)
+    return open_tree.OpenTree("svzerod", root, tuple(segments), outs, t, q, notes, p, blocks=tuple(blocks), probes=probes,
+                              initial=initial)
 
 
 APPROXIMATIONS = (

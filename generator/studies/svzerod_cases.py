@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from generator.errors import InputError
+from generator.errors import InputError, SimulationError
 from generator.formats import svzerod
 from generator.io.scratch import private_folder
 from generator.model import units
@@ -140,6 +140,12 @@ def refined(config: dict, factor: int = 0) -> dict:
     return {**config, "simulation_parameters": params}
 
 
+def _first_reason(message: str) -> str:
+    """ngspice's own reason (its "Timestep too small ... node" line), else the error's first line."""
+    lines = [ln.strip(" |") for ln in message.splitlines()]
+    return next((ln for ln in lines if "too small" in ln or "singular" in ln), lines[0])
+
+
 def run_case(case: Path, results_dir: Path, with_svzerod: bool = True) -> dict:
     """One case's row: its blocks, verdict and largest relative differences."""
     config = json.loads(Path(case).read_text())
@@ -166,7 +172,11 @@ def run_case(case: Path, results_dir: Path, with_svzerod: bool = True) -> dict:
     pts = int(params.get("number_of_time_pts_per_cardiac_cycle", 101))
     beats = max(int(params.get("number_of_cardiac_cycles", 1)), math.ceil(float(stored["time"].max()) / tree.period_s - 1e-6))
     steps = max(MIN_STEPS * (5 if tree.blocks else 1), 10 * (pts - 1))  # a valve switches within a few steps
-    t, series = deck_series(tree, steps, beats)
+    try:
+        t, series = deck_series(tree, steps, beats)
+    except SimulationError as exc:  # the deck read, ngspice could not solve it: the verdict says where
+        row["verdict"] = "ngspice fails: " + _first_reason(str(exc))
+        return row
     row["ngspice"] = (compare_variables if variables else compare_frames)(tree, stored, series, t, beats)
     if with_svzerod:
         row["svzerod"] = svzerod_vs_stored(svzerod.run(config), stored)

@@ -54,14 +54,17 @@ def test_the_crl_case_runs_and_differs_only_in_its_inflow_by_the_pwl_slope(rows)
 
 
 def test_valve_and_chamber_cases_run_and_reach_svzerodsolver_refined(rows):
-    """valve_tanh, chamber_elastance_inductor (ValveTanh, ChamberElastanceInductor) and the closed loop
-    piecewise_Chamber_and_Valve (PiecewiseValve, LinearElastanceChamber, initial_condition) run; they differ from the
+    """valve_tanh, chamber_elastance_inductor (ValveTanh, ChamberElastanceInductor) and the closed loops
+    piecewise_Chamber_and_Valve (PiecewiseValve, LinearElastanceChamber, initial_condition) and closed_loop_two_hill
+    (its vessels BloodVesselCRL) run; they differ from the
     stored results by svZeroDSolver's own step: against it run here with REFINE x the points
     the pressures and volume agree within the tolerance and the flows' difference shrinks (docs/verification.md)."""
-    for case in ("valve_tanh", "chamber_elastance_inductor", "piecewise_Chamber_and_Valve"):
+    for case in ("valve_tanh", "chamber_elastance_inductor", "piecewise_Chamber_and_Valve", "closed_loop_two_hill"):
         row = rows[case]
         assert "ngspice" in row and row["svzerod"] < 1e-6, row
         refined = row["deck_vs_refined_svzerod"]
         assert refined["pressure"] <= sc.TOLERANCE and refined.get("Vc", 0.0) <= sc.TOLERANCE, row
         assert refined["flow"] < row["ngspice"]["flow"] / 5, row
     assert "ChamberSphere" in rows["chamber_sphere"]["verdict"]
+    # read (BloodVesselRC, chambers, valves), not solved: ngspice's own reason is the verdict
+    assert rows["closedLoopHeart_singleVessel_decomposed"]["verdict"].startswith("ngspice fails: doAnalyses: TRAN:  Timestep too small")
