@@ -35,6 +35,7 @@ from pathlib import Path
 
 from generator import resources
 from generator.errors import InputError, Problem
+from generator.io.files import number
 from generator.formats import svzerod
 from generator.model import units, variants
 from generator.netlist import open_tree
@@ -170,15 +171,21 @@ class Imported:
     blood: Shipped
 
 
-def _zero_problems(tree: open_tree.OpenTree, ids: dict[str, int], source: str) -> list[Problem]:
+def _zero_problems(tree: open_tree.OpenTree, config: dict, source: str) -> list[Problem]:
+    """A vessel whose R, L or C is not > 0 (zero, negative or missing from the file: each said as it is)."""
+    written = {v.get("vessel_name"): v.get("zero_d_element_values", {}) for v in config["vessels"]}
+    ids = {v.get("vessel_name"): v.get("vessel_id") for v in config["vessels"]}
     out = []
     for s in tree.segments:
-        zero = [k for k, v in (("R", s.r), ("L", s.l), ("C", s.c)) if not v > 0]
-        if zero:
+        bad = [(k, key) for k, key, v in (("R", "R_poiseuille", s.r), ("L", "L", s.l), ("C", "C", s.c)) if not v > 0]
+        if bad:
+            values = written.get(s.name, {})
+            said = [f"{k} = {number(values[key])}" if key in values else f"no {key}" for k, key in bad]
+            why = "= 0" if all(values.get(key) == 0 for _, key in bad) else "not > 0"
             out.append(Problem(f"svZeroDSolver file {source}, vessel {ids.get(s.name)} ({s.name})",
-                               f"{' and '.join(zero)} = 0: no geometry gives it (formulas (1)-(3) need R, L and C); the "
-                               "deck import (without --tree) still works for it", value=", ".join(zero),
-                               allowed="R_poiseuille, L and C all > 0"))
+                               f"{' and '.join(k for k, _ in bad)} {why}: no geometry gives it (formulas (1)-(3) need "
+                               "R, L and C > 0); the deck import (without --tree) still works for it",
+                               value=", ".join(said), allowed="R_poiseuille, L and C all > 0"))
     return out
 
 
@@ -207,7 +214,7 @@ def read(config: dict, source: str, sha256: str, convention: str | None = None) 
             open_tree.Segment(s.name, s.vessel, s.inlet, s.outlet, s.r, s.c, s.l / label, s.s) for s in tree.segments),
             tree.outlets, tree.inflow_time_s, tree.inflow_m3_s, tree.approximations, tree.inflow_pressure_pa)
     ids = {v["vessel_name"]: v["vessel_id"] for v in config["vessels"]}
-    problems = _zero_problems(tree, ids, source) + _outlet_problems(tree, source)
+    problems = _zero_problems(tree, config, source) + _outlet_problems(tree, source)
     if problems:
         raise InputError(problems)
     taken: set[str] = set()

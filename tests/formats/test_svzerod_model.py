@@ -270,3 +270,16 @@ def test_an_exported_small_tree_imported_simulates_to_a_steady_state(tmp_path, c
     inflow = next(b for b in json.loads(x.read_text())["boundary_conditions"] if b["bc_type"] == "FLOW")["bc_values"]
     exported_output = np.trapezoid(inflow["Q"], inflow["t"]) / inflow["t"][-1]  # the original's cardiac output, ml/s
     assert sol.summary["cardiac_output_ml_s"] == pytest.approx(exported_output, rel=2e-3)
+
+
+def test_a_negative_or_missing_r_l_c_is_said_as_it_is(tmp_path):
+    """A negative R is not 'R = 0', a missing C is not 'C = 0': the problem gives the file's value or the missing key."""
+    config = config_of([("root", *AORTA), ("neg", -100.0, *AORTA[1:]), ("nokey", *AORTA)])
+    del config["vessels"][2]["zero_d_element_values"]["C"]
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(config, tree=tmp_path / "tree")
+    problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 2
+    assert "vessel 1 (neg): R not > 0: no geometry gives it" in problems[0] and "(value 'R = -100')" in problems[0]
+    assert "vessel 2 (nokey): C not > 0: no geometry gives it" in problems[1] and "(value 'no C')" in problems[1]
+    assert list(tmp_path.iterdir()) == []
