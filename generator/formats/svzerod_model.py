@@ -197,6 +197,23 @@ def _outlet_problems(tree: open_tree.OpenTree, source: str) -> list[Problem]:
             for o in tree.outlets if isinstance(o, open_tree.Coronary) or not (o.c > 0 and o.rd > 0)]
 
 
+def _duplicate_problems(config: dict, source: str) -> list[Problem]:
+    """Two vessels of one name or one id: the file's junctions and outlets cannot say which is meant (svZeroDSolver
+    itself fails on the name)."""
+    vessels = [v for v in config.get("vessels", []) if isinstance(v, dict)] if isinstance(config, dict) else []
+    out = []
+    for key in ("vessel_name", "vessel_id"):
+        seen: dict = {}
+        for v in vessels:
+            seen.setdefault(str(v.get(key)), []).append(str(v.get("vessel_id" if key == "vessel_name" else "vessel_name")))
+        out += [Problem(f"svZeroDSolver file {source}, {key} {value!r}",
+                        f"{len(others)} vessels share it ({'ids' if key == 'vessel_name' else 'names'} "
+                        f"{', '.join(others)}): the junctions and outlets that name it cannot say which; give each its own",
+                        value=value, allowed=f"one vessel a {key}")
+                for value, others in seen.items() if len(others) > 1 and value != "None"]
+    return out
+
+
 def _convention(config: dict, convention: str | None) -> tuple[str, float]:
     """The convention of the file's inductances (given, else the file's ``hemospice.convention``, else physical)
     and its label: the factor its deck's L carry over formula (2)'s (1; the paper convention's 1e-9)."""
@@ -207,6 +224,8 @@ def _convention(config: dict, convention: str | None) -> tuple[str, float]:
 def read(config: dict, source: str, sha256: str, convention: str | None = None) -> Imported:
     """The tree of a configuration (``svzerod.to_tree``), its vessels merged and named, its problems raised
     together (a zero R, L or C; an outlet no bed can be; a network that is no tree)."""
+    if duplicates := _duplicate_problems(config, source):
+        raise InputError(duplicates)
     tree = svzerod.to_tree(config)
     conv, label = _convention(config, convention)
     if label != 1.0:  # the paper label undone: formula (2)'s inductance again

@@ -283,3 +283,14 @@ def test_a_negative_or_missing_r_l_c_is_said_as_it_is(tmp_path):
     assert "vessel 1 (neg): R not > 0: no geometry gives it" in problems[0] and "(value 'R = -100')" in problems[0]
     assert "vessel 2 (nokey): C not > 0: no geometry gives it" in problems[1] and "(value 'no C')" in problems[1]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_two_vessels_of_one_name_are_refused_not_merged(tmp_path):
+    """Two vessels named 'left' (svZeroDSolver itself crashes on it) were written as a tree whose outlets were lost."""
+    config = config_of([("root", *AORTA), ("left", *AORTA), ("left", *AORTA)])
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(config, tree=tmp_path / "tree")
+    problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 1
+    assert "vessel_name 'left': 2 vessels share it (ids 1, 2)" in problems[0] and "give each its own" in problems[0]
+    assert list(tmp_path.iterdir()) == []
