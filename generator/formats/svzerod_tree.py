@@ -166,15 +166,37 @@ def readme(imp: Imported, names: list[str]) -> str:
 
 
 # --- writing the folder ------------------------------------------------------------------------------
+TREE_SUBFOLDERS = ("physiological", "periodic_state")  # what a tree folder holds besides its .csv and .md files
+
+
+def _tree_entry(path: Path) -> bool:
+    """A file or folder a tree folder holds (docs/trees.md): a .csv or .md file, or physiological/ or periodic_state/
+    holding only .csv, .md and .json files."""
+    if path.is_symlink():
+        return False
+    if path.is_dir():
+        return path.name in TREE_SUBFOLDERS and all(
+            f.is_file() and not f.is_symlink() and f.suffix in (".csv", ".md", ".json") for f in path.rglob("*"))
+    return path.is_file() and path.suffix in (".csv", ".md")
+
+
 def _check_target(folder: Path, source: Path | None, overwrite: bool) -> None:
     """Refuse a path that is no folder, a folder holding the input (always), a repository folder, or a
-    non-empty folder without ``overwrite``."""
+    non-empty folder without ``overwrite``; with it, a folder holding anything a tree folder does not (replaced
+    whole, it would be deleted)."""
     if (folder.exists() or folder.is_symlink()) and not folder.is_dir():
         raise HemospiceError(f"refusing to write the tree folder {folder}: it exists and is not a folder")
     if source is not None and folder.exists() and Path(source).resolve().is_relative_to(folder.resolve()):
         raise HemospiceError(f"refusing to write the tree folder {folder}: it holds the input {source} "
                              "(--overwrite does not lift this); give another path")
-    if not folder.exists() or overwrite:
+    if not folder.exists():
+        return
+    if overwrite:
+        foreign = [f.name for f in sorted(folder.iterdir()) if not _tree_entry(f)]
+        if foreign:  # --overwrite replaces the folder whole: it would delete them
+            raise HemospiceError(f"refusing to replace the folder {folder}: it holds " + ", ".join(foreign[:5]) + (
+                f" and {len(foreign) - 5} more" if len(foreign) > 5 else "") + ", which no tree folder holds, and "
+                "--overwrite replaces a tree folder whole (deleting them); give another path, or move them out first")
         return
     part = outputs.repository_part(folder)
     held = sorted(f.name for f in folder.iterdir())

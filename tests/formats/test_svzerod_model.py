@@ -231,6 +231,16 @@ def test_the_folder_is_written_whole_or_not_at_all(tmp_path, capsys, monkeypatch
     assert cli.main(["import", "--format", "svzerod", str(source), "--tree", str(folder)]) == 2
     err = capsys.readouterr().err
     assert "refusing to write the tree folder" in err and "it is not empty (it holds mine.txt)" in err
+    (folder / "physiological").mkdir()
+    (folder / "physiological" / "old.csv").write_text("an older tree's")
+    (folder / "vessels.csv").write_text("an older tree's")
+    (folder / "sub").mkdir()  # --overwrite replaces a tree folder whole: a folder holding more is not replaced
+    assert cli.main(["import", "--format", "svzerod", str(source), "--tree", str(folder), "--overwrite"]) == 2
+    err = capsys.readouterr().err
+    assert f"refusing to replace the folder {folder}: it holds mine.txt, sub, which no tree folder holds" in err
+    assert (folder / "mine.txt").read_text() == "mine"
+    (folder / "mine.txt").unlink()
+    (folder / "sub").rmdir()
     assert cli.main(["import", "--format", "svzerod", str(source), "--tree", str(folder), "--overwrite"]) == 0
     out = capsys.readouterr().out
     assert f"wrote the tree folder {folder}: 2 vessels from 2 BloodVessels, 1 beds" in out
