@@ -90,6 +90,13 @@ def parse_cell(col: Column, text: str, file: str, row: int, problems: list[Probl
     return value
 
 
+def _other_separator(header: list[str], known: list[str]) -> str | None:
+    """The separator (';', a tab or '|') of a header read as one cell that, split by it, names a known column."""
+    if len(header) != 1:
+        return None
+    return next((sep for sep in (";", "\t", "|") if set(h.strip() for h in header[0].split(sep)) & set(known)), None)
+
+
 def read_table(path: Path, columns: Sequence[Column], problems: list[Problem], max_rows: int = MAX_ROWS,
                limit: str = "MAX_ROWS in generator/io/csvschema.py", rows_are: str = "data rows") -> Table:
     """Read a CSV file against a schema; problems are appended, never raised here. More than
@@ -121,6 +128,11 @@ def read_table(path: Path, columns: Sequence[Column], problems: list[Problem], m
         return Table(file, [])
     header = [h.strip() for h in records[0]]
     known = [c.name for c in columns]
+    if (other := _other_separator(header, known)) is not None:
+        problems.append(Problem(file, f"the columns are separated by {other!r}, not by commas: hemospice reads "
+                                "comma-separated files (save it as CSV with ',' between cells and '.' as the decimal "
+                                "point)", row=0, value=records[0][0][:80]))
+        return Table(file, [])
     missing = [c for c in columns if c.required and c.name not in header]
     for col in missing:
         extra = [h for h in header if h not in known]

@@ -66,3 +66,13 @@ def test_nul_bytes_are_refused(data_copy):
     rewrite_column(data_copy / "blocks.csv", "source", ["a\x00b"])
     with pytest.raises(InputError, match=r"blocks.csv: contains NUL bytes: not a text CSV file"):
         data.load(data_copy)
+
+
+@pytest.mark.parametrize("sep", [";", "\t"])
+def test_a_file_separated_by_semicolons_is_one_problem_that_says_so(data_copy, sep):
+    """A spreadsheet saved with ';' (or tabs) was 5 'missing column' problems, none naming the separator."""
+    path = data_copy / "vessels.csv"
+    path.write_text(path.read_text().replace(",", sep))
+    msg = load_problems(data_copy)
+    assert f"vessels.csv, row 0: the columns are separated by {sep!r}, not by commas: hemospice reads comma-separated" in msg
+    assert "vessels.csv, row 0, column 'vessel': missing column" not in msg
