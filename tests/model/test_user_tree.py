@@ -72,6 +72,8 @@ def test_a_missing_required_column_names_it_and_what_to_give(tree_copy):
     assert msg == (f"1 problem in the input:\n  - {tree_copy / 'vessels.csv'}, row 0, column 'thickness_cm': missing "
                    "column 'thickness_cm': each vessel's wall thickness in cm (no default: the compliance, formula (3), "
                    "is 1 / thickness)")
+    # the physiological model: beds.csv's vessels are not called unknown because vessels.csv could not be read
+    assert problems_of(tree_copy, physiological=True) == msg
 
 
 def test_neither_area_nor_radius_is_one_problem_naming_both(tree_copy):

@@ -122,7 +122,7 @@ def load_walls(path: Path, vessel_names: list[str], problems: list[Problem]) -> 
                     float(row["gamma_b1_g_cm_per_s"]) * units.KG_PER_G * units.M_PER_CM, str(row["source"])) \
             if complete else None
         for name in str(row["vessels"] or "").split():
-            if name not in known:
+            if known and name not in known:  # no tree read (its problems said already): no vessel is known
                 problems.append(Problem(table.path, f"unknown vessel{like(name)}", n, "vessels", name,
                                         allowed="a vessel of the topology"))
             elif name in first:
@@ -183,7 +183,7 @@ def load_beds(path: Path, vessel_names: list[str], problems: list[Problem]) -> t
     known, like = set(vessel_names), Suggestions(vessel_names)
     for row in table.rows:
         n = int(row["_row"])
-        if row["attach_to"] is not None and row["attach_to"] not in known:
+        if known and row["attach_to"] is not None and row["attach_to"] not in known:  # no tree read: said already
             problems.append(Problem(table.path, f"unknown vessel{like(str(row['attach_to']))}", n,
                                     "attach_to", str(row["attach_to"]), allowed="a vessel of the topology"))
             continue
