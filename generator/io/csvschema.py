@@ -94,7 +94,7 @@ def _other_separator(header: list[str], known: list[str]) -> str | None:
     """The separator (';', a tab or '|') of a header read as one cell that, split by it, names a known column."""
     if len(header) != 1:
         return None
-    return next((sep for sep in (";", "\t", "|") if set(h.strip() for h in header[0].split(sep)) & set(known)), None)
+    return next((sep for sep in (";", "\t", "|") if sep in header[0] and set(h.strip() for h in header[0].split(sep)) & set(known)), None)
 
 
 def read_table(path: Path, columns: Sequence[Column], problems: list[Problem], max_rows: int = MAX_ROWS,
