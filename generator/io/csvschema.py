@@ -75,7 +75,8 @@ def parse_cell(col: Column, text: str, file: str, row: int, problems: list[Probl
     if text == "":
         if col.blank_ok:
             return None
-        problems.append(Problem(file, "empty cell", row, col.name, text, col.unit, col.allowed()))
+        problems.append(Problem(file, "empty cell" + (f": {col.give}" if col.give else ""), row, col.name, text,
+                                col.unit, col.allowed()))
         return None
     if col.kind == "str":
         return text

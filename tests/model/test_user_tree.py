@@ -289,3 +289,13 @@ def test_the_bands_beside_another_trees_numbers_are_marked_as_table_1s():
     assert "<p>The references: set on Table 1's tree" in html["adan56"] and "set on Table 1" not in html["table1"]
     verdicts = lambda h: h.count("<td>yes</td>") + h.count("<strong>no</strong>")  # noqa: E731
     assert verdicts(html["adan56"]) == 0 and verdicts(html["table1"]) >= 5
+
+
+def test_a_bed_without_its_vessel_says_what_to_give(tree_copy):
+    """An empty attach_to was 'empty cell; allowed: text': nothing said that a vessel is wanted."""
+    beds = tree_copy / "physiological" / "beds.csv"
+    beds.write_text(beds.read_text() + "root_bed,,,50,220,0.004,test\n")
+    msg = problems_of(tree_copy, physiological=True)
+    assert msg == (f"1 problem in the input:\n  - {beds}, row 3, column 'attach_to': empty cell: the vessel of "
+                   "topology.csv the bed sits on (at its outlet; attach_fraction places it along the vessel) "
+                   "(value ''); allowed: text")

@@ -65,7 +65,9 @@ ELASTANCE_PARAMETERS = FrozenDict({  # parameter: its allowed values (io/ranges.
 })
 
 
-BED_COLUMNS = (Column("bed", "str"), Column("attach_to", "str"),
+BED_COLUMNS = (Column("bed", "str", give="one name a bed (a lower-case letter, then a-z 0-9 _)"),
+               Column("attach_to", "str", give="the vessel of topology.csv the bed sits on (at its outlet; "
+                      "attach_fraction places it along the vessel)"),
                Column("attach_fraction", unit="of the length", required=False, blank_ok=True, minimum=0, maximum=1),
                Column("r1_pa_s_per_ml", unit="Pa s/ml", minimum=0, maximum=1e6),
                Column("r2_pa_s_per_ml", unit="Pa s/ml", minimum=0, maximum=1e6),
