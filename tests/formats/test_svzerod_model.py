@@ -304,3 +304,21 @@ def test_two_vessels_of_one_name_are_refused_not_merged(tmp_path):
     assert len(problems) == 1
     assert "vessel_name 'left': 2 vessels share it (ids 1, 2)" in problems[0] and "give each its own" in problems[0]
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("given, said", [
+    ([1, 2], "svZeroDSolver configuration (given as a list): not a JSON object (a dict) (value 'list')"),
+    ({"vessels": {}, "boundary_conditions": []}, "svZeroDSolver configuration (a configuration given as a dict): no "
+     "list of vessels (value 'dict')"),
+    ("entry", "svZeroDSolver configuration (a configuration given as a dict), vessels[2]: not a JSON object (value '5')"),
+])
+def test_a_dict_of_the_wrong_shape_is_an_input_error(tmp_path, given, said):
+    """hs.from_svzerod of a list was a raw TypeError, of a dict without a vessel list a wrong 'time-varying outlet', of a
+    vessel that is no object a raw AttributeError."""
+    if given == "entry":
+        given = config_of([("a", *AORTA), ("b", *AORTA)])
+        given["vessels"].append(5)
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(given, tree=tmp_path / "tree")
+    assert said in str(err.value).splitlines()[1]
+    assert list(tmp_path.iterdir()) == []
