@@ -357,6 +357,10 @@ def load(path) -> dict:
     if lacks:
         raise InputError([Problem(str(path), "not an svZeroDSolver configuration: no list of " + " and ".join(lacks),
                                   allowed="a JSON object with 'vessels' and 'boundary_conditions' lists")])
+    from generator.formats import svzerod_shape
+
+    if problems := svzerod_shape.problems(config, str(path)):  # an entry that is no object
+        raise InputError(problems)
     return config
 
 

@@ -36,7 +36,7 @@ from pathlib import Path
 from generator import resources
 from generator.errors import InputError, Problem
 from generator.io.files import number
-from generator.formats import svzerod
+from generator.formats import svzerod, svzerod_shape
 from generator.model import units, variants
 from generator.netlist import open_tree
 
@@ -197,23 +197,6 @@ def _outlet_problems(tree: open_tree.OpenTree, source: str) -> list[Problem]:
             for o in tree.outlets if isinstance(o, open_tree.Coronary) or not (o.c > 0 and o.rd > 0)]
 
 
-def _shape_problems(config, source: str) -> list[Problem]:
-    """What ``svzerod.load`` checks of a file, for a dict given too, and every entry of its lists an object."""
-    if not isinstance(config, dict):
-        return [Problem(f"svZeroDSolver configuration {source}", "not a JSON object (a dict)",
-                        value=type(config).__name__, allowed="a JSON object with 'vessels' and 'boundary_conditions' lists")]
-    out = [Problem(f"svZeroDSolver configuration {source}", f"no list of {key}", value=type(config.get(key)).__name__,
-                   allowed="a JSON object with 'vessels' and 'boundary_conditions' lists (and 'junctions', if any)")
-           for key in ("vessels", "boundary_conditions", "junctions")
-           if not isinstance(config.get(key, []), list) or key not in config and key != "junctions"]
-    for key in ("vessels", "boundary_conditions", "junctions"):
-        items = config.get(key, [])
-        out += [Problem(f"svZeroDSolver configuration {source}, {key}[{i}]", "not a JSON object",
-                        value=json.dumps(item)[:40], allowed="an object of svZeroDSolver's format")
-                for i, item in enumerate(items if isinstance(items, list) else []) if not isinstance(item, dict)]
-    return out
-
-
 def _duplicate_problems(config: dict, source: str) -> list[Problem]:
     """Two vessels of one name or one id: the file's junctions and outlets cannot say which is meant (svZeroDSolver
     itself fails on the name)."""
@@ -241,7 +224,7 @@ def _convention(config: dict, convention: str | None) -> tuple[str, float]:
 def read(config: dict, source: str, sha256: str, convention: str | None = None) -> Imported:
     """The tree of a configuration (``svzerod.to_tree``), its vessels merged and named, its problems raised
     together (a zero R, L or C; an outlet no bed can be; a network that is no tree)."""
-    if problems := _shape_problems(config, source) or _duplicate_problems(config, source):
+    if problems := svzerod_shape.problems(config, source) or _duplicate_problems(config, source):
         raise InputError(problems)
     tree = svzerod.to_tree(config)
     conv, label = _convention(config, convention)
@@ -330,7 +313,7 @@ def read_source(source: Path | str | dict, convention: str | None) -> tuple[Impo
         text = json.dumps(source, sort_keys=True, allow_nan=False)
         return read(source, "(a configuration given as a dict)", hashlib.sha256(text.encode()).hexdigest(), convention), None
     if not isinstance(source, (str, Path)):
-        raise InputError(_shape_problems(source, "(given as a " + type(source).__name__ + ")"))
+        raise InputError(svzerod_shape.problems(source, "(given as a " + type(source).__name__ + ")"))
     config = svzerod.load(source)
     digest = hashlib.sha256(Path(source).read_bytes()).hexdigest()
     return read(config, Path(source).name, digest, convention), Path(source)

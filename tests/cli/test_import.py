@@ -106,6 +106,10 @@ def test_import_lists_every_unsupported_block_in_one_error(tmp_path, capsys):
 def test_import_refuses_a_file_that_is_no_configuration_and_missing_parameters(tmp_path, capsys):
     assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "a.json", [1, 2])), "-o", str(tmp_path / "a.cir")]) == 2
     assert "not an svZeroDSolver configuration: no list of vessels and boundary_conditions" in capsys.readouterr().err
+    entry = coronary_case()
+    entry["vessels"].append(5)  # an entry that is no object: was an internal error (AttributeError)
+    assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "e.json", entry)), "-o", str(tmp_path / "e.cir")]) == 2
+    assert "e.json, vessels[1]: not a JSON object (value '5')" in capsys.readouterr().err
     config = coronary_case()
     del config["boundary_conditions"][1]["bc_values"]["Cc"]
     assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "b.json", config)), "-o", str(tmp_path / "b.cir")]) == 2
