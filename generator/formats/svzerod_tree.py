@@ -127,11 +127,15 @@ def _dropped(imp: Imported) -> list[str]:
     for o in imp.shared:
         same = (o.rp == 0.0 and math.isclose(o.c, imp.blood.periphery_c, rel_tol=1e-9)
                 and math.isclose(o.rd, imp.blood.periphery_r, rel_tol=1e-9))
-        out.append(f"- the outlet {o.name} (RCR Rp {_cgs('resistance', o.rp)}, C {_cgs('compliance', o.c)}, Rd "
-                   f"{_cgs('resistance', o.rd)}), where {sum(v.outlet == o.node for v in imp.vessels)} terminal vessels "
-                   "end: no bed (a bed sits on one vessel); the paper model ends every terminal vessel on its own "
-                   f"arterioles and capillaries (shipped blocks.csv: C {_cgs('compliance', imp.blood.periphery_c)}, "
-                   f"R {_cgs('resistance', imp.blood.periphery_r)}), " + ("the same values" if same else "other values")
+        out.append(f"- the outlet {o.name} (RCR Rp {_cgs('resistance', o.rp)} dyn s/cm^5, C {_cgs('compliance', o.c)} "
+                   f"cm^5/dyn, Rd {_cgs('resistance', o.rd)} dyn s/cm^5), where "
+                   f"{sum(v.outlet == o.node for v in imp.vessels)} terminal vessels end: no bed (a bed sits on one "
+                   "vessel); the paper model ends every terminal vessel on its own arterioles and capillaries (shipped "
+                   f"blocks.csv: C {_cgs('compliance', imp.blood.periphery_c)} cm^5/dyn = "
+                   f"{number(units.compliance_si_to_ml_per_pa(imp.blood.periphery_c))} ml/Pa, R "
+                   f"{_cgs('resistance', imp.blood.periphery_r)} dyn s/cm^5 = "
+                   f"{number(units.resistance_si_to_pa_s_per_ml(imp.blood.periphery_r))} Pa s/ml, the arterioles' and "
+                   "capillaries' summed), " + ("the same values" if same else "other values")
                    + "; so this tree is for `--model paper`")
     return out
 

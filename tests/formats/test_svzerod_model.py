@@ -105,7 +105,10 @@ def test_paper_periphery_is_left_to_the_paper_models_own_blocks(paper):
     own = open_tree._periphery_outlet(model, 0.0)  # the loaded tree's arterioles and capillaries as an RCR
     assert (own.rp, own.c * 1e5, own.rd * 1e-5) == pytest.approx((rcr["Rp"], rcr["C"], rcr["Rd"]), rel=1e-9)
     readme = (folder / "README.md").read_text()
-    assert "the outlet periphery (RCR Rp 0, C 0.00014, Rd 858.2789598), where 21 terminal vessels end" in readme
+    assert ("the outlet periphery (RCR Rp 0 dyn s/cm^5, C 0.00014 cm^5/dyn, Rd 858.2789598 dyn s/cm^5), where 21 "
+            "terminal vessels end") in readme
+    # the shipped blocks' values in both units: blocks.csv holds 0.0014 ml/Pa and 72 + 13.82789598 Pa s/ml
+    assert "(shipped blocks.csv: C 0.00014 cm^5/dyn = 0.0014 ml/Pa, R 858.2789598 dyn s/cm^5 = 85.82789598 Pa s/ml" in readme
     assert "the same values; so this tree is for `--model paper`" in readme
     assert "the inflow (flow over a period of 0.8203445447 s, 101 points)" in readme
     assert "each outlet's Pd (periphery 6666.119371 dyn/cm^2)" in readme and "stenosis coefficients: none" in readme
