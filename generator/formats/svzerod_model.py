@@ -37,13 +37,13 @@ from generator import resources
 from generator.errors import InputError, Problem
 from generator.io.files import number
 from generator.formats import svzerod, svzerod_shape
-from generator.model import units, variants
+from generator.model import units
+from generator.model.tables.overlay import reserved_clash
 from generator.netlist import open_tree
 
 MODULUS_VESSEL = "asc_aorta"  # E of every imported vessel: Table 1's modulus of this vessel (data/vessels.csv)
 PHYSICAL = "consistent"  # the convention whose inductances are formula (2)'s, as svZeroDSolver files hold them
 COMPARTMENT = re.compile(r"^(.+)_([1-9][0-9]*)$")
-RESERVED = frozenset(variants.ALL_BLOCK_ROWS)  # names a vessel or bed may not take
 
 
 @dataclass(frozen=True)
@@ -137,7 +137,8 @@ def _chains(segments: list[open_tree.Segment]) -> list[tuple[list[open_tree.Segm
 
 
 def _legal(name: str, taken: set[str]) -> tuple[str, str]:
-    """``name`` as a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _; not a block's name),
+    """``name`` as a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _; not a block's, valve's or
+    circuit node's name, nor one its compartments would turn into one: ``tables.overlay.reserved_clash``),
     unique among ``taken`` (which it joins), and why it changed ('' when it did not)."""
     base = re.sub(r"[^a-z0-9_]", "_", name.lower())
     if not base or not base[0].isalpha():
@@ -145,8 +146,9 @@ def _legal(name: str, taken: set[str]) -> tuple[str, str]:
     base = base[:40]
     why = "" if base == name else "not a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _)"
     candidate, k = base, 2
-    while candidate in taken or candidate in RESERVED:
-        why = why or ("a block's name of the loop" if candidate in RESERVED else "the name of another vessel or bed")
+    while candidate in taken or reserved_clash(candidate):
+        why = why or (f"a name of the loop's circuit ({reserved_clash(candidate)})" if reserved_clash(candidate)
+                      else "the name of another vessel or bed")
         suffix = f"_{k}"
         candidate, k = base[:40 - len(suffix)] + suffix, k + 1
     taken.add(candidate)

@@ -194,7 +194,7 @@ def test_names_are_made_legal_and_compartments_merge(tmp_path):
     readme = (tmp_path / "tree" / "README.md").read_text()
     assert "- `Aorta.Root` -> `aorta_root`: not a hemospice name" in readme
     assert "- `seg` -> `seg_2`: the name of another vessel or bed" in readme
-    assert "- `arterioles` -> `arterioles_2`: a block's name of the loop" in readme
+    assert "- `arterioles` -> `arterioles_2`: a name of the loop's circuit (arterioles)" in readme
     assert "- `seg`: seg_1, seg_2" in readme
     assert "- stenosis coefficients: seg_1 0.25 dyn s^2/cm^8. Not in the tree" in readme
     beds = (tmp_path / "tree" / "physiological" / "beds.csv").read_text().splitlines()
@@ -325,3 +325,14 @@ def test_a_dict_of_the_wrong_shape_is_an_input_error(tmp_path, given, said):
         hs.from_svzerod(given, tree=tmp_path / "tree")
     assert said in str(err.value).splitlines()[1]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_vessel_named_as_a_node_of_the_loop_is_renamed_not_refused(tmp_path):
+    """aortic_root and venules are circuit nodes, not blocks: the import kept them and hemospice's checks then
+    refused the whole tree; veins would name the block veins_1's node by its compartments."""
+    config = config_of([("aortic_root", *AORTA), ("venules", *AORTA), ("veins", *AORTA)])
+    svzerod_tree.import_tree(config, tmp_path / "tree")
+    assert Model.load(tmp_path / "tree", convention="consistent").vessel_names == ["aortic_root_2", "venules_2", "veins_3"]
+    readme = (tmp_path / "tree" / "README.md").read_text()
+    assert "- `aortic_root` -> `aortic_root_2`: a name of the loop's circuit (aortic_root)" in readme
+    assert "- `veins` -> `veins_3`: a name of the loop's circuit (veins_1)" in readme

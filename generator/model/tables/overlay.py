@@ -150,7 +150,8 @@ RESERVED_NAMES = frozenset(variants.ALL_BLOCK_ROWS + VALVES + (
     "aortic_root", "pulm_root", "arterioles_in", "venules", "left_ventricle_volume", "right_ventricle_volume"))
 
 
-def _clashes(name: str) -> str | None:
+def reserved_clash(name: str) -> str | None:
+    """The block, valve or circuit node name that ``name`` is, or that its compartments would name (None: free)."""
     for r in sorted(RESERVED_NAMES):
         if name == r:
             return r
@@ -161,7 +162,7 @@ def _clashes(name: str) -> str | None:
 
 def check_namespaces(tree, beds, topology_file: str, beds_file: str, problems: list[Problem]) -> None:
     for v in tree:
-        clash = _clashes(v.name)
+        clash = reserved_clash(v.name)
         if clash:
             problems.append(Problem(topology_file, f"vessel name clashes with the circuit's own '{clash}' (its nodes "
                                     "would merge with that block's or valve's)", column="vessel", value=v.name,
@@ -170,7 +171,7 @@ def check_namespaces(tree, beds, topology_file: str, beds_file: str, problems: l
     for b in beds:
         # a vessel's compartments are named <vessel>_<k>: a bed may not take such a name either
         stem = re.match(r"^(.*)_\d+$", b.name)
-        clash = _clashes(b.name) or (b.name if b.name in names else None) or (
+        clash = reserved_clash(b.name) or (b.name if b.name in names else None) or (
             b.name if stem and stem.group(1) in names else None)
         if clash:
             problems.append(Problem(beds_file, f"bed name clashes with '{clash}'", column="bed", value=b.name,
