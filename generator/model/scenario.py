@@ -72,6 +72,7 @@ from generator.io.numbers import NotANumber, real_number, shown
 from generator.io.frozen import FrozenDict
 from generator.io.ranges import Range, count_range
 from generator.model import data, units
+from generator.model import sites as model_sites
 from generator.model.checks import first_repeat
 from generator.model.data import VALVES, DataSet
 from generator.model.model import CHANGE_RANGES, Model
@@ -351,9 +352,12 @@ class _Reader:
             self.problem("more sites than the model has, each at most once", None, 0, "sites", len(sites),
                          allowed=f"≤ {len(site_choices)} sites, each at most once")
             return []
+        root = self.ds.root_vessel()  # abbreviations (Ao, LV, RA) as a comparison's sites take them (model/sites.py)
+        sites = [model_sites.resolve(s, site_choices, root) for s in sites]
         for s in sites:
             if s not in site_choices:
-                self.problem(f"unknown site{suggest(str(s), site_choices)}", None, 0, "sites", s)
+                self.problem(f"unknown site{suggest(str(s), site_choices)}{model_sites.note(s, root)}", None, 0,
+                             "sites", s)
         repeat = first_repeat(sites)
         if repeat is not None:
             self.problem(f"site '{repeat[0]}' given twice (at position {repeat[1]}; first at position {repeat[2]})",

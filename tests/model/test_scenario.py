@@ -310,3 +310,15 @@ def test_more_sites_than_the_model_has_are_refused_before_any_is_looked_up(tmp_p
     msg = bad(tmp_path, dataset, 'name = "x"\nsites = [' + '"asc_aorta", ' * 20000 + ']\n')
     assert "column 'sites': more sites than the model has, each at most once (value '20000'); allowed: ≤ " in msg, msg
     assert msg.count("\n") < 5  # one problem, not one a site
+
+
+def test_a_scenarios_sites_take_the_abbreviations_on_any_tree(tmp_path, dataset):
+    """sites = ["Ao"] was 'unknown site (value 'Ao')' on every tree, though Ao names the root (docs/trees.md)."""
+    path = tmp_path / "ao.toml"
+    path.write_text('name = "x"\nsites = ["Ao", "LV"]\n')
+    assert scenario.load(path, dataset).sites == ["asc_aorta", "left_ventricle"]
+    tree = data.load(ROOT / "tests" / "data" / "user_tree")
+    assert scenario.load(path, tree).sites == ["root", "left_ventricle"]
+    path.write_text('name = "x"\nsites = ["Ao", "aorta"]\n')  # both the root: given twice
+    with pytest.raises(InputError, match="site 'root' given twice"):
+        scenario.load(path, tree)
