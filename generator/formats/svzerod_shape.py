@@ -23,4 +23,31 @@ def problems(config, source: str) -> list[Problem]:
         out += [Problem(f"svZeroDSolver configuration {source}, {key}[{i}]", "not a JSON object",
                         value=json.dumps(item)[:40], allowed="an object of svZeroDSolver's format")
                 for i, item in enumerate(items if isinstance(items, list) else []) if not isinstance(item, dict)]
+    return out + _value_problems(config, source)
+
+
+VALUES = {"vessels": ("zero_d_element_values", "vessel_name"), "boundary_conditions": ("bc_values", "bc_name")}
+VESSEL_VALUES = ("R_poiseuille", "C", "L", "stenosis_coefficient")  # what the imports read of a BloodVessel
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _value_problems(config: dict, source: str) -> list[Problem]:
+    """Each value of a vessel's ``zero_d_element_values`` and of a boundary condition's ``bc_values`` a number (a
+    time series: a list of numbers), as svZeroDSolver reads them: "100" or true is no number there."""
+    from generator.formats.svzerod import PARAMETERS  # what the imports read of each boundary condition
+
+    read = {"vessels": set(VESSEL_VALUES), "boundary_conditions": {"t"}.union(*PARAMETERS.values())}
+    out = []  # other keys (svZeroDSolver's cases hold "_comment_" texts) are not read: not checked
+    for key, (field, name) in VALUES.items():
+        items = config.get(key)
+        for i, item in enumerate(items if isinstance(items, list) else []):
+            values = item.get(field, {}) if isinstance(item, dict) else {}
+            for k, v in (values.items() if isinstance(values, dict) else ()):
+                if k in read[key] and not (_is_number(v) or isinstance(v, list) and v and all(_is_number(x) for x in v)):
+                    out.append(Problem(f"svZeroDSolver configuration {source}, {key}[{i}] ({item.get(name)}), {field}",
+                                       f"'{k}' is not a number", value=json.dumps(v)[:40],
+                                       allowed="a number (a time series: a list of numbers), not text or true/false"))
     return out

@@ -336,3 +336,20 @@ def test_a_vessel_named_as_a_node_of_the_loop_is_renamed_not_refused(tmp_path):
     readme = (tmp_path / "tree" / "README.md").read_text()
     assert "- `aortic_root` -> `aortic_root_2`: a name of the loop's circuit (aortic_root)" in readme
     assert "- `veins` -> `veins_3`: a name of the loop's circuit (veins_1)" in readme
+
+
+def test_text_or_true_for_a_number_is_named_by_both_imports(tmp_path, capsys):
+    """"R_poiseuille": "100" was 'malformed ... TypeError: unsupported operand'; true was read as 1."""
+    config = config_of([("a", *AORTA), ("b", *AORTA)])
+    config["vessels"][1]["zero_d_element_values"]["R_poiseuille"] = "0.11"
+    config["boundary_conditions"][1]["bc_values"]["C"] = True
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(config, tree=tmp_path / "tree")
+    problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 2
+    assert "vessels[1] (b), zero_d_element_values: 'R_poiseuille' is not a number (value '\"0.11\"')" in problems[0]
+    assert "boundary_conditions[1] (OUT), bc_values: 'C' is not a number (value 'true')" in problems[1]
+    source = tmp_path / "case.json"
+    source.write_text(json.dumps(config))
+    assert cli.main(["import", "--format", "svzerod", str(source), "-o", str(tmp_path / "case.cir")]) == 2
+    assert "'R_poiseuille' is not a number" in capsys.readouterr().err and not (tmp_path / "case.cir").exists()
