@@ -28,6 +28,8 @@ def problems(config, source: str) -> list[Problem]:
 
 VALUES = {"vessels": ("zero_d_element_values", "vessel_name"), "boundary_conditions": ("bc_values", "bc_name")}
 VESSEL_VALUES = ("R_poiseuille", "C", "L", "stenosis_coefficient")  # what the imports read of a BloodVessel
+# resistances, compliances and inertances, never negative (the deck would short a negative R or L: a 0 V source)
+NOT_NEGATIVE = frozenset(VESSEL_VALUES + ("Rp", "C", "Rd", "R", "Ra1", "Ra2", "Rv1", "Ca", "Cc"))
 
 
 def _is_number(x) -> bool:
@@ -50,4 +52,8 @@ def _value_problems(config: dict, source: str) -> list[Problem]:
                     out.append(Problem(f"svZeroDSolver configuration {source}, {key}[{i}] ({item.get(name)}), {field}",
                                        f"'{k}' is not a number", value=json.dumps(v)[:40],
                                        allowed="a number (a time series: a list of numbers), not text or true/false"))
+                elif k in read[key] and k in NOT_NEGATIVE and min(v if isinstance(v, list) else [v]) < 0:
+                    out.append(Problem(f"svZeroDSolver configuration {source}, {key}[{i}] ({item.get(name)}), {field}",
+                                       f"'{k}' is negative", value=json.dumps(v)[:40],
+                                       allowed="≥ 0 (a resistance, compliance or inertance)"))
     return out

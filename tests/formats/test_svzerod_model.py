@@ -285,17 +285,28 @@ def test_an_exported_small_tree_imported_simulates_to_a_steady_state(tmp_path, c
     assert sol.summary["cardiac_output_ml_s"] == pytest.approx(exported_output, rel=2e-3)
 
 
-def test_a_negative_or_missing_r_l_c_is_said_as_it_is(tmp_path):
-    """A negative R is not 'R = 0', a missing C is not 'C = 0': the problem gives the file's value or the missing key."""
+def test_a_negative_or_missing_r_l_c_is_said_as_it_is(tmp_path, capsys):
+    """A negative R is not 'R = 0' (the deck import made it a 0 V source), a missing C is not 'C = 0': the problem gives
+    the file's value or the missing key."""
     config = config_of([("root", *AORTA), ("neg", -100.0, *AORTA[1:]), ("nokey", *AORTA)])
     del config["vessels"][2]["zero_d_element_values"]["C"]
     with pytest.raises(InputError) as err:
         hs.from_svzerod(config, tree=tmp_path / "tree")
     problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 1
+    assert "vessels[1] (neg), zero_d_element_values: 'R_poiseuille' is negative (value '-100.0')" in problems[0]
+    source = tmp_path / "case.json"
+    source.write_text(json.dumps(config))
+    assert cli.main(["import", "--format", "svzerod", str(source), "-o", str(tmp_path / "case.cir")]) == 2
+    assert "'R_poiseuille' is negative" in capsys.readouterr().err and not (tmp_path / "case.cir").exists()
+    config["vessels"][1]["zero_d_element_values"]["R_poiseuille"] = 0.0
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(config, tree=tmp_path / "tree")
+    problems = [str(p) for p in err.value.problems]
     assert len(problems) == 2
-    assert "vessel 1 (neg): R not > 0: no geometry gives it" in problems[0] and "(value 'R = -100')" in problems[0]
+    assert "vessel 1 (neg): R = 0: no geometry gives it" in problems[0] and "(value 'R = 0')" in problems[0]
     assert "vessel 2 (nokey): C not > 0: no geometry gives it" in problems[1] and "(value 'no C')" in problems[1]
-    assert list(tmp_path.iterdir()) == []
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["case.json"]
 
 
 def test_two_vessels_of_one_name_are_refused_not_merged(tmp_path):
