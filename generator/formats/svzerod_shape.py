@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import json
 
-from generator.errors import Problem
+from generator.errors import Problem, suggest
 
 
 def problems(config, source: str) -> list[Problem]:
@@ -23,7 +23,34 @@ def problems(config, source: str) -> list[Problem]:
         out += [Problem(f"svZeroDSolver configuration {source}, {key}[{i}]", "not a JSON object",
                         value=json.dumps(item)[:40], allowed="an object of svZeroDSolver's format")
                 for i, item in enumerate(items if isinstance(items, list) else []) if not isinstance(item, dict)]
-    return out + _value_problems(config, source)
+    return out + _value_problems(config, source) + _reference_problems(config, source)
+
+
+def _reference_problems(config: dict, source: str) -> list[Problem]:
+    """Every vessel a junction names (by id, ``inlet_vessels``, or by name, ``inlet_blocks``) and every boundary
+    condition a vessel names is in the file (a misspelt one was 'malformed ... KeyError')."""
+    vessels = [v for v in config.get("vessels", []) if isinstance(v, dict)] if isinstance(config.get("vessels"), list) else []
+    bcs = config.get("boundary_conditions") if isinstance(config.get("boundary_conditions"), list) else []
+    ids = [v.get("vessel_id") for v in vessels]
+    names = [str(v.get("vessel_name")) for v in vessels]
+    bc_names = [str(b.get("bc_name")) for b in bcs if isinstance(b, dict)]
+    out = []
+    junctions = config.get("junctions") if isinstance(config.get("junctions"), list) else []
+    for i, j in enumerate(x for x in junctions if isinstance(x, dict)):
+        for key, known in (("inlet_vessels", ids), ("outlet_vessels", ids), ("inlet_blocks", names), ("outlet_blocks", names)):
+            given = j.get(key, [])
+            out += [Problem(f"svZeroDSolver configuration {source}, junctions[{i}] ({j.get('junction_name')}), {key}",
+                            f"no vessel of the file {'has the id' if key.endswith('vessels') else 'is named'} "
+                            f"{x!r}{suggest(str(x), names) if key.endswith('blocks') else ''}", value=json.dumps(x)[:40],
+                            allowed=f"a vessel's {'vessel_id' if key.endswith('vessels') else 'vessel_name'}")
+                    for x in (given if isinstance(given, list) else [given]) if x not in known]
+    for i, v in enumerate(vessels):
+        ends = v.get("boundary_conditions", {})
+        out += [Problem(f"svZeroDSolver configuration {source}, vessels[{i}] ({v.get('vessel_name')}), boundary_conditions",
+                        f"{end}: no boundary condition of the file is named {name!r}{suggest(str(name), bc_names)}",
+                        value=json.dumps(name)[:40], allowed="a bc_name of boundary_conditions")
+                for end, name in (ends.items() if isinstance(ends, dict) else ()) if str(name) not in bc_names]
+    return out
 
 
 VALUES = {"vessels": ("zero_d_element_values", "vessel_name"), "boundary_conditions": ("bc_values", "bc_name")}

@@ -159,5 +159,13 @@ def test_import_refuses_a_malformed_file_by_an_input_error_not_a_crash(tmp_path,
     out = tmp_path / "case.cir"
     assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "case.json", config)), "-o", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "malformed: an entry lacks or misnames a key" in err and "NOT_THERE" in err
+    assert ("vessels[0] (branch0_seg0), boundary_conditions: outlet: no boundary condition of the file is named "
+            "'NOT_THERE'") in err
+    assert not out.exists()
+    config = coronary_case()
+    config["junctions"] = [{"junction_name": "J0", "junction_type": "NORMAL_JUNCTION", "inlet_blocks": ["branch0_seg0"],
+                            "outlet_vessels": [7]}]  # a name that is, an id that is not
+    assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "case.json", config)), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "junctions[0] (J0), outlet_vessels: no vessel of the file has the id 7" in err and "inlet_blocks" not in err
     assert not out.exists()
