@@ -20,6 +20,7 @@ from typing import Iterable
 from generator import resources
 from generator.errors import InputError, Problem
 from generator.io.csvschema import Column, check_name, read_table
+from generator.model.tables.tree import ROOT_VESSEL as TABLE1_ROOT
 
 ROOT = "<root>"  # a site of data/site_aliases.csv: the tree's root vessel, whatever its name
 COLUMNS = (Column("alias", "str"), Column("site", "str"), Column("meaning", "str"), Column("source", "str"))
@@ -66,6 +67,8 @@ def resolve(name: object, known: Iterable[str], root: str | None = None) -> obje
 def note(name: object, root: str | None = None) -> str:
     """For an error: what an abbreviation stands for ('; LV is left_ventricle, the left ventricle';
     '; Ao is the tree's root (root), the aorta ...'), or '' for a name that is none."""
+    if name == TABLE1_ROOT and root is not None and root != TABLE1_ROOT:  # a notebook or scenario of Table 1's tree
+        return f"; {name} is Table 1's root vessel, not this tree's: its root is {root} (Ao names the root on any tree)"
     hit = aliases().get(str(name).lower()) if isinstance(name, str) else None
     if hit and hit[0] == ROOT:
         return f"; {name} is the tree's root{f' ({root})' if root else ''}, the {hit[1]}"

@@ -251,6 +251,10 @@ def test_ao_and_the_default_site_of_a_study_are_the_trees_root(tmp_path):
     assert sites.resolve("Ao", ["left"], "root") == "Ao"  # a call that does not take the root: its own error
     assert sites.note("Ao", "root") == ("; Ao is the tree's root (root), the aorta at the tree's root, the vessel the "
                                         "aortic valve feeds (Table 1's ascending aorta, asc_aorta)")
+    # Table 1's root named on another tree (a notebook, a shipped scenario): the error says the tree's root and Ao
+    assert sites.note("asc_aorta", "root") == ("; asc_aorta is Table 1's root vessel, not this tree's: its root is root "
+                                               "(Ao names the root on any tree)")
+    assert sites.note("asc_aorta", "asc_aorta") == ""
     file = tmp_path / "s.toml"
     file.write_text('name = "faster"\n[heart_rate]\nhz = 1.5\n')
     assert scenario.load(file, tree).sites == ["root"] and scenario.load(file, table1).sites == ["asc_aorta"]
