@@ -36,14 +36,15 @@ from pathlib import Path
 
 from generator import resources
 from generator.errors import InputError, Problem
-from generator.formats import svzerod
-from generator.model import units, variants
+from generator.io.files import number
+from generator.formats import svzerod, svzerod_shape
+from generator.model import units
+from generator.model.tables.overlay import reserved_clash
 from generator.netlist import open_tree
 
 MODULUS_VESSEL = "asc_aorta"  # E of every imported vessel: Table 1's modulus of this vessel (data/vessels.csv)
 PHYSICAL = "consistent"  # the convention whose inductances are formula (2)'s, as svZeroDSolver files hold them
 COMPARTMENT = re.compile(r"^(.+)_([1-9][0-9]*)$")
-RESERVED = frozenset(variants.ALL_BLOCK_ROWS)  # names a vessel or bed may not take
 
 
 @dataclass(frozen=True)
@@ -137,7 +138,8 @@ def _chains(segments: list[open_tree.Segment]) -> list[tuple[list[open_tree.Segm
 
 
 def _legal(name: str, taken: set[str]) -> tuple[str, str]:
-    """``name`` as a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _; not a block's name),
+    """``name`` as a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _; not a block's, valve's or
+    circuit node's name, nor one its compartments would turn into one: ``tables.overlay.reserved_clash``),
     unique among ``taken`` (which it joins), and why it changed ('' when it did not)."""
     base = re.sub(r"[^a-z0-9_]", "_", name.lower())
     if not base or not base[0].isalpha():
@@ -145,8 +147,9 @@ def _legal(name: str, taken: set[str]) -> tuple[str, str]:
     base = base[:40]
     why = "" if base == name else "not a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _)"
     candidate, k = base, 2
-    while candidate in taken or candidate in RESERVED:
-        why = why or ("a block's name of the loop" if candidate in RESERVED else "the name of another vessel or bed")
+    while candidate in taken or reserved_clash(candidate):
+        why = why or (f"a name of the loop's circuit ({reserved_clash(candidate)})" if reserved_clash(candidate)
+                      else "the name of another vessel or bed")
         suffix = f"_{k}"
         candidate, k = base[:40 - len(suffix)] + suffix, k + 1
     taken.add(candidate)
@@ -171,15 +174,21 @@ class Imported:
     blood: Shipped
 
 
-def _zero_problems(tree: open_tree.OpenTree, ids: dict[str, int], source: str) -> list[Problem]:
+def _zero_problems(tree: open_tree.OpenTree, config: dict, source: str) -> list[Problem]:
+    """A vessel whose R, L or C is not > 0 (zero, negative or missing from the file: each said as it is)."""
+    written = {v.get("vessel_name"): v.get("zero_d_element_values", {}) for v in config["vessels"]}
+    ids = {v.get("vessel_name"): v.get("vessel_id") for v in config["vessels"]}
     out = []
     for s in tree.segments:
-        zero = [k for k, v in (("R", s.r), ("L", s.l), ("C", s.c)) if not v > 0]
-        if zero:
+        bad = [(k, key) for k, key, v in (("R", "R_poiseuille", s.r), ("L", "L", s.l), ("C", "C", s.c)) if not v > 0]
+        if bad:
+            values = written.get(s.name, {})
+            said = [f"{k} = {number(values[key])}" if key in values else f"no {key}" for k, key in bad]
+            why = "= 0" if all(values.get(key) == 0 for _, key in bad) else "not > 0"
             out.append(Problem(f"svZeroDSolver file {source}, vessel {ids.get(s.name)} ({s.name})",
-                               f"{' and '.join(zero)} = 0: no geometry gives it (formulas (1)-(3) need R, L and C); the "
-                               "deck import (without --tree) still works for it", value=", ".join(zero),
-                               allowed="R_poiseuille, L and C all > 0"))
+                               f"{' and '.join(k for k, _ in bad)} {why}: no geometry gives it (formulas (1)-(3) need "
+                               "R, L and C > 0); the deck import (without --tree) still works for it",
+                               value=", ".join(said), allowed="R_poiseuille, L and C all > 0"))
     return out
 
 
@@ -219,6 +228,23 @@ def _beyond_a_tree(tree: open_tree.OpenTree, ids: dict[str, int], source: str) -
     return out
 
 
+def _duplicate_problems(config: dict, source: str) -> list[Problem]:
+    """Two vessels of one name or one id: the file's junctions and outlets cannot say which is meant (svZeroDSolver
+    itself fails on the name)."""
+    vessels = [v for v in config.get("vessels", []) if isinstance(v, dict)] if isinstance(config, dict) else []
+    out = []
+    for key in ("vessel_name", "vessel_id"):
+        seen: dict = {}
+        for v in vessels:
+            seen.setdefault(str(v.get(key)), []).append(str(v.get("vessel_id" if key == "vessel_name" else "vessel_name")))
+        out += [Problem(f"svZeroDSolver file {source}, {key} {value!r}",
+                        f"{len(others)} vessels share it ({'ids' if key == 'vessel_name' else 'names'} "
+                        f"{', '.join(others)}): the junctions and outlets that name it cannot say which; give each its own",
+                        value=value, allowed=f"one vessel a {key}")
+                for value, others in seen.items() if len(others) > 1 and value != "None"]
+    return out
+
+
 def _convention(config: dict, convention: str | None) -> tuple[str, float]:
     """The convention of the file's inductances (given, else the file's ``hemospice.convention``, else physical)
     and its label: the factor its deck's L carry over formula (2)'s (1; the paper convention's 1e-9)."""
@@ -229,12 +255,14 @@ def _convention(config: dict, convention: str | None) -> tuple[str, float]:
 def read(config: dict, source: str, sha256: str, convention: str | None = None) -> Imported:
     """The tree of a configuration (``svzerod.to_tree``), its vessels merged and named, its problems raised
     together (a zero R, L or C; an outlet no bed can be; a network that is no tree)."""
+    if problems := svzerod_shape.problems(config, source) or _duplicate_problems(config, source):
+        raise InputError(problems)
     tree = svzerod.to_tree(config)
     conv, label = _convention(config, convention)
     if label != 1.0:  # the paper label undone: formula (2)'s inductance again
         tree = dataclasses.replace(tree, segments=tuple(dataclasses.replace(s, l=s.l / label) for s in tree.segments))
     ids = {v["vessel_name"]: v["vessel_id"] for v in config["vessels"]}
-    problems = _zero_problems(tree, ids, source) + _outlet_problems(tree, source) + _beyond_a_tree(tree, ids, source)
+    problems = _zero_problems(tree, config, source) + _outlet_problems(tree, source) + _beyond_a_tree(tree, ids, source)
     if problems:
         raise InputError(problems)
     taken: set[str] = set()
@@ -313,6 +341,8 @@ def read_source(source: Path | str | dict, convention: str | None) -> tuple[Impo
     if isinstance(source, dict):
         text = json.dumps(source, sort_keys=True, allow_nan=False)
         return read(source, "(a configuration given as a dict)", hashlib.sha256(text.encode()).hexdigest(), convention), None
+    if not isinstance(source, (str, Path)):
+        raise InputError(svzerod_shape.problems(source, "(given as a " + type(source).__name__ + ")"))
     config = svzerod.load(source)
     digest = hashlib.sha256(Path(source).read_bytes()).hexdigest()
     return read(config, Path(source).name, digest, convention), Path(source)

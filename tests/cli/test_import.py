@@ -108,6 +108,10 @@ def test_import_lists_every_unsupported_block_in_one_error(tmp_path, capsys):
 def test_import_refuses_a_file_that_is_no_configuration_and_missing_parameters(tmp_path, capsys):
     assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "a.json", [1, 2])), "-o", str(tmp_path / "a.cir")]) == 2
     assert "not an svZeroDSolver configuration: no list of vessels and boundary_conditions" in capsys.readouterr().err
+    entry = coronary_case()
+    entry["vessels"].append(5)  # an entry that is no object: was an internal error (AttributeError)
+    assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "e.json", entry)), "-o", str(tmp_path / "e.cir")]) == 2
+    assert "e.json, vessels[1]: not a JSON object (value '5')" in capsys.readouterr().err
     config = coronary_case()
     del config["boundary_conditions"][1]["bc_values"]["Cc"]
     assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "b.json", config)), "-o", str(tmp_path / "b.cir")]) == 2
@@ -157,5 +161,13 @@ def test_import_refuses_a_malformed_file_by_an_input_error_not_a_crash(tmp_path,
     out = tmp_path / "case.cir"
     assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "case.json", config)), "-o", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "malformed: an entry lacks or misnames a key" in err and "NOT_THERE" in err
+    assert ("vessels[0] (branch0_seg0), boundary_conditions: outlet: no boundary condition of the file is named "
+            "'NOT_THERE'") in err
+    assert not out.exists()
+    config = coronary_case()
+    config["junctions"] = [{"junction_name": "J0", "junction_type": "NORMAL_JUNCTION", "inlet_blocks": ["branch0_seg0"],
+                            "outlet_vessels": [7]}]  # a name that is, an id that is not
+    assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "case.json", config)), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "junctions[0] (J0), outlet_vessels: no vessel of the file has the id 7" in err and "inlet_blocks" not in err
     assert not out.exists()

@@ -105,7 +105,10 @@ def test_paper_periphery_is_left_to_the_paper_models_own_blocks(paper):
     own = open_tree._periphery_outlet(model, 0.0)  # the loaded tree's arterioles and capillaries as an RCR
     assert (own.rp, own.c * 1e5, own.rd * 1e-5) == pytest.approx((rcr["Rp"], rcr["C"], rcr["Rd"]), rel=1e-9)
     readme = (folder / "README.md").read_text()
-    assert "the outlet periphery (RCR Rp 0, C 0.00014, Rd 858.2789598), where 21 terminal vessels end" in readme
+    assert ("the outlet periphery (RCR Rp 0 dyn s/cm^5, C 0.00014 cm^5/dyn, Rd 858.2789598 dyn s/cm^5), where 21 "
+            "terminal vessels end") in readme
+    # the shipped blocks' values in both units: blocks.csv holds 0.0014 ml/Pa and 72 + 13.82789598 Pa s/ml
+    assert "(shipped blocks.csv: C 0.00014 cm^5/dyn = 0.0014 ml/Pa, R 858.2789598 dyn s/cm^5 = 85.82789598 Pa s/ml" in readme
     assert "the same values; so this tree is for `--model paper`" in readme
     assert "the inflow (flow over a period of 0.8203445447 s, 101 points)" in readme
     assert "each outlet's Pd (periphery 6666.119371 dyn/cm^2)" in readme and "stenosis coefficients: none" in readme
@@ -191,7 +194,7 @@ def test_names_are_made_legal_and_compartments_merge(tmp_path):
     readme = (tmp_path / "tree" / "README.md").read_text()
     assert "- `Aorta.Root` -> `aorta_root`: not a hemospice name" in readme
     assert "- `seg` -> `seg_2`: the name of another vessel or bed" in readme
-    assert "- `arterioles` -> `arterioles_2`: a block's name of the loop" in readme
+    assert "- `arterioles` -> `arterioles_2`: a name of the loop's circuit (arterioles)" in readme
     assert "- `seg`: seg_1, seg_2" in readme
     assert "- stenosis coefficients: seg_1 0.25 dyn s^2/cm^8. Not in the tree" in readme
     beds = (tmp_path / "tree" / "physiological" / "beds.csv").read_text().splitlines()
@@ -231,6 +234,16 @@ def test_the_folder_is_written_whole_or_not_at_all(tmp_path, capsys, monkeypatch
     assert cli.main(["import", "--format", "svzerod", str(source), "--tree", str(folder)]) == 2
     err = capsys.readouterr().err
     assert "refusing to write the tree folder" in err and "it is not empty (it holds mine.txt)" in err
+    (folder / "physiological").mkdir()
+    (folder / "physiological" / "old.csv").write_text("an older tree's")
+    (folder / "vessels.csv").write_text("an older tree's")
+    (folder / "sub").mkdir()  # --overwrite replaces a tree folder whole: a folder holding more is not replaced
+    assert cli.main(["import", "--format", "svzerod", str(source), "--tree", str(folder), "--overwrite"]) == 2
+    err = capsys.readouterr().err
+    assert f"refusing to replace the folder {folder}: it holds mine.txt, sub, which no tree folder holds" in err
+    assert (folder / "mine.txt").read_text() == "mine"
+    (folder / "mine.txt").unlink()
+    (folder / "sub").rmdir()
     assert cli.main(["import", "--format", "svzerod", str(source), "--tree", str(folder), "--overwrite"]) == 0
     out = capsys.readouterr().out
     assert f"wrote the tree folder {folder}: 2 vessels from 2 BloodVessels, 1 beds" in out
@@ -287,3 +300,84 @@ def test_what_a_tree_cannot_hold_is_refused_by_name(tmp_path):
     assert "sources: a tree folder is fed by hemospice's heart at its root alone" in text
     assert "the deck import (without --tree) still works for it" in text
     assert not folder.exists()
+
+
+def test_a_negative_or_missing_r_l_c_is_said_as_it_is(tmp_path, capsys):
+    """A negative R is not 'R = 0' (the deck import made it a 0 V source), a missing C is not 'C = 0': the problem gives
+    the file's value or the missing key."""
+    config = config_of([("root", *AORTA), ("neg", -100.0, *AORTA[1:]), ("nokey", *AORTA)])
+    del config["vessels"][2]["zero_d_element_values"]["C"]
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(config, tree=tmp_path / "tree")
+    problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 1
+    assert "vessels[1] (neg), zero_d_element_values: 'R_poiseuille' is negative (value '-100.0')" in problems[0]
+    source = tmp_path / "case.json"
+    source.write_text(json.dumps(config))
+    assert cli.main(["import", "--format", "svzerod", str(source), "-o", str(tmp_path / "case.cir")]) == 2
+    assert "'R_poiseuille' is negative" in capsys.readouterr().err and not (tmp_path / "case.cir").exists()
+    config["vessels"][1]["zero_d_element_values"]["R_poiseuille"] = 0.0
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(config, tree=tmp_path / "tree")
+    problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 2
+    assert "vessel 1 (neg): R = 0: no geometry gives it" in problems[0] and "(value 'R = 0')" in problems[0]
+    assert "vessel 2 (nokey): C not > 0: no geometry gives it" in problems[1] and "(value 'no C')" in problems[1]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["case.json"]
+
+
+def test_two_vessels_of_one_name_are_refused_not_merged(tmp_path):
+    """Two vessels named 'left' (svZeroDSolver itself crashes on it) were written as a tree whose outlets were lost."""
+    config = config_of([("root", *AORTA), ("left", *AORTA), ("left", *AORTA)])
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(config, tree=tmp_path / "tree")
+    problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 1
+    assert "vessel_name 'left': 2 vessels share it (ids 1, 2)" in problems[0] and "give each its own" in problems[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("given, said", [
+    ([1, 2], "svZeroDSolver configuration (given as a list): not a JSON object (a dict) (value 'list')"),
+    ({"vessels": {}, "boundary_conditions": []}, "svZeroDSolver configuration (a configuration given as a dict): no "
+     "list of vessels (value 'dict')"),
+    ("entry", "svZeroDSolver configuration (a configuration given as a dict), vessels[2]: not a JSON object (value '5')"),
+])
+def test_a_dict_of_the_wrong_shape_is_an_input_error(tmp_path, given, said):
+    """hs.from_svzerod of a list was a raw TypeError, of a dict without a vessel list a wrong 'time-varying outlet', of a
+    vessel that is no object a raw AttributeError."""
+    if given == "entry":
+        given = config_of([("a", *AORTA), ("b", *AORTA)])
+        given["vessels"].append(5)
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(given, tree=tmp_path / "tree")
+    assert said in str(err.value).splitlines()[1]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_vessel_named_as_a_node_of_the_loop_is_renamed_not_refused(tmp_path):
+    """aortic_root and venules are circuit nodes, not blocks: the import kept them and hemospice's checks then
+    refused the whole tree; veins would name the block veins_1's node by its compartments."""
+    config = config_of([("aortic_root", *AORTA), ("venules", *AORTA), ("veins", *AORTA)])
+    svzerod_tree.import_tree(config, tmp_path / "tree")
+    assert Model.load(tmp_path / "tree", convention="consistent").vessel_names == ["aortic_root_2", "venules_2", "veins_3"]
+    readme = (tmp_path / "tree" / "README.md").read_text()
+    assert "- `aortic_root` -> `aortic_root_2`: a name of the loop's circuit (aortic_root)" in readme
+    assert "- `veins` -> `veins_3`: a name of the loop's circuit (veins_1)" in readme
+
+
+def test_text_or_true_for_a_number_is_named_by_both_imports(tmp_path, capsys):
+    """"R_poiseuille": "100" was 'malformed ... TypeError: unsupported operand'; true was read as 1."""
+    config = config_of([("a", *AORTA), ("b", *AORTA)])
+    config["vessels"][1]["zero_d_element_values"]["R_poiseuille"] = "0.11"
+    config["boundary_conditions"][1]["bc_values"]["C"] = True
+    with pytest.raises(InputError) as err:
+        hs.from_svzerod(config, tree=tmp_path / "tree")
+    problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 2
+    assert "vessels[1] (b), zero_d_element_values: 'R_poiseuille' is not a number (value '\"0.11\"')" in problems[0]
+    assert "boundary_conditions[1] (OUT), bc_values: 'C' is not a number (value 'true')" in problems[1]
+    source = tmp_path / "case.json"
+    source.write_text(json.dumps(config))
+    assert cli.main(["import", "--format", "svzerod", str(source), "-o", str(tmp_path / "case.cir")]) == 2
+    assert "'R_poiseuille' is not a number" in capsys.readouterr().err and not (tmp_path / "case.cir").exists()

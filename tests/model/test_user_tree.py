@@ -72,6 +72,8 @@ def test_a_missing_required_column_names_it_and_what_to_give(tree_copy):
     assert msg == (f"1 problem in the input:\n  - {tree_copy / 'vessels.csv'}, row 0, column 'thickness_cm': missing "
                    "column 'thickness_cm': each vessel's wall thickness in cm (no default: the compliance, formula (3), "
                    "is 1 / thickness)")
+    # the physiological model: beds.csv's vessels are not called unknown because vessels.csv could not be read
+    assert problems_of(tree_copy, physiological=True) == msg
 
 
 def test_neither_area_nor_radius_is_one_problem_naming_both(tree_copy):
@@ -249,6 +251,10 @@ def test_ao_and_the_default_site_of_a_study_are_the_trees_root(tmp_path):
     assert sites.resolve("Ao", ["left"], "root") == "Ao"  # a call that does not take the root: its own error
     assert sites.note("Ao", "root") == ("; Ao is the tree's root (root), the aorta at the tree's root, the vessel the "
                                         "aortic valve feeds (Table 1's ascending aorta, asc_aorta)")
+    # Table 1's root named on another tree (a notebook, a shipped scenario): the error says the tree's root and Ao
+    assert sites.note("asc_aorta", "root") == ("; asc_aorta is Table 1's root vessel, not this tree's: its root is root "
+                                               "(Ao names the root on any tree)")
+    assert sites.note("asc_aorta", "asc_aorta") == ""
     file = tmp_path / "s.toml"
     file.write_text('name = "faster"\n[heart_rate]\nhz = 1.5\n')
     assert scenario.load(file, tree).sites == ["root"] and scenario.load(file, table1).sites == ["asc_aorta"]
@@ -287,3 +293,13 @@ def test_the_bands_beside_another_trees_numbers_are_marked_as_table_1s():
     assert "<p>The references: set on Table 1's tree" in html["adan56"] and "set on Table 1" not in html["table1"]
     verdicts = lambda h: h.count("<td>yes</td>") + h.count("<strong>no</strong>")  # noqa: E731
     assert verdicts(html["adan56"]) == 0 and verdicts(html["table1"]) >= 5
+
+
+def test_a_bed_without_its_vessel_says_what_to_give(tree_copy):
+    """An empty attach_to was 'empty cell; allowed: text': nothing said that a vessel is wanted."""
+    beds = tree_copy / "physiological" / "beds.csv"
+    beds.write_text(beds.read_text() + "root_bed,,,50,220,0.004,test\n")
+    msg = problems_of(tree_copy, physiological=True)
+    assert msg == (f"1 problem in the input:\n  - {beds}, row 3, column 'attach_to': empty cell: the vessel of "
+                   "topology.csv the bed sits on (at its outlet; attach_fraction places it along the vessel) "
+                   "(value ''); allowed: text")

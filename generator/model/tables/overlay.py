@@ -65,7 +65,9 @@ ELASTANCE_PARAMETERS = FrozenDict({  # parameter: its allowed values (io/ranges.
 })
 
 
-BED_COLUMNS = (Column("bed", "str"), Column("attach_to", "str"),
+BED_COLUMNS = (Column("bed", "str", give="one name a bed (a lower-case letter, then a-z 0-9 _)"),
+               Column("attach_to", "str", give="the vessel of topology.csv the bed sits on (at its outlet; "
+                      "attach_fraction places it along the vessel)"),
                Column("attach_fraction", unit="of the length", required=False, blank_ok=True, minimum=0, maximum=1),
                Column("r1_pa_s_per_ml", unit="Pa s/ml", minimum=0, maximum=1e6),
                Column("r2_pa_s_per_ml", unit="Pa s/ml", minimum=0, maximum=1e6),
@@ -122,7 +124,7 @@ def load_walls(path: Path, vessel_names: list[str], problems: list[Problem]) -> 
                     float(row["gamma_b1_g_cm_per_s"]) * units.KG_PER_G * units.M_PER_CM, str(row["source"])) \
             if complete else None
         for name in str(row["vessels"] or "").split():
-            if name not in known:
+            if known and name not in known:  # no tree read (its problems said already): no vessel is known
                 problems.append(Problem(table.path, f"unknown vessel{like(name)}", n, "vessels", name,
                                         allowed="a vessel of the topology"))
             elif name in first:
@@ -148,7 +150,8 @@ RESERVED_NAMES = frozenset(variants.ALL_BLOCK_ROWS + VALVES + (
     "aortic_root", "pulm_root", "arterioles_in", "venules", "left_ventricle_volume", "right_ventricle_volume"))
 
 
-def _clashes(name: str) -> str | None:
+def reserved_clash(name: str) -> str | None:
+    """The block, valve or circuit node name that ``name`` is, or that its compartments would name (None: free)."""
     for r in sorted(RESERVED_NAMES):
         if name == r:
             return r
@@ -159,7 +162,7 @@ def _clashes(name: str) -> str | None:
 
 def check_namespaces(tree, beds, topology_file: str, beds_file: str, problems: list[Problem]) -> None:
     for v in tree:
-        clash = _clashes(v.name)
+        clash = reserved_clash(v.name)
         if clash:
             problems.append(Problem(topology_file, f"vessel name clashes with the circuit's own '{clash}' (its nodes "
                                     "would merge with that block's or valve's)", column="vessel", value=v.name,
@@ -168,7 +171,7 @@ def check_namespaces(tree, beds, topology_file: str, beds_file: str, problems: l
     for b in beds:
         # a vessel's compartments are named <vessel>_<k>: a bed may not take such a name either
         stem = re.match(r"^(.*)_\d+$", b.name)
-        clash = _clashes(b.name) or (b.name if b.name in names else None) or (
+        clash = reserved_clash(b.name) or (b.name if b.name in names else None) or (
             b.name if stem and stem.group(1) in names else None)
         if clash:
             problems.append(Problem(beds_file, f"bed name clashes with '{clash}'", column="bed", value=b.name,
@@ -183,7 +186,7 @@ def load_beds(path: Path, vessel_names: list[str], problems: list[Problem]) -> t
     known, like = set(vessel_names), Suggestions(vessel_names)
     for row in table.rows:
         n = int(row["_row"])
-        if row["attach_to"] is not None and row["attach_to"] not in known:
+        if known and row["attach_to"] is not None and row["attach_to"] not in known:  # no tree read: said already
             problems.append(Problem(table.path, f"unknown vessel{like(str(row['attach_to']))}", n,
                                     "attach_to", str(row["attach_to"]), allowed="a vessel of the topology"))
             continue
