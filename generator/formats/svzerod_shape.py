@@ -33,6 +33,8 @@ def _reference_problems(config: dict, source: str) -> list[Problem]:
     bcs = config.get("boundary_conditions") if isinstance(config.get("boundary_conditions"), list) else []
     ids = [v.get("vessel_id") for v in vessels]
     names = [str(v.get("vessel_name")) for v in vessels]
+    names += [str(b.get("name")) for k in ("chambers", "valves") if isinstance(config.get(k), list)  # blocks joined by
+              for b in config[k] if isinstance(b, dict)]  # name, as svZeroDSolver joins them (svzerod_loop)
     bc_names = [str(b.get("bc_name")) for b in bcs if isinstance(b, dict)]
     out = []
     junctions = config.get("junctions") if isinstance(config.get("junctions"), list) else []
@@ -40,9 +42,10 @@ def _reference_problems(config: dict, source: str) -> list[Problem]:
         for key, known in (("inlet_vessels", ids), ("outlet_vessels", ids), ("inlet_blocks", names), ("outlet_blocks", names)):
             given = j.get(key, [])
             out += [Problem(f"svZeroDSolver configuration {source}, junctions[{i}] ({j.get('junction_name')}), {key}",
-                            f"no vessel of the file {'has the id' if key.endswith('vessels') else 'is named'} "
+                            f"no {'vessel' if key.endswith('vessels') else 'vessel, chamber or valve'} of the file "
+                            f"{'has the id' if key.endswith('vessels') else 'is named'} "
                             f"{x!r}{suggest(str(x), names) if key.endswith('blocks') else ''}", value=json.dumps(x)[:40],
-                            allowed=f"a vessel's {'vessel_id' if key.endswith('vessels') else 'vessel_name'}")
+                            allowed="a vessel's vessel_id" if key.endswith("vessels") else "a vessel's vessel_name or a block's name")
                     for x in (given if isinstance(given, list) else [given]) if x not in known]
     for i, v in enumerate(vessels):
         ends = v.get("boundary_conditions", {})
