@@ -228,23 +228,6 @@ def _beyond_a_tree(tree: open_tree.OpenTree, ids: dict[str, int], source: str) -
     return out
 
 
-def _duplicate_problems(config: dict, source: str) -> list[Problem]:
-    """Two vessels of one name or one id: the file's junctions and outlets cannot say which is meant (svZeroDSolver
-    itself fails on the name)."""
-    vessels = [v for v in config.get("vessels", []) if isinstance(v, dict)] if isinstance(config, dict) else []
-    out = []
-    for key in ("vessel_name", "vessel_id"):
-        seen: dict = {}
-        for v in vessels:
-            seen.setdefault(str(v.get(key)), []).append(str(v.get("vessel_id" if key == "vessel_name" else "vessel_name")))
-        out += [Problem(f"svZeroDSolver file {source}, {key} {value!r}",
-                        f"{len(others)} vessels share it ({'ids' if key == 'vessel_name' else 'names'} "
-                        f"{', '.join(others)}): the junctions and outlets that name it cannot say which; give each its own",
-                        value=value, allowed=f"one vessel a {key}")
-                for value, others in seen.items() if len(others) > 1 and value != "None"]
-    return out
-
-
 def _convention(config: dict, convention: str | None) -> tuple[str, float]:
     """The convention of the file's inductances (given, else the file's ``hemospice.convention``, else physical)
     and its label: the factor its deck's L carry over formula (2)'s (1; the paper convention's 1e-9)."""
@@ -255,7 +238,7 @@ def _convention(config: dict, convention: str | None) -> tuple[str, float]:
 def read(config: dict, source: str, sha256: str, convention: str | None = None) -> Imported:
     """The tree of a configuration (``svzerod.to_tree``), its vessels merged and named, its problems raised
     together (a zero R, L or C; an outlet no bed can be; a network that is no tree)."""
-    if problems := svzerod_shape.problems(config, source) or _duplicate_problems(config, source):
+    if problems := svzerod_shape.problems(config, source):
         raise InputError(problems)
     tree = svzerod.to_tree(config)
     conv, label = _convention(config, convention)

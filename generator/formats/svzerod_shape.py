@@ -23,7 +23,7 @@ def problems(config, source: str) -> list[Problem]:
         out += [Problem(f"svZeroDSolver configuration {source}, {key}[{i}]", "not a JSON object",
                         value=json.dumps(item)[:40], allowed="an object of svZeroDSolver's format")
                 for i, item in enumerate(items if isinstance(items, list) else []) if not isinstance(item, dict)]
-    return out + _value_problems(config, source) + _reference_problems(config, source)
+    return out + _value_problems(config, source) + _reference_problems(config, source) + _duplicate_problems(config, source)
 
 
 def _reference_problems(config: dict, source: str) -> list[Problem]:
@@ -86,4 +86,21 @@ def _value_problems(config: dict, source: str) -> list[Problem]:
                     out.append(Problem(f"svZeroDSolver configuration {source}, {key}[{i}] ({item.get(name)}), {field}",
                                        f"'{k}' is negative", value=json.dumps(v)[:40],
                                        allowed="≥ 0 (a resistance, compliance or inertance)"))
+    return out
+
+
+def _duplicate_problems(config: dict, source: str) -> list[Problem]:
+    """Two vessels of one name or one id: the file's junctions and outlets cannot say which is meant (svZeroDSolver
+    itself fails on the name)."""
+    vessels = [v for v in config.get("vessels", []) if isinstance(v, dict)] if isinstance(config, dict) else []
+    out = []
+    for key in ("vessel_name", "vessel_id"):
+        seen: dict = {}
+        for v in vessels:
+            seen.setdefault(str(v.get(key)), []).append(str(v.get("vessel_id" if key == "vessel_name" else "vessel_name")))
+        out += [Problem(f"svZeroDSolver configuration {source}, {key} {value!r}",
+                        f"{len(others)} vessels share it ({'ids' if key == 'vessel_name' else 'names'} "
+                        f"{', '.join(others)}): the junctions and outlets that name it cannot say which; give each its own",
+                        value=value, allowed=f"one vessel a {key}")
+                for value, others in seen.items() if len(others) > 1 and value != "None"]
     return out

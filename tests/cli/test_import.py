@@ -3,6 +3,7 @@ convention: 1 dyn s/cm^5 = 0.1 Pa s/ml = 0.1 kOhm; 1 cm^5/dyn = 10 ml/Pa = 1e-2 
 1/1333.22 mmHg = V), what it prints, what it refuses, and the round trip through export."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -171,3 +172,15 @@ def test_import_refuses_a_malformed_file_by_an_input_error_not_a_crash(tmp_path,
     err = capsys.readouterr().err
     assert "junctions[0] (J0), outlet_vessels: no vessel of the file has the id 7" in err and "inlet_blocks" not in err
     assert not out.exists()
+
+
+def test_the_deck_import_refuses_two_vessels_of_one_name(tmp_path, capsys):
+    """Two vessels named 'left' were refused only as a 'duplicate element name' of the deck; svZeroDSolver itself
+    fails on the file: both imports name the vessels (formats/svzerod_shape.py)."""
+    config = json.loads((Path(__file__).parents[1] / "data" / "svzerod_cases" / "cases" / "steadyFlow_bifurcationR_R1.json").read_text())
+    config["vessels"][2]["vessel_name"] = config["vessels"][1]["vessel_name"]
+    out = tmp_path / "case.cir"
+    assert cli.main(["import", "--format", "svzerod", str(write(tmp_path / "case.json", config)), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"vessel_name '{config['vessels'][1]['vessel_name']}': 2 vessels share it (ids 1, 2)" in err
+    assert "duplicate element name" not in err and not out.exists()
