@@ -3,6 +3,7 @@ both models, names the same fields as docs/summary-schema.md, and refuses a brok
 
 import copy
 import json
+import tomllib
 import re
 
 import pytest
@@ -28,7 +29,8 @@ def test_the_schema_is_draft_2020_12_and_package_data():
     assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema"
     Draft202012Validator.check_schema(schema)
     assert resources.SUMMARY_SCHEMA.parent.parent == resources.PACKAGE_DIR  # generator/schemas/, in the wheel too
-    assert 'generator = ["schemas/*.json"]' in (ROOT / "pyproject.toml").read_text()
+    package_data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
+    assert "schemas/*.json" in package_data["generator"]
 
 
 def test_every_field_of_both_models_is_described_with_its_type(documents):
