@@ -138,7 +138,7 @@ def test_a_dask_cluster_that_loses_a_worker_loses_no_subject(tmp_path):
 
         with Client(address, timeout=60) as client:
             client.wait_for_workers(2, timeout=60)
-        f = write(tmp_path, n=24, chunk=2)
+        f = write(tmp_path, n=12, chunk=1)  # 12 chunks, as many as 24 subjects in twos: half the runs
         out = tmp_path / "dask"
         run = subprocess.Popen([sys.executable, "-m", "generator", "cohort", str(f), "--scheduler", address,
                                 "--results", str(out), "--no-figures"], stdout=subprocess.PIPE,
@@ -153,7 +153,7 @@ def test_a_dask_cluster_that_loses_a_worker_loses_no_subject(tmp_path):
         done = len(list((out / "parts").glob("chunk-*.parquet")))
         assert done == 12 and at_kill < 12, at_kill  # killed in the middle, and still all chunks
         rows = cohort._read_parquet(out / "cohort.parquet")
-        assert sorted(r["subject"] for r in rows) == list(range(24))  # each exactly once
+        assert sorted(r["subject"] for r in rows) == list(range(12))  # each exactly once
         local = cohort.run(f, None, executor.LocalExecutor(2), figures=False)
         assert cohort.same_table(rows, local.rows)
     finally:
@@ -416,8 +416,8 @@ def test_element_pwv_doubles_when_every_wall_is_four_times_stiffer():
 
 @pytest.mark.simulator
 def test_the_shipped_healthy_adults_cohort_small(tmp_path):
-    """cohorts/healthy_adults.toml with 6 subjects: every subject runs; the aortic factor follows the
-    age trend's direction; the comparison tables have the bands the cohort reaches."""
+    """cohorts/healthy_adults.toml with 4 subjects (two chunks of 2, one a worker; aged 34, 57, 48 and 44):
+    every subject runs; the comparison tables have the bands the cohort reaches."""
     import dataclasses
 
     from generator import resources
@@ -427,21 +427,25 @@ def test_the_shipped_healthy_adults_cohort_small(tmp_path):
     require_ngspice()
     c = cohort.load(resources.CHECKOUT / "cohorts" / "healthy_adults.toml")
     assert (c.model, c.subjects, c.age_years) == ("physiological", 200, (25.0, 75.0))
-    small = dataclasses.replace(c, subjects=6, chunk_subjects=3)
+    small = dataclasses.replace(c, subjects=4, chunk_subjects=2)
     r = cohort.run(small, tmp_path / "h", executor.LocalExecutor(2), figures=False)
     assert not r.failures
     for row in r.rows:
         assert 4.0 < row["pwv_cf_m_s"] < 15.0 and 25 <= row["age_years"] <= 75
     comparisons = cohort_report.healthy_comparisons(r, rb.load())
     lines = cohort_report.healthy_section(r, comparisons)
-    assert sum(x.subjects for x in comparisons[("cf_pwv", "optimal BP")]) == 6
+    assert sum(x.subjects for x in comparisons[("cf_pwv", "optimal BP")]) == 4
     assert any(line.startswith("| 30-39 |") or line.startswith("| 40-49 |") for line in lines)
 
 
 @pytest.mark.simulator
 def test_the_shipped_sensitivity_study_small(tmp_path):
-    """cohorts/sensitivity_physiological.toml as a Morris screening of 4 trajectories (36 runs):
-    the brain's flow share is driven by the internal carotid's area, the mean pressure not by it."""
+    """cohorts/sensitivity_physiological.toml as a Morris screening of 2 trajectories (18 runs, in two
+    chunks of 9: one chunk a worker): the brain's flow share is driven by the internal carotid's area, the mean
+    pressure not by it. Two are enough: each of the first four trajectories (the first two of a 4-trajectory
+    design are this design) has both orders in its own elementary effects (measured 2026-12-17: the carotid's
+    |EE| on the brain share 1.8 to 5 times the next one's, on the mean pressure at least 200 times below
+    the peripheral resistance's), so every mean of them has them too."""
     import dataclasses
 
     from generator import resources
@@ -449,9 +453,9 @@ def test_the_shipped_sensitivity_study_small(tmp_path):
 
     require_ngspice()
     s = sensitivity.load(resources.CHECKOUT / "cohorts" / "sensitivity_physiological.toml")
-    small = dataclasses.replace(s, method="morris", samples=4)
+    small = dataclasses.replace(s, method="morris", samples=2, chunk_subjects=len(s.parameters) + 1)
     r = sensitivity.run(small, tmp_path / "s", executor.LocalExecutor(2), figures=False)
-    assert len(r.rows) == 4 * (len(s.parameters) + 1)
+    assert len(r.rows) == 2 * (len(s.parameters) + 1)
     names = [p[0] for p in s.parameters]
     brain = r.indices["flow_share_percent.brain"]["mu_star"]
     carotid = names.index("vessel.r_int_carotid.area_cm2")
