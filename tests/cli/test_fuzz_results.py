@@ -7,6 +7,7 @@ vouches for a file the command did not write."""
 
 import hashlib
 import io
+import json
 import os
 import re
 import shutil
@@ -14,6 +15,7 @@ import signal
 import sys
 from contextlib import contextmanager
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -35,6 +37,39 @@ def results_set(tmp_path_factory):
     assert code in (0, 4), err  # 4: this coarse run may miss the steady criterion; the set is complete either way
     (folder / ".lock").unlink()
     return folder
+
+
+DRAWN = {}  # figure bytes by what write_figures drew them from, this session only
+
+
+@pytest.fixture
+def drawn_once(monkeypatch):
+    """``plots.write_figures`` remembers what it drew from the same waveforms and summary: most tampered
+    folders that plot accepts have the real set's summary.json and waveforms.csv (a figure or the log
+    replaced, the manifest forged), and drawing their figures again cost nearly all of this module's time.
+    The first drawing from each input is a real one; everything plot does around it (loading and
+    verifying the folder, staging, the manifest) runs every time."""
+    from generator.results import plots
+
+    real = plots.write_figures
+
+    def write_figures(w, layout, summary, ds, out_dir):
+        h = hashlib.sha256(json.dumps(summary, sort_keys=True, default=repr).encode())
+        h.update(np.ascontiguousarray(w.time_s).tobytes())
+        for name in sorted(w.series):
+            h.update(name.encode() + b"\0" + np.ascontiguousarray(w.series[name]).tobytes())
+        key = h.hexdigest()  # the summary names the model (its options): with the waveforms, all a figure shows
+        if key not in DRAWN:
+            paths = real(w, layout, summary, ds, out_dir)
+            DRAWN[key] = [(p.name, p.read_bytes()) for p in paths]
+            return paths
+        out = []
+        for name, data in DRAWN[key]:
+            (out_dir / name).write_bytes(data)
+            out.append(out_dir / name)
+        return out
+
+    monkeypatch.setattr(plots, "write_figures", write_figures)
 
 
 class Hang(BaseException):
@@ -176,8 +211,8 @@ folders = dict(name=st.sampled_from(NAMES), how=st.sampled_from(MUTATIONS), pick
 @settings(max_examples=max(6, FUZZ_EXAMPLES // 6), deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(**folders)
-def test_tampered_results_folders_give_our_error_or_a_valid_answer(results_set, tmp_path_factory, name, how, pick,
-                                                                   forge):
+def test_tampered_results_folders_give_our_error_or_a_valid_answer(results_set, drawn_once, tmp_path_factory, name,
+                                                                   how, pick, forge):
     check_folder(results_set, tmp_path_factory.mktemp("fuzz"), name, how, pick, forge)
 
 
@@ -185,14 +220,14 @@ def test_tampered_results_folders_give_our_error_or_a_valid_answer(results_set, 
 @pytest.mark.slow
 @settings(max_examples=3 * FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(**folders)
-def test_tampered_results_folders_at_length(results_set, tmp_path_factory, name, how, pick, forge):
+def test_tampered_results_folders_at_length(results_set, drawn_once, tmp_path_factory, name, how, pick, forge):
     check_folder(results_set, tmp_path_factory.mktemp("fuzz"), name, how, pick, forge)
 
 
 @pytest.mark.simulator
 @pytest.mark.parametrize("how", MUTATIONS)
 @pytest.mark.parametrize("name", ["summary.json", "waveforms.csv"])
-def test_each_mutation_of_the_two_data_files_forged_or_not(results_set, tmp_path, name, how):
+def test_each_mutation_of_the_two_data_files_forged_or_not(results_set, drawn_once, tmp_path, name, how):
     """Every mutation at least once on the two files the commands parse (the random ones may miss some)."""
     for forge in (False, True):
         check_folder(results_set, tmp_path / str(forge), name, how, 12345, forge)
