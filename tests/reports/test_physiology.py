@@ -29,6 +29,20 @@ def solved(model):
     return hs.simulate(model)
 
 
+@pytest.fixture
+def solved_once(monkeypatch, solved):
+    """``simulate`` of the model as built, with no options, is ``solved`` (the same steady solve,
+    deterministic): the convergence study and the variants of the report each began with it again."""
+    from generator.simulation import solution
+
+    real = solution.simulate
+
+    def simulate(m, **options):
+        return solved if m == solved.model and not options else real(m, **options)
+
+    monkeypatch.setattr(solution, "simulate", simulate)
+
+
 def test_model_is_the_tree_with_a_bed_per_terminal_vessel(model):
     assert model.variant is variants.PHYSIOLOGICAL and model.convention == "consistent"
     assert len(model.vessel_names) == 36
@@ -134,7 +148,7 @@ def test_incisura_and_steady_state(solved):
 
 
 @pytest.mark.simulator
-def test_converged_in_compartments_and_time_step():
+def test_converged_in_compartments_and_time_step(solved_once):
     study = verification.physiological_convergence()
     assert max(study["change"].values()) <= verification.CONVERGENCE_TOL_MMHG, study["change"]
     doc = (ROOT / "docs" / "verification.md").read_text()
@@ -144,7 +158,7 @@ def test_converged_in_compartments_and_time_step():
 
 
 @pytest.mark.simulator
-def test_physiology_doc_matches_fresh_run(solved):
+def test_physiology_doc_matches_fresh_run(solved, solved_once):
     paper = hs.simulate(hs.Model.default())
     fresh = physiology.report(solved, BANDS, paper.summary, physiology.run_variants(solved.model))
     committed = (ROOT / "docs" / "physiology.md").read_text()
