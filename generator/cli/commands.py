@@ -418,10 +418,13 @@ def cmd_import(args: argparse.Namespace) -> int:
     if args.convention is not None and args.tree is None:
         raise InputError([Problem("option --convention", "only with --tree (the deck takes the file's inductances as "
                                   "they are)", value=args.convention, allowed="--tree DIR --convention ...")])
+    if args.inertance_law is not None and args.tree is None:
+        raise InputError([Problem("option --inertance-law", "only with --tree (the deck takes the file's inductances "
+                                  "as they are)", value=args.inertance_law, allowed="--tree DIR --inertance-law ...")])
     if args.tree is not None:
         from generator.formats import svzerod_model, svzerod_tree
 
-        imported, source = svzerod_model.read_source(args.file, args.convention)
+        imported, source = svzerod_model.read_source(args.file, args.convention, args.inertance_law)
         svzerod_tree.write(imported, args.tree, source, overwrite=args.overwrite)
         print("\n".join(svzerod_tree.describe(imported, args.tree)))
         if args.output is None:

@@ -59,6 +59,19 @@ def _maintenance_parser(sub, name: str) -> argparse.ArgumentParser:
     return sub.add_parser(name, description=MAINTENANCE[name] + " (repository maintenance: a source checkout only)")
 
 
+def _import_tree_arguments(p) -> None:
+    """``hemospice import``'s --tree and the options that go only with it."""
+    p.add_argument("--tree", type=Path, metavar="DIR", help="write a hemospice tree folder (vessels inverted from R, L, "
+                   "C; RCR outlets as beds) that --data DIR takes (docs/svzerod.md, 'Import into a model')")
+    p.add_argument("--convention", choices=units.CONVENTIONS, default=None,
+                   help="with --tree: the convention of the file's inductances (default: the file's "
+                        "hemospice.convention, else consistent: physical, as svZeroDSolver's files hold them)")
+    p.add_argument("--inertance-law", default=None, metavar="LAW",
+                   help="with --tree: the law the file's L were made by, paper (9 rho l / 4 A), poiseuille (rho l / A) "
+                        "or womersley (the physiological model's, at the inflow's heart rate) (default: by the file's "
+                        "hemospice.model, paper or womersley, else poiseuille, as SimVascular writes them)")
+
+
 def _model_commands(sub) -> None:
     """elements, generate, cohort, sensitivity, netlists, simulate."""
     p = sub.add_parser("elements", help="write the element table (R, L, C of every compartment)")
@@ -80,11 +93,7 @@ def _model_commands(sub) -> None:
     p.add_argument("--format", required=True, choices=("svzerod",), help="svzerod: svZeroDSolver's JSON configuration")
     p.add_argument("-o", "--output", type=Path, help="the deck to write (default: the file's name with .cir, here; "
                    "with --tree: no deck unless -o is given)")
-    p.add_argument("--tree", type=Path, metavar="DIR", help="write a hemospice tree folder (vessels inverted from R, L, "
-                   "C; RCR outlets as beds) that --data DIR takes (docs/svzerod.md, 'Import into a model')")
-    p.add_argument("--convention", choices=units.CONVENTIONS, default=None,
-                   help="with --tree: the convention of the file's inductances (default: the file's "
-                        "hemospice.convention, else consistent: physical, as svZeroDSolver's files hold them)")
+    _import_tree_arguments(p)
     add_overwrite_argument(p)
     p.set_defaults(func=cmd_import)
 

@@ -4,10 +4,10 @@ DIR``, ``hs.from_svzerod``; docs/svzerod.md, "Import into a model"); ``svzerod_t
 The network ``svzerod.to_tree`` reads (``BloodVessel``\\ s, junctions, ``RCR`` outlets) becomes the vessels,
 topology and beds of a folder that ``Model.load(DIR)`` and ``--data DIR`` take (docs/trees.md):
 
-* a vessel: its geometry inverted from its R, L and C by this project's formulas (``model.physics``)
-  (1) R = 8 pi mu l / A^2, (2) L = 9 rho l / (4 A), (3) C = 3 pi l r^3 / (2 E h), with rho and mu of the
-  shipped ``data/blood.csv`` and E Table 1's modulus of the ascending aorta (``data/vessels.csv``, 0.4 MPa):
-  A = 32 pi mu L / (9 rho R), l = 4 L A / (9 rho), r = sqrt(A / pi), h = 3 pi l r^3 / (2 E C);
+* a vessel: its geometry inverted from its R, L and C (``svzerod_inversion``): formulas (1) R = 8 pi mu l / A^2
+  and (3) C = 3 pi l r^3 / (2 E h) of ``model.physics`` and the inertance law of the file's L (``paper``:
+  formula (2), L = 9 rho l / (4 A); ``poiseuille``: rho l / A; ``womersley``: the physiological model's), with
+  rho and mu of the shipped ``data/blood.csv`` and E Table 1's modulus of the ascending aorta (0.4 MPa);
 * hemospice's own compartments ``<vessel>_1`` ... ``<vessel>_n`` (a chain with no branch between them)
   merge back into one vessel ``<vessel>`` (R, L, C summed); other vessels keep their names, made legal;
 * its parent: the vessel that ends where it starts; the root: the vessel at the inflow;
@@ -38,6 +38,8 @@ from generator import resources
 from generator.errors import InputError, Problem
 from generator.io.files import number
 from generator.formats import svzerod, svzerod_shape
+from generator.formats.svzerod_inversion import Geometry, Law, invert  # noqa: F401 (Geometry: re-exported)
+from generator.formats.svzerod_inversion import law as inertance_law
 from generator.model import units
 from generator.model.tables.overlay import reserved_clash
 from generator.netlist import open_tree
@@ -56,6 +58,7 @@ class Shipped:
     modulus: float
     periphery_c: float  # the paper model's arterioles' C and their and the capillaries' R (blocks.csv)
     periphery_r: float
+    heart_rate_hz: float = 0.0  # the shipped model.csv's, which the tree's folder keeps
 
 
 def shipped() -> Shipped:
@@ -64,25 +67,8 @@ def shipped() -> Shipped:
     ds = data.load(resources.DATA_DIR)
     blocks = ds.blocks
     return Shipped(ds.density_kg_m3, ds.viscosity_pa_s, ds.vessel(MODULUS_VESSEL).properties.modulus_pa,
-                   blocks["arterioles"].c_m3_per_pa, blocks["arterioles"].r_pa_s_per_m3 + blocks["capillaries"].r_pa_s_per_m3)
-
-
-@dataclass(frozen=True)
-class Geometry:
-    """A uniform tube (SI) whose formulas (1)-(3) give R, L, C."""
-
-    area: float
-    length: float
-    radius: float
-    thickness: float
-
-
-def invert(r: float, l: float, c: float, blood: Shipped) -> Geometry:
-    """Formulas (1)-(3) solved for the area, length and wall thickness (SI in, SI out)."""
-    area = 32.0 * math.pi * blood.viscosity * l / (9.0 * blood.density * r)
-    length = 4.0 * l * area / (9.0 * blood.density)
-    radius = math.sqrt(area / math.pi)
-    return Geometry(area, length, radius, 3.0 * math.pi * length * radius ** 3 / (2.0 * blood.modulus * c))
+                   blocks["arterioles"].c_m3_per_pa, blocks["arterioles"].r_pa_s_per_m3 + blocks["capillaries"].r_pa_s_per_m3,
+                   ds.parameters["heart_rate"].value)
 
 
 @dataclass
@@ -172,6 +158,7 @@ class Imported:
     bed_names: dict[str, str]  # outlet -> bed name
     ids: dict[str, int]  # the file's vessel name -> its vessel_id
     blood: Shipped
+    law: Law  # the inertance law the vessels are inverted by (svzerod_inversion)
 
 
 def _zero_problems(tree: open_tree.OpenTree, config: dict, source: str) -> list[Problem]:
@@ -235,13 +222,15 @@ def _convention(config: dict, convention: str | None) -> tuple[str, float]:
     return name, units.convention(name).henry_per_si / units.convention(PHYSICAL).henry_per_si
 
 
-def read(config: dict, source: str, sha256: str, convention: str | None = None) -> Imported:
+def read(config: dict, source: str, sha256: str, convention: str | None = None, law: str | None = None) -> Imported:
     """The tree of a configuration (``svzerod.to_tree``), its vessels merged and named, its problems raised
-    together (a zero R, L or C; an outlet no bed can be; a network that is no tree)."""
+    together (a zero R, L or C; an outlet no bed can be; a network that is no tree; a vessel the inertance law
+    ``law`` (``svzerod_inversion.law``) has no tube for)."""
     if problems := svzerod_shape.problems(config, source):
         raise InputError(problems)
     tree = svzerod.to_tree(config)
     conv, label = _convention(config, convention)
+    how = inertance_law(config, law, tree.period_s)
     if label != 1.0:  # the paper label undone: formula (2)'s inductance again
         tree = dataclasses.replace(tree, segments=tuple(dataclasses.replace(s, l=s.l / label) for s in tree.segments))
     ids = {v["vessel_name"]: v["vessel_id"] for v in config["vessels"]}
@@ -256,9 +245,26 @@ def read(config: dict, source: str, sha256: str, convention: str | None = None) 
         if why:
             renames.append((wanted, name, why))
         vessels.append(Vessel(name, chain))
-    imported = Imported(source, sha256, conv, label, config, tree, vessels, renames, [], {}, ids, shipped())
+    imported = Imported(source, sha256, conv, label, config, tree, vessels, renames, [], {}, ids, shipped(), how)
+    if problems := _law_problems(imported):
+        raise InputError(problems)
     _connect(imported)
     return imported
+
+
+def _law_problems(imp: Imported) -> list[Problem]:
+    """A vessel (or compartment) whose L / R no tube of the inertance law gives (womersley: no root)."""
+    out = []
+    for v in imp.vessels:
+        for name, (r, l, c) in [(v.name, (v.total("r"), v.total("l"), v.total("c")))] + [
+                (p.name, (p.r, p.l, p.c)) for p in v.parts if len(v.parts) > 1]:
+            try:
+                invert(r, l, c, imp.blood, imp.law)
+            except ValueError as exc:
+                out.append(Problem(f"svZeroDSolver file {imp.source}, vessel {name}", "no tube of the inertance law "
+                                   f"{imp.law.name} gives its L / R: {exc}", value=f"L / R = {number(l / r)} s",
+                                   allowed="another --inertance-law (paper, poiseuille)"))
+    return out
 
 
 def _connect(imp: Imported) -> None:
@@ -316,16 +322,18 @@ def _connect(imp: Imported) -> None:
 
 def _fraction(v: Vessel, k: int, imp: Imported) -> float:
     """Where along ``v`` its node after compartment ``k`` lies: the inverted lengths of its compartments."""
-    lengths = [invert(p.r, p.l, p.c, imp.blood).length for p in v.parts]
+    lengths = [invert(p.r, p.l, p.c, imp.blood, imp.law).length for p in v.parts]
     return sum(lengths[:k]) / sum(lengths)
 
 
-def read_source(source: Path | str | dict, convention: str | None) -> tuple[Imported, Path | None]:
+def read_source(source: Path | str | dict, convention: str | None,
+                law: str | None = None) -> tuple[Imported, Path | None]:
     if isinstance(source, dict):
         text = json.dumps(source, sort_keys=True, allow_nan=False)
-        return read(source, "(a configuration given as a dict)", hashlib.sha256(text.encode()).hexdigest(), convention), None
+        return read(source, "(a configuration given as a dict)", hashlib.sha256(text.encode()).hexdigest(), convention,
+                    law), None
     if not isinstance(source, (str, Path)):
         raise InputError(svzerod_shape.problems(source, "(given as a " + type(source).__name__ + ")"))
     config = svzerod.load(source)
     digest = hashlib.sha256(Path(source).read_bytes()).hexdigest()
-    return read(config, Path(source).name, digest, convention), Path(source)
+    return read(config, Path(source).name, digest, convention, law), Path(source)

@@ -13,6 +13,7 @@ from pathlib import Path
 from generator import resources
 from generator._version import __version__
 from generator.errors import HemospiceError, InputError, Problem
+from generator.formats.svzerod_inversion import BY, FORMULA, INERTANCE
 from generator.formats.svzerod_model import MODULUS_VESSEL, Imported, Vessel, invert, read_source
 from generator.io import outputs
 from generator.io.files import number, staging
@@ -48,9 +49,10 @@ def _vessel_rows(imp: Imported) -> tuple[list[list], list[list]]:
     where = f"svZeroDSolver file {imp.source}"
     vessels, topology = [], []
     for v in imp.vessels:
-        g = invert(v.total("r"), v.total("l"), v.total("c"), imp.blood)
-        how = ("inverted from R, L, C by formulas (1)-(3)" if len(v.parts) == 1 else
-               f"the R, L, C of its {len(v.parts)} compartments summed, inverted by formulas (1)-(3)")
+        g = invert(v.total("r"), v.total("l"), v.total("c"), imp.blood, imp.law)
+        by = BY[imp.law.name]
+        how = (f"inverted from R, L, C by {by}" if len(v.parts) == 1 else
+               f"the R, L, C of its {len(v.parts)} compartments summed, inverted by {by}")
         label = " (L read in the paper convention: x 1e9)" if imp.label != 1.0 else ""
         vessels.append([v.name, _g(g.area / units.M2_PER_CM2), _g(g.length / units.M_PER_CM),
                         _g(g.thickness / units.M_PER_CM), number(imp.blood.modulus / units.PA_PER_MPA),
@@ -141,6 +143,16 @@ def _dropped(imp: Imported) -> list[str]:
     return out
 
 
+def _rate_note(imp: Imported) -> str:
+    """Under the womersley law at another heart rate than the shipped one the tree keeps: what that does."""
+    omega = imp.law.omega_rad_s
+    if omega is None or math.isclose(omega / (2 * math.pi), imp.blood.heart_rate_hz, rel_tol=1e-9):
+        return ""
+    return (f" The tree keeps the shipped heart rate {number(imp.blood.heart_rate_hz)} Hz (model.csv), not the file's "
+            f"{number(omega / (2 * math.pi))} Hz: `--model physiological` takes Womersley's inertance at that rate, "
+            "so its L is not the file's (R and C are)")
+
+
 def readme(imp: Imported, names: list[str]) -> str:
     meta = imp.config.get("hemospice", {})
     merged = [v for v in imp.vessels if len(v.parts) > 1 or v.parts[0].name != v.name]
@@ -157,11 +169,14 @@ def readme(imp: Imported, names: list[str]) -> str:
         "paper convention, the default) simulates the file's values" if imp.label != 1.0 else
         ": physical, as svZeroDSolver's files hold them; `hemospice simulate --data DIR --convention consistent` "
         "simulates the file's values (the default paper convention would read each L as Table 1's label, 1e-9)"), "",
-              "Each vessel is a uniform tube whose formulas (1)-(3) give its R, L and C (`generator/model/physics.py`): "
-              "A = 32 pi mu L / (9 rho R), l = 4 L A / (9 rho), r = sqrt(A / pi), h = 3 pi l r^3 / (2 E C), with "
+              f"Inertance law: {imp.law.describe()}: each L is {INERTANCE[imp.law.name]}. Each vessel is a uniform "
+              "tube whose formulas (1) R = 8 pi mu l / A^2 and (3) C = 3 pi l r^3 / (2 E h) and that inertance give its "
+              f"R, L and C (`generator/model/physics.py`, `generator/formats/svzerod_inversion.py`): {FORMULA[imp.law.name]}, "
+              "r = sqrt(A / pi), h = 3 pi l r^3 / (2 E C), with "
               f"rho = {number(imp.blood.density)} kg/m3, mu = {number(imp.blood.viscosity)} Pa s (data/blood.csv) and "
               f"E = {number(imp.blood.modulus / units.PA_PER_MPA)} MPa (Table 1's modulus of {MODULUS_VESSEL}, "
-              "data/vessels.csv; only E h enters formula (3)). Files: " + ", ".join(f"`{n}`" for n in names) + ".", "",
+              "data/vessels.csv; only E h enters formula (3)). Files: " + ", ".join(f"`{n}`" for n in names) + "." +
+              _rate_note(imp), "",
               "## Merged compartments", ""]
     lines += [f"- `{v.name}`: " + ", ".join(p.name for p in v.parts) for v in merged] or ["none"]
     lines += ["", "## Renamed", ""]
@@ -245,11 +260,13 @@ def write(imp: Imported, folder: Path | str, source: Path | None = None, overwri
 
 
 def import_tree(source: Path | str | dict, tree: Path | str, convention: str | None = None,
-                overwrite: bool = False) -> Model:
+                overwrite: bool = False, inertance_law: str | None = None) -> Model:
     """``hs.from_svzerod``: an svZeroDSolver configuration (a file, or its dict) as a hemospice tree folder
     ``tree``; returns its model (``Model.load(tree)`` in the convention of the file's inductances). The deck of
-    the same file: ``svzerod.to_tree`` and ``open_tree.circuit`` (docs/svzerod.md)."""
-    imp, path = read_source(source, convention)
+    the same file: ``svzerod.to_tree`` and ``open_tree.circuit`` (docs/svzerod.md). ``inertance_law``: the law
+    the file's L were made by (``svzerod_inversion.LAWS``; default: by the file's ``hemospice.model``, else
+    ``poiseuille``)."""
+    imp, path = read_source(source, convention, inertance_law)
     return write(imp, tree, path, overwrite)
 
 
@@ -259,5 +276,6 @@ def describe(imp: Imported, folder: Path | str) -> list[str]:
     conv = "" if imp.label != 1.0 else " --convention consistent"
     return [f"wrote the tree folder {folder}: {len(imp.vessels)} vessels from {len(imp.tree.segments)} BloodVessels, "
             f"{beds} beds, README.md (what was read, merged, renamed and not imported)",
+            f"inertance law: {imp.law.describe()}",
             f"simulate it: hemospice simulate --data {folder}{conv}" + (
                 f"; with its beds: hemospice simulate --data {folder} --model physiological" if beds else "")]

@@ -131,21 +131,53 @@ def test_physiological_round_trip_gives_names_parents_beds_and_the_paper_variant
         assert b.attach_fraction == pytest.approx(where[n][1], abs=0.01), n
     params = Model.named("physiological", data_dir=folder).data.parameters
     assert params["bed_resistance_scale"].value == 1 and params["bed_compliance_scale"].value == 1
-    for name in original.vessel_names:  # the paper variant on the tree: formulas (1)-(3), the file's sums
-        for got, want in zip(totals(model, name), file_totals(config, name)):
-            assert got == pytest.approx(want, rel=1e-9), name
+    ratios = []
+    for name in original.vessel_names:  # the paper variant on the tree: formulas (1), (3) the file's R, C
+        (r, l, c), (fr, fl, fc) = totals(model, name), file_totals(config, name)
+        assert (r, c) == pytest.approx((fr, fc), rel=1e-9), name
+        ratios.append(l / fl)
+    # its formula (2) of the tube whose Womersley inertance is the file's L: 9/4 over Re[1 / (1 - F10)], 1 to 4/3
+    assert 9 / 4 / (4 / 3) < min(ratios) < 1.70 and 2.0 < max(ratios) < 9 / 4
 
 
-def test_physiological_variant_of_the_imported_tree_keeps_r_and_c_but_not_l(physiological):
+def test_physiological_variant_of_the_imported_tree_reproduces_r_l_and_c(physiological):
+    """The womersley law (the file's hemospice.model) inverts L as the physiological model made it, so its
+    variant on the tree gives the file's L back as it does R and C (a uniform tube integrated)."""
     _, config, _, folder = physiological
     model = Model.named("physiological", data_dir=folder)
-    ratios = []
     for name in model.vessel_names:
-        (r, l, c), (fr, fl, fc) = totals(model, name), file_totals(config, name)
-        assert (r, c) == pytest.approx((fr, fc), rel=1e-9), name  # a uniform tube integrated: formulas (1), (3)
-        ratios.append(l / fl)
-    # Womersley's inertance of the tube whose formula (2) gives the file's (Womersley) L: 4/9 to 4/(3 * 9/4)
-    assert 0.48 < min(ratios) < 0.50 and 0.58 < max(ratios) < 0.60
+        assert totals(model, name) == pytest.approx(file_totals(config, name), rel=1e-9), name
+    readme = (folder / "README.md").read_text()
+    assert "Inertance law: womersley at the heart rate 1.219 Hz (the file's hemospice.model: physiological)" in readme
+
+
+UNIFORM_RADIUS = 1e-6  # Table 1's radius column within this of sqrt(area / pi)
+
+
+def test_physiological_export_gives_its_models_geometry_back(physiological):
+    """A uniform vessel of the physiological model comes back as it is: A and l to 1e-6 (where Table 1's radius
+    column, which its Womersley number is taken from, is sqrt(A / pi) to 1e-6; four forearm rows are 1.3e-5 to
+    1.9e-5 off it and come back to 2e-6), E h as C keeps it (E is 0.4 MPa, Table 1's may be 0.8 or 1.6). A tapered one
+    comes back as the uniform tube of its R and L: an area between its outlet's and inlet's, a shorter length."""
+    original, _, model, _ = physiological
+    uniform = tapered = 0
+    for name in original.vessel_names:
+        v, back = original.vessel(name), model.vessel(name).properties
+        p = v.properties
+        if p.taper_area_ratio == 1.0 and len(v.segments) <= 1:
+            off = abs(p.radius_m / math.sqrt(p.area_m2 / math.pi) - 1)
+            tol = 1e-6 if off < UNIFORM_RADIUS else 2e-6
+            assert (back.area_m2, back.length_m) == pytest.approx((p.area_m2, p.length_m), rel=tol), name
+            # C = 3 pi l r^3 / (2 E h) kept: E h scales with l r^3 (r = sqrt(A / pi), not the radius column)
+            assert back.modulus_pa * back.thickness_m == pytest.approx(p.modulus_pa * p.thickness_m * back.length_m / p.length_m
+                                                                       * (back.radius_m / p.radius_m) ** 3, rel=1e-9), name
+            uniform += 1
+        else:
+            assert p.area_m2 * p.taper_area_ratio < back.area_m2 < p.area_m2 and back.length_m < p.length_m, name
+            tapered += 1
+    assert (uniform, tapered) == (27, 9)
+    asc = model.vessel("asc_aorta").properties  # the physiological model's 9.1 cm, 7.99 -> 4.74 cm2
+    assert (asc.area_m2 * 1e4, asc.length_m * 100) == pytest.approx((6.01687, 8.89334), rel=1e-5)
 
 
 def config_of(vessels, junctions=(), outlets=None):
@@ -165,7 +197,8 @@ def config_of(vessels, junctions=(), outlets=None):
         "junctions": js, "vessels": vs}
 
 
-AORTA = (0.11, 1.2e-4, 2.0)  # cgs R, C, L of about the ascending aorta (6.8 cm2, 5.8 cm): inside every range
+AORTA = (0.11, 1.2e-4, 8 / 9)  # cgs R, C, L of about the ascending aorta (6.8 cm2, 5.8 cm) by the poiseuille law
+# (L = rho l / A: a file without hemospice.model): inside every range
 
 
 def test_r_only_vessels_are_refused_every_one_named(tmp_path):
@@ -190,7 +223,8 @@ def test_names_are_made_legal_and_compartments_merge(tmp_path):
     assert model.vessel_names == ["aorta_root", "seg", "seg_2", "arterioles_2"]
     assert [v.parent for v in model.data.vessels] == [None, "aorta_root", "seg", "seg_2"]
     r, l, c = totals(model, "seg")  # seg_1 + seg_2
-    assert (r * 1e-5, l * 1e-5, c * 1e5) == pytest.approx((2 * AORTA[0], 2 * AORTA[2], 2 * AORTA[1]), rel=1e-9)
+    # the file's L is rho l / A (the poiseuille law: no hemospice.model); the paper model's formula (2) 9/4 of it
+    assert (r * 1e-5, l * 1e-5, c * 1e5) == pytest.approx((2 * AORTA[0], 9 / 4 * 2 * AORTA[2], 2 * AORTA[1]), rel=1e-9)
     readme = (tmp_path / "tree" / "README.md").read_text()
     assert "- `Aorta.Root` -> `aorta_root`: not a hemospice name" in readme
     assert "- `seg` -> `seg_2`: the name of another vessel or bed" in readme
