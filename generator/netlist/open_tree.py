@@ -260,7 +260,9 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
         for section in sections:
             section.elements = [replace(e, ic=start[e.name] * scale[e.kind]) if e.name in start else e for e in section.elements]
     step = period / steps_per_beat
-    return Circuit("* hemospice open-loop arterial tree (the svZeroDSolver export's network)",
+    title = ("* hemospice open-loop arterial tree (the svZeroDSolver export's network)" if values else
+             "* hemospice closed loop of an svZeroDSolver file (its chambers drive it)")
+    return Circuit(title,
                    [f"model: {tree.model_name}; {len(tree.segments)} segments, {len(tree.outlets)} outlets"], [],
                    sections, tran=(step, beats * period, step), uic=True,
                    options=(("method", "gear"), ("reltol", "1e-6"), ("trtol", "1e7"), ("abstol", number(conv.amp(1e-7)))))

@@ -241,5 +241,6 @@ def test_hemospice_import_writes_a_closed_loop_deck_without_a_source_and_says_so
     assert "initial_condition entries naming no connection ignored (as svZeroDSolver does): flow:Rpul_artery:J0b" in said
     deck = out.read_text()
     assert "V_inflow" not in deck and "I_inflow" not in deck
+    assert deck.startswith("* hemospice closed loop of an svZeroDSolver file (its chambers drive it)\n")
     assert deck.count("\nB_valve_") == 4 and deck.count("\nB_chamber_") == 8
     assert "C_chamber_left_ventricle_vol left_ventricle_vol 0 1 IC=93.67748365" in deck
