@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
 
 from generator import resources
@@ -70,8 +71,8 @@ def add_model_arguments(p: argparse.ArgumentParser) -> None:
                    help="paper (the default: the paper's circuit) or physiological (per-bed Windkessels, "
                         "elastance ventricles; docs/physiology.md)")
     g.add_argument("--convention", default=None, choices=units.CONVENTIONS,
-                   help="unit convention (default: paper for the paper model, consistent for the physiological "
-                        "one; see docs/units.md)")
+                   help="unit convention (default: the data folder's convention.csv where it has one, else paper "
+                        "for the paper model, consistent for the physiological one; see docs/units.md, docs/trees.md)")
     g.add_argument("--compartments", type=whole, default=1, metavar="N",
                    help="compartments per vessel (default: %(default)s)")
     g.add_argument("--compartments-for", type=compartments_for_pair, action="append", default=[],
@@ -88,11 +89,14 @@ def model_from_args(args: argparse.Namespace, **options) -> Model:
         raise InputError([Problem("option --compartments-for", "a vessel given twice", value=", ".join(twice))])
     variant = variants.named(getattr(args, "model", variants.DEFAULT.name))
     given = {"vessels": getattr(args, "vessels", None), "topology": getattr(args, "topology", None),
-             "convention": getattr(args, "convention", None) or variant.default_convention,
+             "convention": getattr(args, "convention", None),  # None: the folder's convention.csv, else the variant's
              "valve_set": getattr(args, "valve_set", None), "compartments": getattr(args, "compartments", None),
              "compartments_for": tuple(getattr(args, "compartments_for", ()))}
     given.update(options)
-    return Model.of_variant(variant, args.data, **{k: v for k, v in given.items() if v is not None})
+    model = Model.of_variant(variant, args.data, **{k: v for k, v in given.items() if v is not None})
+    if model.convention_note:  # --convention other than the folder's own: allowed, and said
+        print(f"hemospice: note: {model.convention_note}", file=sys.stderr)
+    return model
 
 
 def check_fixed_model(args: argparse.Namespace) -> None:

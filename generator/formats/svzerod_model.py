@@ -222,6 +222,23 @@ def _convention(config: dict, convention: str | None) -> tuple[str, float]:
     return name, units.convention(name).henry_per_si / units.convention(PHYSICAL).henry_per_si
 
 
+def convention_hint(config: dict, convention: str, source: str) -> list[Problem]:
+    """[] unless the inductances were read in another convention than the file's own (its ``hemospice.convention``,
+    else physical): then one problem saying that is the likely cause of the problems after it."""
+    given = config.get("hemospice", {}).get("convention") if isinstance(config.get("hemospice"), dict) else None
+    own = given if given in units.CONVENTIONS else PHYSICAL
+    if convention == own:
+        return []
+    says = (f"says its L are meant in the {own} convention (hemospice.convention)" if given is not None else
+            "holds physical L (it has no hemospice.convention: svZeroDSolver's files hold them so, the consistent "
+            "convention)")
+    factor = units.convention(own).henry_per_si / units.convention(convention).henry_per_si
+    return [Problem(f"svZeroDSolver file {source}", f"its inductances were read in the {convention} convention "
+                    f"(--convention {convention}: each L taken as {units.power_of_ten(factor)} times what the file "
+                    f"means), but the file {says}: the likely cause of the problems below; import it without "
+                    "--convention", value=convention, allowed=f"{own} (the file's), or no --convention")]
+
+
 def read(config: dict, source: str, sha256: str, convention: str | None = None, law: str | None = None) -> Imported:
     """The tree of a configuration (``svzerod.to_tree``), its vessels merged and named, its problems raised
     together (a zero R, L or C; an outlet no bed can be; a network that is no tree; a vessel the inertance law
@@ -247,7 +264,7 @@ def read(config: dict, source: str, sha256: str, convention: str | None = None, 
         vessels.append(Vessel(name, chain))
     imported = Imported(source, sha256, conv, label, config, tree, vessels, renames, [], {}, ids, shipped(), how)
     if problems := _law_problems(imported):
-        raise InputError(problems)
+        raise InputError(convention_hint(config, conv, source) + problems)
     _connect(imported)
     return imported
 

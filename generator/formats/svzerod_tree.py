@@ -1,6 +1,6 @@
 """The hemospice tree folder of an imported svZeroDSolver configuration (``svzerod_model.read``): its
-files (vessels.csv, topology.csv, blood.csv, physiological/beds.csv and model.csv, README.md) and their
-publishing as one unit (staged beside the folder, checked by loading it, then moved in; docs/svzerod.md,
+files (vessels.csv, topology.csv, blood.csv, convention.csv, physiological/beds.csv and model.csv, README.md)
+and their publishing as one unit (staged beside the folder, checked by loading it, then moved in; docs/svzerod.md,
 "Import into a model"). ``import_tree`` is ``hs.from_svzerod``.
 """
 
@@ -14,11 +14,13 @@ from generator import resources
 from generator._version import __version__
 from generator.errors import HemospiceError, InputError, Problem
 from generator.formats.svzerod_inversion import BY, FORMULA, INERTANCE
-from generator.formats.svzerod_model import MODULUS_VESSEL, Imported, Vessel, invert, read_source
+from generator.formats.svzerod_model import (MODULUS_VESSEL, PHYSICAL, Imported, Vessel, convention_hint, invert,
+                                             read_source)
 from generator.io import outputs
 from generator.io.files import number, staging
 from generator.model import units, variants
 from generator.model.model import Model
+from generator.model.tables.tree import CONVENTION_FILE
 
 BEDS = "physiological/beds.csv"
 BED_SCALES = ("bed_resistance_scale", "bed_compliance_scale")
@@ -92,6 +94,16 @@ def _model_csv(source: str) -> str:
     return _csv(rows[0], rows[1:])
 
 
+def _convention_source(imp: Imported) -> str:
+    """convention.csv's source: why the tree's numbers are meant in the convention its inductances were read in."""
+    given = imp.config.get("hemospice", {}).get("convention")
+    why = (f"the file's hemospice.convention {given}" if given == imp.convention else
+           "svZeroDSolver's files hold physical inductances" if given is None and imp.convention == PHYSICAL else
+           "as the import was told (--convention)")
+    return (f"svZeroDSolver file {imp.source}: its inductances read in the {imp.convention} convention ({why}); "
+            "this convention's deck simulates the file's R, L and C (hemospice import --tree, docs/svzerod.md)")
+
+
 def files(imp: Imported) -> dict[str, str]:
     """The tree folder's files (relative path -> text), deterministic for one configuration."""
     vessels, topology = _vessel_rows(imp)
@@ -100,6 +112,7 @@ def files(imp: Imported) -> dict[str, str]:
            "blood.csv": _csv(["parameter", "value", "unit", "source"], [
                ["density", number(imp.blood.density), "kg/m3", "data/blood.csv (shipped): the inversion's rho"],
                ["viscosity", number(imp.blood.viscosity), "Pa s", "data/blood.csv (shipped): the inversion's mu"]])}
+    out[CONVENTION_FILE] = _csv(["convention", "source"], [[imp.convention, _convention_source(imp)]])
     beds = _bed_rows(imp)
     if beds:
         out[BEDS] = _csv(["bed", "attach_to", "attach_fraction", "r1_pa_s_per_ml", "r2_pa_s_per_ml",
@@ -165,10 +178,10 @@ def readme(imp: Imported, names: list[str]) -> str:
         lines += [f"The file is hemospice's export of its `{meta['model']}` model (hemospice {meta.get('version')}).", ""]
     lines += [f"Inductances read in the `{imp.convention}` convention" + (
         ": the file holds them as the paper convention's deck simulates them (Table 1's label, 1e-9 of formula "
-        "(2)'s); the import multiplies them by 1e9 before the inversion, and `hemospice simulate --data DIR` (the "
-        "paper convention, the default) simulates the file's values" if imp.label != 1.0 else
-        ": physical, as svZeroDSolver's files hold them; `hemospice simulate --data DIR --convention consistent` "
-        "simulates the file's values (the default paper convention would read each L as Table 1's label, 1e-9)"), "",
+        "(2)'s); the import multiplies them by 1e9 before the inversion" if imp.label != 1.0 else
+        ": physical, as svZeroDSolver's files hold them") + f". `{CONVENTION_FILE}` says so: `hemospice simulate "
+        f"--data DIR` and `Model.load(DIR)` take the {imp.convention} convention, whose deck simulates the file's "
+        "values, unless another is given (docs/trees.md)", "",
               f"Inertance law: {imp.law.describe()}: each L is {INERTANCE[imp.law.name]}. Each vessel is a uniform "
               "tube whose formulas (1) R = 8 pi mu l / A^2 and (3) C = 3 pi l r^3 / (2 E h) and that inertance give its "
               f"R, L and C (`generator/model/physics.py`, `generator/formats/svzerod_inversion.py`): {FORMULA[imp.law.name]}, "
@@ -230,13 +243,14 @@ def _validated(stage: Path, folder: Path, imp: Imported) -> None:
     """The staged folder loaded (the paper model; with beds the physiological model too): its problems
     named at the folder's own path."""
     try:
-        Model.load(stage, convention=imp.convention)
+        Model.load(stage)  # in the convention of its convention.csv
         if (stage / BEDS).exists():
             Model.of_variant(variants.PHYSIOLOGICAL, data_dir=stage)
     except InputError as exc:
         moved = [Problem(p.file.replace(str(stage), str(folder)), p.message, p.row, p.column, p.value, p.unit, p.allowed)
                  for p in exc.problems]
-        raise InputError([Problem(f"svZeroDSolver file {imp.source}", "the tree inverted from it is refused by "
+        hint = convention_hint(imp.config, imp.convention, imp.source)
+        raise InputError(hint + [Problem(f"svZeroDSolver file {imp.source}", "the tree inverted from it is refused by "
                                   "hemospice's checks (below); the deck import (without --tree) still works")] + moved) from None
 
 
@@ -256,13 +270,14 @@ def write(imp: Imported, folder: Path | str, source: Path | None = None, overwri
         if folder.exists() and any(folder.iterdir()):
             os.replace(folder, stage / "replaced")
         os.replace(tree, folder)
-    return Model.load(folder, convention=imp.convention)
+    return Model.load(folder)  # in the convention of its convention.csv
 
 
 def import_tree(source: Path | str | dict, tree: Path | str, convention: str | None = None,
                 overwrite: bool = False, inertance_law: str | None = None) -> Model:
     """``hs.from_svzerod``: an svZeroDSolver configuration (a file, or its dict) as a hemospice tree folder
-    ``tree``; returns its model (``Model.load(tree)`` in the convention of the file's inductances). The deck of
+    ``tree``; returns its model (``Model.load(tree)``: the convention of the file's inductances, which the folder's
+    convention.csv names). The deck of
     the same file: ``svzerod.to_tree`` and ``open_tree.circuit`` (docs/svzerod.md). ``inertance_law``: the law
     the file's L were made by (``svzerod_inversion.LAWS``; default: by the file's ``hemospice.model``, else
     ``poiseuille``)."""
@@ -273,9 +288,10 @@ def import_tree(source: Path | str | dict, tree: Path | str, convention: str | N
 def describe(imp: Imported, folder: Path | str) -> list[str]:
     """What the command prints: what it wrote and how to simulate it."""
     beds = sum(len(v.beds) for v in imp.vessels)
-    conv = "" if imp.label != 1.0 else " --convention consistent"
     return [f"wrote the tree folder {folder}: {len(imp.vessels)} vessels from {len(imp.tree.segments)} BloodVessels, "
             f"{beds} beds, README.md (what was read, merged, renamed and not imported)",
             f"inertance law: {imp.law.describe()}",
-            f"simulate it: hemospice simulate --data {folder}{conv}" + (
+            f"convention: {imp.convention} ({CONVENTION_FILE}: the folder's default, whose deck simulates the file's "
+            "R, L and C)",
+            f"simulate it: hemospice simulate --data {folder}" + (
                 f"; with its beds: hemospice simulate --data {folder} --model physiological" if beds else "")]

@@ -6,6 +6,7 @@ Files (``data/`` by default; each row has a ``source``):
     blood.csv            density and viscosity
     blocks.csv           heart chambers, arterioles, capillaries, veins, lungs
     model.csv            heart rate, stressed volume, initial-state guesses
+    convention.csv       optional: the unit convention the folder's numbers are meant in (a tree folder's)
     ventricle_sources.csv one beat of each ventricle's PWL source
     valve_sets.csv       which diode model each valve uses, per named set
     (physiological overlay, data/physiological/: beds, elastance, choices, geometry, wave_speeds,
@@ -34,7 +35,7 @@ from generator.model import provenance, variants
 from generator.model.tables.tree import (  # noqa: F401 (the records and loaders, by what they read)
     RADIUS_TOLERANCE, ROOT_VESSEL, VesselRow, Vessel, VESSEL_COLUMNS, TOPOLOGY_COLUMNS, load_vessels,
     load_topology, GEOMETRY_COLUMNS, MAX_TAPER, apply_geometry, WAVE_SPEED_COLUMNS, apply_wave_speeds,
-    row_wave_speed,
+    row_wave_speed, CONVENTION_FILE, CONVENTION_COLUMNS, load_convention,
 )
 from generator.model.tables.circulation import (  # noqa: F401 (the records and loaders, by what they read)
     Block, Parameter, Beat, Valve, FlowGroup, PARAMETER_COLUMNS, BLOCK_COLUMNS, BEAT_COLUMNS, VALVE_COLUMNS,
@@ -90,6 +91,9 @@ class DataSet:
     periodic_states: dict[str, dict[str, float]] = field(default_factory=dict)
     # (role, SHA-256) of every file read, taken as they were read (``provenance``: the fingerprint's data)
     file_sha256: tuple[tuple[str, str], ...] = ()
+    # the unit convention the folder's numbers are meant in (its convention.csv, docs/trees.md; None: it names
+    # none): the model's convention where its caller gives none and its variant allows it (``default_convention``)
+    convention: str | None = None
 
     def __post_init__(self) -> None:
         for name in _CONTAINERS:
@@ -108,6 +112,12 @@ class DataSet:
             if v.parent is not None:
                 children.setdefault(v.parent, []).append(v.name)
         return by_name, children, [v.name for v in self.vessels if v.name not in children]
+
+    @property
+    def default_convention(self) -> str:
+        """The convention of a model of these data whose caller names none: the folder's (``convention``) where
+        the variant allows it, else the variant's own (the physiological model has only ``consistent``)."""
+        return self.convention if self.convention in self.variant.conventions else self.variant.default_convention
 
     def vessel(self, name: str) -> Vessel:
         return self._tree[0][name]  # KeyError for an unknown name
@@ -206,6 +216,10 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
         if (over / name).exists() or (name in SHARED_FILES and find(name).exists()):
             files[name.removesuffix(".csv")] = find(name)
     problems: list[Problem] = []
+    convention = None
+    if (data_dir / CONVENTION_FILE).exists():  # the folder's own: never an overlay's, never the shipped data's
+        files["convention"] = data_dir / CONVENTION_FILE
+        convention = load_convention(files["convention"], problems)
     rows, row_names = load_vessels(files["vessels"], problems)
     blood = load_parameters(files["blood"], BLOOD_PARAMETERS, problems)
     blocks = load_blocks(files["blocks"], problems, variant.block_rows, variant)
@@ -245,7 +259,7 @@ def load(data_dir: Path | str = DATA_DIR, *, overlay: Path | str | None = None, 
     return DataSet(tuple(tree), blood["density"].value, blood["viscosity"].value, blocks, params, beats,
                    valve_sets, {k: str(v) for k, v in files.items()},
                    variant, inertance, viscous_loss, walls, beds, elastance, groups,
-                   states, tuple((k, provenance.sha256_of(v)) for k, v in sorted(files.items())))
+                   states, tuple((k, provenance.sha256_of(v)) for k, v in sorted(files.items())), convention)
 
 
 def read_by_pattern(data_dir: Path | str = DATA_DIR) -> dict[Path, str]:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from html import escape
 
+from generator.model import units
+
 MAX_LABEL = 60  # characters of a legend label: the variant, then the changes, cut with "…"
 
 
@@ -39,3 +41,16 @@ def model_html(model) -> str:
                else "none (the model as loaded)")
     body += f"<tr><th style='text-align:left'>changes</th><td style='text-align:left'>{changes}</td></tr>"
     return f"<div><strong>hemospice Model</strong><table>{body}</table></div>"
+
+
+def convention_note(model) -> str:
+    """'' unless the model's convention is not the one its data folder names (its convention.csv, given over
+    by the caller): then what that does to the deck's inductances."""
+    folder = model.data.convention
+    chosen = model.options.convention
+    if folder is None or chosen == folder or folder not in model.variant.conventions:  # none asked against it
+        return ""
+    factor = units.convention(chosen).henry_per_si / units.convention(folder).henry_per_si
+    return (f"the {chosen} convention, as asked, but {model.data.files['convention']} says the folder's numbers are "
+            f"meant in the {folder} convention: each inductance of the deck is {units.power_of_ten(factor)} times the "
+            "one they mean (without a convention given, the folder's is taken)")

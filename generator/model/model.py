@@ -69,6 +69,8 @@ class Model:
     __repr__ = describe.model_repr  # one line (model.describe); the dataclass's own was 39 795 characters
     _repr_html_ = describe.model_html  # a notebook's view: variant, convention, size, heart rate, changes
     label = property(describe.label, doc="The model in a few words (a legend's label): variant and changes.")
+    convention_note = property(describe.convention_note, doc="'' unless the convention is not the one the data "
+                               "folder's convention.csv names: then what that does to the inductances.")
 
     @property
     def reference(self) -> DataSet:
@@ -107,15 +109,17 @@ class Model:
     @classmethod
     def load(cls, data_dir: Path | str = resources.DATA_DIR, *, overlay: Path | str | None = None,
              vessels: Path | str | None = None,
-             topology: Path | str | None = None, convention: str = units.DEFAULT_CONVENTION,
+             topology: Path | str | None = None, convention: str | None = None,
              valve_set: str = DEFAULT_VALVE_SET, compartments: int = 1,
              compartments_for: Mapping[str, int] | Iterable[tuple[str, int]] = (),
              variant: variants.Variant | None = None) -> "Model":
         """The model of a data folder (every file checked; one InputError lists all problems); ``variant``
-        None: the one its overlay makes (``variants.of_overlay``)."""
+        None: the one its overlay makes (``variants.of_overlay``); ``convention`` None: the folder's
+        (its convention.csv) where the variant allows it, else the variant's (``DataSet.default_convention``)."""
         pairs = tuple(compartments_for.items()) if isinstance(compartments_for, Mapping) else tuple(compartments_for)
-        options = Options(convention, compartments, pairs, valve_set)
-        return cls(data.load(data_dir, overlay=overlay, vessels=vessels, topology=topology, variant=variant), options)
+        loaded = data.load(data_dir, overlay=overlay, vessels=vessels, topology=topology, variant=variant)
+        options = Options(convention or loaded.default_convention, compartments, pairs, valve_set)
+        return cls(loaded, options)
 
     @classmethod
     def default(cls, **options) -> "Model":
@@ -130,9 +134,8 @@ class Model:
 
     @classmethod
     def of_variant(cls, variant: variants.Variant, data_dir: Path | str = resources.DATA_DIR, **options) -> "Model":
-        """The model of ``variant`` from ``data_dir`` and its overlay, in the variant's own convention
-        unless ``convention`` is given."""
-        options.setdefault("convention", variant.default_convention)
+        """The model of ``variant`` from ``data_dir`` and its overlay, in the folder's convention (its
+        convention.csv) where the variant allows it, else the variant's own, unless ``convention`` is given."""
         return cls.load(data_dir, overlay=variant.overlay_dir(data_dir), variant=variant, **options)
 
     @classmethod

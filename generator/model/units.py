@@ -23,6 +23,7 @@ the edges, through the functions below.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from generator.io.numbers import shown
@@ -176,6 +177,12 @@ class Convention:
 
     def amp(self, flow_ml_s: float) -> float:
         return flow_ml_s * M3_PER_ML * self.amp_per_si
+
+
+def power_of_ten(factor: float) -> str:
+    """A factor between conventions as a message says it: 1e9, 1e-9 (``1`` for 1)."""
+    exponent = round(math.log10(factor))
+    return "1" if exponent == 0 else f"1e{exponent}"
 
 
 CONVENTIONS = ("paper", "consistent")

@@ -281,8 +281,10 @@ def test_the_folder_is_written_whole_or_not_at_all(tmp_path, capsys, monkeypatch
     assert cli.main(["import", "--format", "svzerod", str(source), "--tree", str(folder), "--overwrite"]) == 0
     out = capsys.readouterr().out
     assert f"wrote the tree folder {folder}: 2 vessels from 2 BloodVessels, 1 beds" in out
-    assert f"simulate it: hemospice simulate --data {folder} --convention consistent" in out
-    assert sorted(p.name for p in folder.iterdir()) == ["README.md", "blood.csv", "physiological", "topology.csv", "vessels.csv"]
+    assert f"simulate it: hemospice simulate --data {folder}; with its beds" in out  # no --convention: the folder's
+    assert "convention: consistent (convention.csv: the folder's default" in out
+    assert sorted(p.name for p in folder.iterdir()) == ["README.md", "blood.csv", "convention.csv", "physiological",
+                                                        "topology.csv", "vessels.csv"]
     sha = __import__("hashlib").sha256(source.read_bytes()).hexdigest()
     assert f"Read from `case.json` (SHA-256 `{sha}`)" in (folder / "README.md").read_text()
     assert not (tmp_path / "case.cir").exists()  # --tree without -o: no deck

@@ -8,7 +8,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from generator.errors import Problem, Suggestions
+from generator.errors import Problem, Suggestions, suggest
 from generator.io.csvschema import Column, cell_text, check_name, read_table, unique
 from generator.io.ranges import count_range
 from generator.model import physics, units
@@ -345,3 +345,26 @@ def row_wave_speed(density_kg_m3: float, viscosity_pa_s: float, heart_rate_hz: f
                              density_kg_m3, omega, row.taper_area_ratio)
         return physics.wave_speed_m_s(row.length_m, w)
     return speed
+
+
+# --- the convention a tree folder's numbers are meant in ----------------------------------------
+CONVENTION_FILE = "convention.csv"  # optional, in the data folder itself (never borrowed, never an overlay's)
+CONVENTION_COLUMNS = (Column("convention", "str"), Column("source", "str"))
+
+
+def load_convention(path: Path, problems: list[Problem]) -> str | None:
+    """``convention.csv``: the unit convention (``units.CONVENTIONS``) the folder's numbers are meant in, one
+    row with its source (docs/trees.md); the model's convention when its caller gives none (``Model.load``)."""
+    table = read_table(path, CONVENTION_COLUMNS, problems)
+    if not table.rows:  # no row, or a file refused whole: read_table said why
+        return None
+    for extra in table.rows[1:]:
+        problems.append(Problem(table.path, "a second convention", int(extra["_row"]),
+                                value=cell_text(extra, "convention"), allowed="one row, the folder's one convention"))
+    row = table.rows[0]
+    value = row["convention"]
+    if value is not None and value not in units.CONVENTIONS:
+        problems.append(Problem(table.path, f"unknown unit convention{suggest(str(value), units.CONVENTIONS)}",
+                                int(row["_row"]), "convention", str(value), allowed=", ".join(units.CONVENTIONS)))
+        return None
+    return None if row["source"] is None else value
