@@ -255,7 +255,7 @@ def _nodes(config: dict) -> dict[tuple[int, str], str]:
         for k, vid in enumerate(j.get("outlet_vessels", [by_name[n] for n in j.get("outlet_blocks", [])])):
             join(svzerod_blocks.junction_outlet_node(j, name, k), f"{vid}:in")
     for v in config["vessels"]:
-        if not any(svzerod_blocks.vessel_values(v).get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient")):
+        if svzerod_blocks.is_zero_vessel(v):
             join(f"{v['vessel_id']}:in", f"{v['vessel_id']}:out")
     names: dict[str, str] = {}
     for n in list(parent):  # a node is named by a junction when it has one, else by a vessel end

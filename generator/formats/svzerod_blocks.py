@@ -37,6 +37,12 @@ def vessel_values(v: dict) -> dict[str, float]:
     return {rename.get(k, k): x for k, x in v.get("zero_d_element_values", {}).items()}
 
 
+def is_zero_vessel(v: dict) -> bool:
+    """A vessel of no R, C, L or stenosis (under BloodVessel's names: an RC's Rpd and Cp count): the imports
+    join its two ends into one node."""
+    return not any(vessel_values(v).get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient"))
+
+
 def layout(v: dict) -> str:
     return VESSELS[v.get("zero_d_element_type", "BloodVessel")]
 

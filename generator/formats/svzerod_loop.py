@@ -108,10 +108,6 @@ def _connections(config: dict) -> list[tuple[str, str]]:
     return out
 
 
-def _zero(v: dict) -> bool:
-    return not any(v["zero_d_element_values"].get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient"))
-
-
 def _nodes(config: dict, pairs: list[tuple[str, str]]) -> dict[str, str]:
     """'BLOCK:in' / 'BLOCK:out' -> node name: a junction's name where a junction joins, else the first 'A_B'."""
     parent: dict[str, str] = {}
@@ -124,7 +120,7 @@ def _nodes(config: dict, pairs: list[tuple[str, str]]) -> dict[str, str]:
     for a, b in pairs:
         parent[find(f"{b}:in")] = find(f"{a}:out")
     merged = [j["junction_name"] for j in config.get("junctions", [])] + [b["bc_name"] for b in config["boundary_conditions"]]
-    merged += [v["vessel_name"] for v in config["vessels"] if _zero(v)]
+    merged += [v["vessel_name"] for v in config["vessels"] if svzerod_blocks.is_zero_vessel(v)]
     for name in merged:
         if find(f"{name}:in") != find(f"{name}:out"):
             parent[find(f"{name}:in")] = find(f"{name}:out")
@@ -283,7 +279,7 @@ def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
     kinds: dict[str, object] = {}
     segments = []
     for v in config["vessels"]:
-        if _zero(v):
+        if svzerod_blocks.is_zero_vessel(v):
             continue
         x, name = svzerod_blocks.vessel_values(v), v["vessel_name"]
         kinds[name] = open_tree.Segment(name, name, node(f"{name}:in"), node(f"{name}:out"),

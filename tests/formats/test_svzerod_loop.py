@@ -244,3 +244,16 @@ def test_hemospice_import_writes_a_closed_loop_deck_without_a_source_and_says_so
     assert deck.startswith("* hemospice closed loop of an svZeroDSolver file (its chambers drive it)\n")
     assert deck.count("\nB_valve_") == 4 and deck.count("\nB_chamber_") == 8
     assert "C_chamber_left_ventricle_vol left_ventricle_vol 0 1 IC=93.67748365" in deck
+
+
+def test_an_rc_vessel_of_a_loop_file_is_read_not_joined_as_a_zero_vessel():
+    """A BloodVesselRC names its values Rpd and Cp: the loop reader took it for a zero vessel (R = C = L = 0), joined
+    its ends and left it out of the deck without a word (svZeroDSolver's closedLoopHeart_singleVessel_decomposed lost its
+    pulmonary vessel)."""
+    config = copy.deepcopy(LOOP)
+    config["vessels"][1] = {"vessel_id": 1, "vessel_name": "vein", "zero_d_element_type": "BloodVesselRC",
+                            "zero_d_element_values": {"Rpd": 1000.0, "Cp": 0.01}}
+    tree = svzerod.to_tree(config)
+    vein = next(s for s in tree.segments if s.name == "vein")
+    assert vein.layout == "RC" and vein.inlet != vein.outlet
+    assert (vein.r, vein.c) == pytest.approx((1000.0 / units.CGS_PER_SI["resistance"], 0.01 / units.CGS_PER_SI["compliance"]))
