@@ -421,20 +421,21 @@ def cmd_import(args: argparse.Namespace) -> int:
     if args.inertance_law is not None and args.tree is None:
         raise InputError([Problem("option --inertance-law", "only with --tree (the deck takes the file's inductances "
                                   "as they are)", value=args.inertance_law, allowed="--tree DIR --inertance-law ...")])
+    out = args.output or (None if args.tree is not None else Path(Path(args.file).stem + ".cir"))
+    if out is not None:  # the deck checked and built before anything is written (the tree folder too)
+        guard_file(args, out, NETLIST_MARK, "a netlist", [Path(args.file)])
+        config = svzerod.load(args.file)
+        tree = svzerod.to_tree(config)
+        circuit = open_tree.circuit(tree, *svzerod.deck_run(config))
+        check(circuit)
     if args.tree is not None:
         from generator.formats import svzerod_model, svzerod_tree
 
         imported, source = svzerod_model.read_source(args.file, args.convention, args.inertance_law)
         svzerod_tree.write(imported, args.tree, source, overwrite=args.overwrite)
         print("\n".join(svzerod_tree.describe(imported, args.tree)))
-        if args.output is None:
-            return Exit.DONE
-    out = args.output or Path(Path(args.file).stem + ".cir")
-    guard_file(args, out, NETLIST_MARK, "a netlist", [Path(args.file)])
-    config = svzerod.load(args.file)
-    tree = svzerod.to_tree(config)
-    circuit = open_tree.circuit(tree, *svzerod.deck_run(config))
-    check(circuit)
+    if out is None:
+        return Exit.DONE
     print("\n".join(svzerod.describe(config, tree)))
     atomic_write_text(out, text.write(circuit))
     print(f"wrote {out} (no diode library: the network has no diode valves; svZeroDSolver's valves are B sources)")

@@ -417,3 +417,17 @@ def test_text_or_true_for_a_number_is_named_by_both_imports(tmp_path, capsys):
     source.write_text(json.dumps(config))
     assert cli.main(["import", "--format", "svzerod", str(source), "-o", str(tmp_path / "case.cir")]) == 2
     assert "'R_poiseuille' is not a number" in capsys.readouterr().err and not (tmp_path / "case.cir").exists()
+
+
+def test_a_deck_that_cannot_be_written_leaves_no_tree_folder(tmp_path, capsys):
+    """--tree DIR -o DECK over a file hemospice did not write: the tree folder was written, then the deck refused."""
+    source = tmp_path / "case.json"
+    source.write_text(json.dumps(config_of([("a", *AORTA), ("b", *AORTA)])))
+    foreign = tmp_path / "foreign.cir"
+    foreign.write_text("* someone's own deck\n")
+    args = ["import", "--format", "svzerod", str(source), "--tree", str(tmp_path / "tree"), "-o", str(foreign)]
+    assert cli.main(args) == 2
+    assert "refusing to write" in capsys.readouterr().err
+    assert not (tmp_path / "tree").exists() and foreign.read_text() == "* someone's own deck\n"
+    foreign.unlink()
+    assert cli.main(args) == 0 and (tmp_path / "tree" / "vessels.csv").exists() and foreign.exists()
