@@ -123,18 +123,24 @@ def _chains(segments: list[open_tree.Segment]) -> list[tuple[list[open_tree.Segm
     return out
 
 
-def _legal(name: str, taken: set[str]) -> tuple[str, str]:
+def _legal(name: str, taken: set[str], stems: frozenset[str] = frozenset()) -> tuple[str, str]:
     """``name`` as a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _; not a block's, valve's or
     circuit node's name, nor one its compartments would turn into one: ``tables.overlay.reserved_clash``),
-    unique among ``taken`` (which it joins), and why it changed ('' when it did not)."""
+    unique among ``taken`` (which it joins), not ``<stem>_<k>`` of a name among ``stems`` (a bed's name may not be a
+    vessel's compartment), and why it changed ('' when it did not)."""
     base = re.sub(r"[^a-z0-9_]", "_", name.lower())
     if not base or not base[0].isalpha():
         base = f"v_{base}"
     base = base[:40]
     why = "" if base == name else "not a hemospice name (lower case, a letter then up to 39 of a-z 0-9 _)"
     candidate, k = base, 2
-    while candidate in taken or reserved_clash(candidate):
+    def compartment(c: str) -> bool:
+        m = COMPARTMENT.match(c)
+        return bool(m) and m.group(1) in stems
+
+    while candidate in taken or reserved_clash(candidate) or compartment(candidate):
         why = why or (f"a name of the loop's circuit ({reserved_clash(candidate)})" if reserved_clash(candidate)
+                      else "a compartment's name of a vessel" if compartment(candidate)
                       else "the name of another vessel or bed")
         suffix = f"_{k}"
         candidate, k = base[:40 - len(suffix)] + suffix, k + 1
@@ -321,7 +327,7 @@ def _connect(imp: Imported) -> None:
             problems.append(Problem(f"{where}, boundary condition {o.name}", "an outlet a tree cannot hold: at no vessel's "
                                     "end", value=o.node, allowed="the end of a vessel, or a node inside a merged one"))
             continue
-        name, why = _legal(o.name, taken)
+        name, why = _legal(o.name, taken, frozenset(v.name for v in imp.vessels))
         imp.bed_names[o.name] = name
         if why:
             imp.renames.append((o.name, name, why))

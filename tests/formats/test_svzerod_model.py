@@ -431,3 +431,15 @@ def test_a_deck_that_cannot_be_written_leaves_no_tree_folder(tmp_path, capsys):
     assert not (tmp_path / "tree").exists() and foreign.read_text() == "* someone's own deck\n"
     foreign.unlink()
     assert cli.main(args) == 0 and (tmp_path / "tree" / "vessels.csv").exists() and foreign.exists()
+
+
+def test_a_bed_named_as_a_vessels_compartment_is_renamed(tmp_path):
+    """An RCR named root_1 on the vessel root: hemospice names root's compartments root_1, root_2 ...; the tree was
+    refused at validation ("bed name clashes with 'root_1'") instead of the bed renamed."""
+    config = config_of([("root", *AORTA), ("leg", *AORTA)])
+    config["boundary_conditions"][1]["bc_name"] = "root_1"
+    config["vessels"][1]["boundary_conditions"]["outlet"] = "root_1"
+    svzerod_tree.import_tree(config, tmp_path / "tree")
+    beds = (tmp_path / "tree" / "physiological" / "beds.csv").read_text().splitlines()
+    assert beds[1].startswith("root_1_2,leg,")
+    assert "- `root_1` -> `root_1_2`: a compartment's name of a vessel" in (tmp_path / "tree" / "README.md").read_text()
