@@ -172,7 +172,7 @@ def _zero_problems(tree: open_tree.OpenTree, config: dict, source: str) -> list[
     written = {v.get("vessel_name"): v.get("zero_d_element_values", {}) for v in config["vessels"]}
     ids = {v.get("vessel_name"): v.get("vessel_id") for v in config["vessels"]}
     out = []
-    for s in tree.segments:
+    for s in (s for s in tree.segments if s.name in ids):  # a junction's own segments: _beyond_a_tree
         bad = [(k, key) for k, key, v in (("R", "R_poiseuille", s.r), ("L", "L", s.l), ("C", "C", s.c)) if not v > 0]
         if bad:
             values = written.get(s.name, {})
@@ -211,6 +211,10 @@ def _beyond_a_tree(tree: open_tree.OpenTree, ids: dict[str, int], source: str) -
     out = [Problem(f"{where}, vessel {ids.get(s.name)} ({s.name})", f"a {s.layout} vessel has no tube of formulas "
                    "(1)-(3) (its C is not between its R and L); the deck import (without --tree) still works for it",
                    value=s.layout, allowed="BloodVessel") for s in tree.segments if s.layout]
+    out += [Problem(f"{where}, junction {s.vessel} ({s.name})", "a BloodVesselJunction's outlet has its own R and L: a "
+                    "tree's junctions have none (each vessel starts where its parent ends); the deck import (without "
+                    "--tree) still works for it", value="BloodVesselJunction", allowed="NORMAL_JUNCTION")
+            for s in tree.segments if s.name not in ids]
     for f in dataclasses.fields(tree):
         value = getattr(tree, f.name)
         if f.name not in TREE_FIELDS and value:

@@ -443,3 +443,15 @@ def test_a_bed_named_as_a_vessels_compartment_is_renamed(tmp_path):
     beds = (tmp_path / "tree" / "physiological" / "beds.csv").read_text().splitlines()
     assert beds[1].startswith("root_1_2,leg,")
     assert "- `root_1` -> `root_1_2`: a compartment's name of a vessel" in (tmp_path / "tree" / "README.md").read_text()
+
+
+def test_a_blood_vessel_junction_is_refused_by_name_not_as_a_vessel_without_c(tmp_path):
+    """A BloodVesselJunction's outlet segments were reported as 'vessel None (J0_0): L and C not > 0'."""
+    config = config_of([("a", *AORTA), ("b", *AORTA)], junctions=[
+        {"junction_name": "J0", "junction_type": "BloodVesselJunction", "inlet_vessels": [0], "outlet_vessels": [1],
+         "junction_values": {"R_poiseuille": [1.0], "L": [0.1], "stenosis_coefficient": [0.0]}}])
+    with pytest.raises(InputError) as err:
+        svzerod_tree.import_tree(config, tmp_path / "tree")
+    problems = [str(p) for p in err.value.problems]
+    assert len(problems) == 1 and "junction J0 (J0_0): a BloodVesselJunction's outlet has its own R and L" in problems[0]
+    assert "vessel None" not in str(err.value) and not (tmp_path / "tree").exists()
