@@ -268,7 +268,8 @@ def _nodes(config: dict) -> dict[tuple[int, str], str]:
 
 
 def _outlet(bc: dict, node: str) -> open_tree.Outlet | open_tree.Coronary:
-    """An RCR, RESISTANCE (R to Pd), constant PRESSURE (P held) or CORONARY (constant Pim) outlet, SI."""
+    """An RCR, RESISTANCE (R to Pd), PRESSURE (P held; a time-varying one by its source) or CORONARY /
+    CORONARY_VAR_RES outlet (a time-varying Pim by its source), SI."""
     v = {k: (x[0] if isinstance(x, list) else x) for k, x in bc["bc_values"].items()}
     r, c, p = (units.CGS_PER_SI[k] for k in ("resistance", "compliance", "pressure"))
     if bc["bc_type"] == "RCR":
@@ -286,9 +287,11 @@ def _outlet(bc: dict, node: str) -> open_tree.Outlet | open_tree.Coronary:
 
 
 def to_tree(config: dict, root: str = "aortic_root") -> open_tree.OpenTree:
-    """An svZeroDSolver configuration of vessels (``BloodVessel``), ``NORMAL_JUNCTION``s, one ``FLOW`` or
-    ``PRESSURE`` inflow and constant ``RCR``, ``RESISTANCE``, ``PRESSURE`` or ``CORONARY`` outlets as hemospice's open-loop tree (SI; its deck: ``open_tree.circuit``); zero
-    vessels join their two ends. Other blocks: an InputError naming each."""
+    """An svZeroDSolver configuration as hemospice's network (SI; its deck: ``open_tree.circuit``): the blocks of
+    ``SUPPORTED`` (BloodVessel, BloodVesselCRL, BloodVesselRC; NORMAL_JUNCTION, BloodVesselJunction; FLOW and
+    PRESSURE inflows, RCR, RESISTANCE, PRESSURE, FLOW, CORONARY and CORONARY_VAR_RES outlets; ``initial_condition``)
+    read by ``_read_tree``, or a file with valves or chambers by ``svzerod_loop.to_tree``; zero vessels join their two
+    ends. Other blocks: an InputError naming each (docs/svzerod.md)."""
     from generator.formats import svzerod_loop  # valves and chambers: its network reader
 
     loop = svzerod_loop.applies(config)

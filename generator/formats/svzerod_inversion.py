@@ -87,7 +87,8 @@ def _womersley_area(r: float, l: float, omega: float, density: float, viscosity:
     g = lambda a: a * a * physics.womersley_impedance_factor(a).real - target  # noqa: E731
     lo, hi = ALPHA_BRACKET
     if not g(lo) < 0 < g(hi):
-        raise ValueError(f"8 omega L / R = {number(target)} is outside the Womersley numbers {number(lo)} to {number(hi)}")
+        raise ValueError(f"8 omega L / R = {number(target)}: no Womersley number alpha from {number(lo)} to {number(hi)} "
+                         "gives it")
     alpha = brentq(g, lo, hi, xtol=1e-300, rtol=ROOT_RTOL, maxiter=200)
     return math.pi * viscosity * alpha * alpha / (omega * density)
 

@@ -198,8 +198,9 @@ def _outlet_kind(o) -> str:
     return "CORONARY" if isinstance(o, open_tree.Coronary) else type(o).__name__
 
 
-# what a tree folder holds of an OpenTree: every other field of it must be empty (a further source, an
-# initial state, or whatever else a later reader adds: a tree is fed by hemospice's heart at its root)
+# what a tree folder holds of an OpenTree: every other field of it must be empty (a further source, a
+# block, or whatever else a later reader adds: a tree is fed by hemospice's heart at its root; an initial state
+# is dropped, listed in the README: hemospice simulates to its own periodic steady state)
 TREE_FIELDS = {"model_name", "root", "segments", "outlets", "inflow_time_s", "inflow_m3_s", "approximations",
                "inflow_pressure_pa", "initial"}
 

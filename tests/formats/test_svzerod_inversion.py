@@ -112,7 +112,7 @@ def test_a_file_no_womersley_tube_gives_is_refused(tmp_path):
         hs.from_svzerod(config(l=1e-12, meta={"model": "physiological"}), tree=tmp_path / "t")
     text = str(err.value)
     assert "vessel root: no tube of the inertance law womersley gives its L / R: 8 omega L / R" in text
-    assert "is outside the Womersley numbers 0.0001 to 100000" in text and "vessel leaf" in text
+    assert "no Womersley number alpha from 0.0001 to 100000 gives it" in text and "vessel leaf" in text
     assert "allowed: another --inertance-law (paper, poiseuille)" in text and not (tmp_path / "t").exists()
 
 
