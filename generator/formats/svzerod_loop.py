@@ -109,7 +109,9 @@ def _connections(config: dict) -> list[tuple[str, str]]:
 
 
 def _zero(v: dict) -> bool:
-    return not any(v["zero_d_element_values"].get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient"))
+    """A vessel with no element (R = C = L = S = 0) under BloodVessel's names (a BloodVesselRC's Rpd, Cp renamed)."""
+    values = svzerod_blocks.vessel_values(v)
+    return not any(values.get(k, 0.0) for k in ("R_poiseuille", "C", "L", "stenosis_coefficient"))
 
 
 def _nodes(config: dict, pairs: list[tuple[str, str]]) -> dict[str, str]:

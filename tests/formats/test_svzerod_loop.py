@@ -244,3 +244,20 @@ def test_hemospice_import_writes_a_closed_loop_deck_without_a_source_and_says_so
     assert deck.startswith("* hemospice closed loop of an svZeroDSolver file (its chambers drive it)\n")
     assert deck.count("\nB_valve_") == 4 and deck.count("\nB_chamber_") == 8
     assert "C_chamber_left_ventricle_vol left_ventricle_vol 0 1 IC=93.67748365" in deck
+
+
+def test_a_blood_vessel_rc_in_a_loop_is_read_as_its_rpd_and_cp_not_as_a_zero_vessel():
+    """closedLoopHeart_singleVessel_decomposed's pulmonary BloodVesselRC (Rpd, Cp, no BloodVessel names) is a
+    segment between the pulmonary valve and J_pul, not a zero vessel joining its ends (it was: the deck lost the
+    pulmonary circulation)."""
+    import json
+    from conftest import ROOT
+
+    case = ROOT / "tests" / "data" / "svzerod_cases" / "cases" / "closedLoopHeart_singleVessel_decomposed.json"
+    tree = svzerod.to_tree(json.loads(case.read_text()))
+    pul = next(s for s in tree.segments if s.name == "pul_vessel")
+    cgs = units.CGS_PER_SI
+    assert pul.layout == "RC" and pul.outlet == "J_pul" and pul.inlet != pul.outlet
+    assert pul.r * cgs["resistance"] == pytest.approx(0.098865401) and pul.c * cgs["compliance"] == pytest.approx(1.090989)
+    valve = next(b for b in tree.blocks if b.name == "PV")
+    assert valve.outlet == pul.inlet  # the valve feeds the vessel, not J_pul directly

@@ -66,5 +66,6 @@ def test_valve_and_chamber_cases_run_and_reach_svzerodsolver_refined(rows):
         assert refined["pressure"] <= sc.TOLERANCE and refined.get("Vc", 0.0) <= sc.TOLERANCE, row
         assert refined["flow"] < row["ngspice"]["flow"] / 5, row
     assert "ChamberSphere" in rows["chamber_sphere"]["verdict"]
-    # read (BloodVesselRC, chambers, valves), not solved: ngspice's own reason is the verdict
+    # read (its BloodVesselRC a segment, chambers, valves), not solved: ngspice's own reason is the verdict (at the
+    # mitral valve's opening, t = 0.428 s; docs/svzerod.md)
     assert rows["closedLoopHeart_singleVessel_decomposed"]["verdict"].startswith("ngspice fails: doAnalyses: TRAN:  Timestep too small")
