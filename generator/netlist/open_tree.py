@@ -146,13 +146,31 @@ class OpenTree:
 
 
 def periodic_inflow(time_s, flow_m3_s, period_s: float, points: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """``points`` + 1 equally spaced samples over one beat of a periodic flow (linear interpolation
-    of the samples given, which lie in [0, period)); the last equals the first."""
+    """``points`` + 1 equally spaced samples over one beat of a periodic flow that keep the beat's volume.
+
+    The flow is its samples joined linearly (as the trapezoidal rule, and so a solution's cardiac output, reads
+    them; samples over [0, period], closed with the first at ``period_s`` when the last lies before it). A grid
+    point takes the flow's average weighted by its hat function (1 at the point, 0 at its neighbours, periodic),
+    integrated exactly (Simpson's rule on the pieces between source and grid points). The hats sum to one, so
+    the samples joined linearly, as svZeroDSolver's FLOW reads them, hold the beat's volume to rounding (linear
+    samples cut a sharp peak unevenly: 0.17 % off the paper model's output at 500 points); a point lies within
+    max|dQ/dt| h / 3 of the flow (h the grid step), within h^2/12 max|Q''| where it is smooth, and equals it where
+    the flow is linear over its two intervals. The last value equals the first."""
     t = np.asarray(time_s, dtype=float) - float(time_s[0])
     q = np.asarray(flow_m3_s, dtype=float)
+    if t[-1] < period_s * (1.0 - 1e-12):
+        t, q = np.append(t, period_s), np.append(q, q[0])
     grid = np.linspace(0.0, period_s, points + 1)
-    values = np.interp(grid, t, q, period=period_s)
-    values[-1] = values[0]
+    h = period_s / points
+    s = np.union1d(t, grid)
+    s = s[s <= period_s]  # the pieces on which both the flow and the hats are linear
+    qs, mid = np.interp(s, t, q), (s[:-1] + s[1:]) / 2.0
+    j = np.clip(np.searchsorted(grid, mid) - 1, 0, points - 1)  # the grid interval of each piece
+    rise = lambda x: (x - grid[j]) / h  # the hat of point j + 1 over interval j
+    piece = np.diff(s) * (qs[:-1] + qs[1:]) / 2.0
+    right = np.diff(s) / 6.0 * (qs[:-1] * rise(s[:-1]) + 2.0 * (qs[:-1] + qs[1:]) * rise(mid) + qs[1:] * rise(s[1:]))
+    weighted = np.bincount(j, piece - right, minlength=points) + np.roll(np.bincount(j, right, minlength=points), 1)
+    values = np.append(weighted, weighted[0]) / h
     return tuple(float(x) for x in grid), tuple(float(x) for x in values)
 
 

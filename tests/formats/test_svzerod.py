@@ -239,3 +239,19 @@ def test_a_coronary_outlet_and_a_pressure_inflow_read_back_the_same():
     for key, value in coronary["bc_values"].items():
         assert cor["bc_values"][key] == pytest.approx(value), key
     assert svzerod.to_tree(back).outlets == tree.outlets
+
+
+@pytest.mark.simulator
+def test_the_exported_inflows_mean_is_the_models_cardiac_output():
+    """The export's FLOW (500 points a beat, read linearly by svZeroDSolver) carries the model's beat volume: its
+    trapezoidal mean is summary.json's cardiac output to 1e-6 (linear samples were 0.17 % off: 99.29 for 99.12)."""
+    from generator.simulation.solution import simulate
+    from simulators import require_ngspice
+
+    require_ngspice()
+    model = Model.default()
+    sol = simulate(model)
+    inflow = bc(svzerod.to_config(svzerod.tree_of(model, sol)), "INFLOW")["bc_values"]
+    assert len(inflow["t"]) == svzerod.INFLOW_POINTS + 1 and inflow["Q"][-1] == inflow["Q"][0]
+    mean_ml_s = np.trapezoid(inflow["Q"], inflow["t"]) / inflow["t"][-1]  # cm^3/s = ml/s
+    assert mean_ml_s == pytest.approx(sol.summary["cardiac_output_ml_s"], rel=1e-6)

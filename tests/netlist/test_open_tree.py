@@ -12,15 +12,60 @@ from generator.netlist.circuit import Circuit, Element, Section, check
 
 
 def tree(model, pd_mmhg=5.0):
-    t, q = open_tree.periodic_inflow([0.0, 0.4], [1e-4, 0.0], 0.8, 4)
+    t, q = (0.0, 0.2, 0.4, 0.6, 0.8), (1e-4, 5e-5, 0.0, 5e-5, 1e-4)  # one beat of a triangle wave
     return open_tree.build(model, t, q, units.mmhg_to_pa(pd_mmhg))
 
 
-def test_periodic_inflow_interpolates_one_beat_and_closes_it():
+def test_periodic_inflow_keeps_the_beats_volume_and_closes_it():
     t, q = open_tree.periodic_inflow([0.0, 0.4], [1e-4, 0.0], 0.8, 4)
     assert t == pytest.approx((0.0, 0.2, 0.4, 0.6, 0.8))
-    # linear between (0, 1e-4) and (0.4, 0), then back to 1e-4 at 0.8 (periodic)
-    assert q == pytest.approx((1e-4, 5e-5, 0.0, 5e-5, 1e-4))
+    # the flow: linear from (0, 1e-4) to (0.4, 0), back to 1e-4 at 0.8 (periodic); at a corner its hat-weighted
+    # average is 1e-4 (1 - (h / 3) / 0.4) from the peak, h = 0.2; between the corners the flow itself
+    assert q == pytest.approx((1e-4 * 5 / 6, 0.5e-4, 1e-4 / 6, 0.5e-4, 1e-4 * 5 / 6), rel=1e-12)
+    assert np.mean(q[:-1]) == pytest.approx(0.5e-4, rel=1e-12)
+
+
+def _trapezoid_mean(t, q) -> float:
+    return float(np.trapezoid(q, t) / (t[-1] - t[0]))
+
+
+def test_periodic_inflow_of_an_unevenly_sampled_systole_has_its_exact_mean_and_shape():
+    """A triangular systole (0 -> 1034 ml/s at 0.1 s -> 0 at 0.3 s, then 0 to 0.8 s), sampled at uneven points
+    (its corners among them, so the samples hold it exactly): the resampled beat's mean is the flow's, A Ts / 2 / T,
+    to 1e-12 (linear resampling at these 50 points is 0.16 % off); each point within max|dQ/dt| h / 3 of the flow and
+    exact (1e-12) where its two intervals hold no corner."""
+    period, peak, rise, ts, points = 0.8, 1034e-6, 0.1, 0.3, 50
+    flow = lambda x: np.interp(x, [0.0, rise, ts, period], [0.0, peak, 0.0, 0.0])
+    rng = np.random.default_rng(23)
+    t = np.unique(np.concatenate([[0.0, rise, ts], rng.uniform(0.0, period, 400)]))
+    t, q = open_tree.periodic_inflow(t, flow(t), period, points)
+    grid, q = np.array(t), np.array(q)
+    exact_mean = peak * ts / 2.0 / period
+    assert _trapezoid_mean(grid, q) == pytest.approx(exact_mean, rel=1e-12)
+    assert q[-1] == q[0]
+    h = period / points
+    assert np.max(np.abs(q - flow(grid))) <= (peak / rise) * h / 3.0 * (1.0 + 1e-12)
+    clear = np.array([all(abs(x - c) >= h * (1.0 - 1e-9) for c in (0.0, rise, ts, period)) for x in grid])
+    assert np.abs(q - flow(grid))[clear] == pytest.approx(0.0, abs=1e-12 * peak)
+    samples = np.unique(np.concatenate([[0.0, rise, ts], rng.uniform(0.0, period, 400)]))
+    linear = np.interp(grid, samples, flow(samples), period=period)  # the resampling this replaces
+    assert abs(_trapezoid_mean(grid, linear) / exact_mean - 1.0) > 1e-3
+
+
+def test_periodic_inflow_of_a_half_sine_keeps_the_samples_mean_and_its_shape_to_h2_q2_over_12():
+    """A half-sine systole sampled unevenly over [0, period] (both ends, as a solution's beat): the mean is the
+    samples' trapezoidal mean (a solution's cardiac output) to 1e-12; each point within h^2/12 max|Q''| (plus the
+    samples' own linear error) of the sine away from systole's two corners."""
+    period, peak, ts, points = 0.8, 1034e-6, 0.3, 500
+    flow = lambda x: peak * np.sin(np.pi * np.clip(x, 0.0, ts) / ts)
+    rng = np.random.default_rng(5)
+    t = np.concatenate([[0.0], np.sort(rng.uniform(0.0, period, 4000)), [period]])
+    grid, q = (np.array(x) for x in open_tree.periodic_inflow(t, flow(t), period, points))
+    assert _trapezoid_mean(grid, q) == pytest.approx(_trapezoid_mean(t, flow(t)), rel=1e-12)
+    h, gap = period / points, np.max(np.diff(t))
+    smooth = (np.abs(grid - ts) > h) & (grid > h) & (grid < period - h)
+    bound = h * h / 12.0 * peak * (np.pi / ts) ** 2 + gap * gap / 8.0 * peak * (np.pi / ts) ** 2
+    assert np.max(np.abs(q - flow(grid))[smooth]) <= bound
 
 
 def test_paper_tree_has_one_segment_a_compartment_and_one_outlet():
