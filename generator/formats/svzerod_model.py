@@ -38,7 +38,7 @@ from generator import resources
 from generator.errors import InputError, Problem
 from generator.io.files import number
 from generator.formats import svzerod, svzerod_shape
-from generator.formats.svzerod_inversion import Geometry, Law, invert  # noqa: F401 (Geometry: re-exported)
+from generator.formats.svzerod_inversion import Law, invert
 from generator.formats.svzerod_inversion import law as inertance_law
 from generator.model import units
 from generator.model.tables.overlay import reserved_clash

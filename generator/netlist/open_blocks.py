@@ -41,7 +41,6 @@ from generator.model import units
 from generator.netlist.circuit import GROUND, Element
 
 LAYOUTS = ("CRL", "RC")
-DRIVES = ("inflow", "outflow", "pressure")
 
 
 @dataclass(frozen=True)
