@@ -10,7 +10,8 @@ downstream of a block is an outlet. A file with chambers and no inflow is a clos
 the chambers' elastance over the cardiac cycle (``simulation_parameters.cardiac_period``, else 1 s: svZeroDSolver's
 Solver.cpp); with an inflow the cycle is the inflow's last time (Model.cpp). ``initial_condition`` (``_initial``):
 ``Vc:CHAMBER`` a chamber's volume (ml), ``pressure:A:B``/``flow:A:B`` a connection's values, ``pressure_all``/``flow_all``
-the rest; other keys are refused by name. The equations of each block: ``netlist.open_heart``.
+the rest; other keys are refused by name. The equations of each block: ``netlist.open_heart``. A file's
+``closed_loop_blocks`` (svZeroDSolver's lumped heart) and ClosedLoopRCR outlets: ``svzerod_closed``.
 """
 
 from __future__ import annotations
@@ -19,16 +20,14 @@ import csv
 from pathlib import Path
 
 from generator.errors import Problem
-from generator.formats import svzerod, svzerod_blocks
+from generator.formats import svzerod, svzerod_blocks, svzerod_closed
 from generator.model import units
-from generator.netlist import open_heart, open_tree
+from generator.netlist import closed_loop_heart, open_heart, open_tree
 
 CGS = units.CGS_PER_SI
 SECTIONS = ("vessels", "junctions", "boundary_conditions", "simulation_parameters", "description", "hemospice",
-            "valves", "chambers", "initial_condition")
-NOT_READ = {"closed_loop_blocks": "svZeroDSolver's lumped heart and pulmonary blocks (ClosedLoopHeartAndPulmonary, "
-                                  "ClosedLoopRCR and coronary closed-loop outlets)",
-            "external_solver_coupling_blocks": "coupling to an external solver"}
+            "valves", "chambers", "initial_condition", "closed_loop_blocks")
+NOT_READ = {"external_solver_coupling_blocks": "coupling to an external solver (it has no meaning in a deck)"}
 CHAMBER_PARAMETERS = {"ChamberElastanceInductor": ("Emax", "Emin", "Vrd", "Vrs", "Impedance"),
                       "LinearElastanceChamber": ("Emax", "Epass", "Vrest"),
                       "ChamberElastanceInductorExponential": ("Emax", "Kxp", "Kxv", "Vaso", "Impedance")}
@@ -41,11 +40,11 @@ WHY_NOT = {"ChamberSphere": "ChamberSphere (a spherical chamber with active stre
 # (``svzerod_blocks.VESSELS``), NORMAL_JUNCTIONs, one inflow and constant outlets; a BloodVesselJunction, a
 # CORONARY_VAR_RES, further inflows and time-varying outlets only in a file without them (``svzerod._read_tree``)
 SUPPORTED = {"vessels": tuple(svzerod_blocks.VESSELS), "junctions": ("NORMAL_JUNCTION",),
-             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY")}
+             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY", svzerod_closed.RCR)}
 
 
 def applies(config: dict) -> bool:
-    return any(k in config for k in ("valves", "chambers"))
+    return any(k in config for k in ("valves", "chambers")) or bool(config.get("closed_loop_blocks"))
 
 
 def _block_problems(config: dict, supported: dict) -> list[Problem]:
@@ -123,7 +122,8 @@ def _nodes(config: dict, pairs: list[tuple[str, str]]) -> dict[str, str]:
 
     for a, b in pairs:
         parent[find(f"{b}:in")] = find(f"{a}:out")
-    merged = [j["junction_name"] for j in config.get("junctions", [])] + [b["bc_name"] for b in config["boundary_conditions"]]
+    merged = [j["junction_name"] for j in config.get("junctions", [])] + [b["bc_name"] for b in config["boundary_conditions"]
+                                                                         if b["bc_type"] != svzerod_closed.RCR]
     merged += [v["vessel_name"] for v in config["vessels"] if _zero(v)]
     for name in merged:
         if find(f"{name}:in") != find(f"{name}:out"):
@@ -166,7 +166,7 @@ def _chamber(c: dict, nodes: dict[str, str], period: float, volume_ml: float) ->
 
 def _ends(config: dict, pairs) -> tuple[list[Problem], list[dict], list[tuple[str, dict]]]:
     """Problems, the inflow boundary conditions (upstream of a block) and the outlets (name, bc)."""
-    bcs = {b["bc_name"]: b for b in config["boundary_conditions"]}
+    bcs = {b["bc_name"]: b for b in config["boundary_conditions"] if b["bc_type"] != svzerod_closed.RCR}  # a closed-loop RCR: a block
     inflows = [bcs[a] for a in dict.fromkeys(a for a, _ in pairs if a in bcs)]  # each once
     outlets = [(a, bcs[b]) for a, b in pairs if b in bcs]
     problems = [Problem(f"svZeroDSolver boundary condition {b['bc_name']}", "an inflow must be FLOW or PRESSURE",
@@ -185,18 +185,19 @@ def _ends(config: dict, pairs) -> tuple[list[Problem], list[dict], list[tuple[st
         elif varying:
             problems.append(Problem(where, "a time-varying outlet is not supported by the import", value=b["bc_type"],
                                     allowed="constant RCR, RESISTANCE, PRESSURE or CORONARY values"))
-    if len(inflows) > 1 or (not inflows and not config.get("chambers")):
+    if len(inflows) > 1 or (not inflows and not config.get("chambers") and not config.get("closed_loop_blocks")):
         problems.append(Problem("svZeroDSolver boundary_conditions", "the import needs one inflow (FLOW or PRESSURE upstream "
-                                "of a block), or none in a closed loop driven by chambers",
+                                "of a block), or none in a closed loop driven by chambers or a heart block",
                                 value=", ".join(b["bc_name"] for b in inflows) or "none", allowed="1, or 0 with chambers"))
     chambers = {c.get("name") for c in config.get("chambers", [])}
-    if other := sorted(k for k in config.get("initial_condition", {}) if not _read_ic(k, chambers)):
+    if other := sorted(k for k in config.get("initial_condition", {})
+                       if not _read_ic(k, chambers) and not svzerod_closed.reads_initial(k, config)):
         problems.append(Problem("svZeroDSolver initial_condition", "entries not read by the import", value=", ".join(other[:5])
                                 + (" ..." if len(other) > 5 else ""), allowed=IC_ALLOWED))
     return problems, inflows, outlets
 
 
-IC_ALLOWED = "pressure:A:B, flow:A:B (a connection's), Vc:CHAMBER, pressure_all, flow_all"
+IC_ALLOWED = "pressure:A:B, flow:A:B (a connection's), Vc:CHAMBER, V_RA:CLH ... (the heart's), P_c:RCR, pressure_all, flow_all"
 
 
 def _read_ic(key: str, chambers: set) -> bool:
@@ -232,7 +233,7 @@ def _link_problems(config: dict, pairs: list[tuple[str, str]]) -> list[Problem]:
     """A connection naming a block the file lacks; a valve or chamber without a block on each side."""
     names = ({v["vessel_name"] for v in config["vessels"]} | {j.get("junction_name") for j in config.get("junctions", [])}
              | {b.get("bc_name") for b in config["boundary_conditions"]} | {v.get("name") for v in config.get("valves", [])}
-             | {c.get("name") for c in config.get("chambers", [])})
+             | {c.get("name") for c in config.get("chambers", [])} | ({svzerod_closed.HEART} if config.get("closed_loop_blocks") else set()))
     out = [Problem(f"svZeroDSolver connection {a} -> {b}", "names a block the file lacks", value=x,
                    allowed="a vessel, junction, boundary condition, valve or chamber of the file")
            for a, b in pairs for x in (a, b) if x not in names]
@@ -247,7 +248,9 @@ def _link_problems(config: dict, pairs: list[tuple[str, str]]) -> list[Problem]:
 
 
 def problems(config: dict) -> list[Problem]:
-    out = _block_problems(config, SUPPORTED)
+    out = svzerod_closed.problems(config)
+    config = svzerod_closed.with_junctions(config)
+    out += _block_problems(config, SUPPORTED)
     out += [Problem("svZeroDSolver configuration", f"section not supported by the import: {NOT_READ[k]}", value=k,
                     allowed=", ".join(SECTIONS)) for k in sorted(NOT_READ) if k in config]
     out += [Problem("svZeroDSolver configuration", "section not supported by the import", value=k, allowed=", ".join(SECTIONS))
@@ -268,12 +271,15 @@ def _probe(a: str, b: str, kinds: dict[str, object]) -> tuple[str, str] | None:
             return ("in" if end == 0 else "out", k.name)
         if isinstance(k, (open_heart.Valve, open_heart.Chamber)):
             return "i", open_heart.flows(k)[end]
+        if isinstance(k, (closed_loop_heart.Heart, closed_loop_heart.ClosedLoopRCR)):
+            return "i", closed_loop_heart.flows(k)[end]
     return None
 
 
 def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
     """The network of ``config`` (checked by ``problems``) as an OpenTree with valves and chambers; ``outlet_of(bc,
     node)`` makes an outlet (``svzerod._outlet``)."""
+    config = svzerod_closed.with_junctions(config)
     pairs = _connections(config)
     _, inflows, outlets = _ends(config, pairs)
     nodes = _nodes(config, pairs)
@@ -293,7 +299,8 @@ def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
                                         svzerod_blocks.layout(v))
         segments.append(kinds[name])
     params = config.get("simulation_parameters", {})
-    t = tuple(float(x) for x in inflows[0]["bc_values"]["t"]) if inflows else (0.0, float(params.get("cardiac_period", 1.0)))
+    cycle = svzerod_closed.period(config) or float(params.get("cardiac_period", 1.0))  # the heart block's, else the file's
+    t = tuple(float(x) for x in inflows[0]["bc_values"]["t"]) if inflows else (0.0, cycle)
     period = t[-1] - t[0]
     ic = config.get("initial_condition", {})
     blocks: list = []
@@ -307,6 +314,7 @@ def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
         kinds[c["name"]] = _chamber(c, {e: node(e) for e in (f"{c['name']}:in", f"{c['name']}:out")}, period,
                                     float(ic.get(f"Vc:{c['name']}", 0.0)))
         blocks.append(kinds[c["name"]])
+    blocks += _closed_blocks(config, node, kinds)
     probes = tuple((f"{a}:{b}", node(f"{a}:out"), probe) for a, b in pairs if (probe := _probe(a, b, kinds)))
     outs = tuple(outlet_of(bc, node(f"{bc['bc_name']}:in")) for _, bc in outlets)
     inflow = inflows[0] if inflows else None
@@ -316,6 +324,15 @@ def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
     initial, notes = _initial(config, pairs, kinds)
     return open_tree.OpenTree("svzerod", root, tuple(segments), outs, t, q, notes, p, blocks=tuple(blocks), probes=probes,
                               initial=initial)
+
+
+def _closed_blocks(config: dict, node, kinds: dict) -> list:
+    """The heart block and the ClosedLoopRCR outlets (``svzerod_closed``), also put in ``kinds`` by name."""
+    out = [svzerod_closed.rcr(b, node, config) for b in config["boundary_conditions"] if b["bc_type"] == svzerod_closed.RCR]
+    if config.get("closed_loop_blocks"):
+        out.append(svzerod_closed.heart(config, node, fourier()))
+    kinds.update({b.name: b for b in out})
+    return out
 
 
 APPROXIMATIONS = (
@@ -335,10 +352,14 @@ def describe(config: dict, tree: open_tree.OpenTree, common: tuple[str, ...]) ->
         kinds[type(o).__name__] = kinds.get(type(o).__name__, 0) + 1
     lines = [f"read {len(config['vessels'])} vessels ({len(tree.segments)} with elements), "
              f"{len(config.get('junctions', []))} junctions, {len(tree.outlets)} outlets, valves: "
-             f"{count(config.get('valves', [])) or 'none'}, chambers: {count(config.get('chambers', [])) or 'none'}"]
+             f"{count(config.get('valves', [])) or 'none'}, chambers: {count(config.get('chambers', [])) or 'none'}"
+             + (f", closed-loop blocks: {svzerod_closed.HEART} ({svzerod_closed.HEART_TYPE}), "
+                f"{len(svzerod_closed.closed_outlets(config))} {svzerod_closed.RCR}" if config.get("closed_loop_blocks") else "")]
     if tree.inflow_m3_s or tree.inflow_pressure_pa:
         lines.append(f"inflow: {'pressure' if tree.inflow_pressure_pa else 'flow'} over a period of {tree.period_s:.10g} s, "
                      f"at {tree.root}")
     else:
-        lines.append(f"no inflow: a closed loop driven by its chambers, cardiac cycle {tree.period_s:.10g} s")
-    return lines + ["approximations:"] + [f"  {a}" for a in common + APPROXIMATIONS + tuple(tree.approximations)]
+        driver = "its heart block" if config.get("closed_loop_blocks") else "its chambers"
+        lines.append(f"no inflow: a closed loop driven by {driver}, cardiac cycle {tree.period_s:.10g} s")
+    heart = (svzerod_closed.APPROXIMATION,) if config.get("closed_loop_blocks") else ()
+    return lines + ["approximations:"] + [f"  {a}" for a in common + APPROXIMATIONS + heart + tuple(tree.approximations)]

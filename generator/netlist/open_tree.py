@@ -38,7 +38,7 @@ from generator.model import units
 from generator.model.model import Model
 from generator.model.options import Experiment
 from generator.model.variants import ROOT_NODE, TERMINAL_NODE
-from generator.netlist import compartments, open_blocks, open_heart
+from generator.netlist import closed_loop_heart, compartments, open_blocks, open_heart
 from generator.netlist.blocks import base, bed as bed_block
 from generator.netlist.blocks.vessel import young_tsai_coefficient
 from generator.netlist.circuit import GROUND, Circuit, Element, Section
@@ -132,7 +132,7 @@ class OpenTree:
     approximations: tuple[str, ...]
     inflow_pressure_pa: tuple[float, ...] = ()
     sources: tuple[open_blocks.Source, ...] = ()  # further time-varying sources (an imported file's), same period
-    blocks: tuple[open_heart.Valve | open_heart.Chamber, ...] = ()  # an imported file's valves and chambers
+    blocks: tuple = ()  # an imported file's valves and chambers (open_heart), heart and closed-loop RCRs (closed_loop_heart)
     # an imported file's connections "A:B" (svZeroDSolver's names): (name, node, how its flow is measured)
     probes: tuple[tuple[str, str, tuple[str, str]], ...] = ()
     initial: tuple[tuple[str, float], ...] = ()  # an imported file's initial state: (C or L element, Pa or m^3/s); else rest
@@ -251,6 +251,10 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
         sections.append(Section(f"source {src.element}: the {src.drive} of one cycle at {src.node}, repeated", [],
                                 [open_blocks.source_element(src, conv, period, beats)]))
     for b in tree.blocks:
+        if isinstance(b, (closed_loop_heart.Heart, closed_loop_heart.ClosedLoopRCR)):
+            sections.append(Section(f"closed-loop block {b.name} ({closed_loop_heart.kind(b)}, svZeroDSolver)", [],
+                                    closed_loop_heart.elements(b, conv)))
+            continue
         valve = isinstance(b, open_heart.Valve)
         elements = open_heart.valve_elements(b, conv) if valve else open_heart.chamber_elements(b, conv)
         sections.append(Section(f"{'valve' if valve else 'chamber'} {b.name} ({b.kind}, svZeroDSolver)", [], elements))

@@ -185,8 +185,9 @@ def run_case(case: Path, results_dir: Path, with_svzerod: bool = True) -> dict:
         return row
     ok = all(v <= TOLERANCE for v in row["ngspice"].values())
     row["verdict"] = "pass" if ok else "differs"
-    if with_svzerod and not ok and variables:  # is it svZeroDSolver's time step? run it with REFINE x the points
-        row["deck_vs_refined_svzerod"] = compare_variables(tree, svzerod.run(refined(config)), series, t, beats)
+    if with_svzerod and not ok:  # is it svZeroDSolver's time step? run it with REFINE x the points
+        row["deck_vs_refined_svzerod"] = (compare_variables if variables else compare_frames)(
+            tree, svzerod.run(refined(config)), series, t, beats)
     return row
 
 

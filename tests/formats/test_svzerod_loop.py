@@ -196,7 +196,7 @@ def test_refusals_name_each_block_and_entry_in_one_error():
     config["valves"].append({"type": "DiodeValve", "name": "ideal", "params": {}})
     config["boundary_conditions"].append({"bc_name": "WK", "bc_type": "RCR", "bc_values": {"Rp": 1.0, "C": 1.0, "Rd": 1.0, "Pd": 0.0}})
     config["valves"].append(_valve("PiecewiseValve", "from_wk", "WK", "vein"))
-    config["closed_loop_blocks"] = []
+    config["external_solver_coupling_blocks"] = []
     with pytest.raises(InputError) as exc:
         svzerod.to_tree(config)
     text = str(exc.value)
@@ -204,7 +204,7 @@ def test_refusals_name_each_block_and_entry_in_one_error():
     assert "svZeroDSolver chamber la: parameters missing (value 'Epass, Vrest')" in text
     assert "svZeroDSolver chamber la: activation function not supported by the import (value 'sawtooth')" in text
     assert "svZeroDSolver valve leaky: parameters missing (value 'Rmax, Steepness, upstream_block, downstream_block')" in text
-    assert "section not supported by the import: svZeroDSolver's lumped heart" in text
+    assert "section not supported by the import: coupling to an external solver (it has no meaning in a deck)" in text
     assert "svZeroDSolver valve ideal: valve type not supported by the import (value 'DiodeValve'); allowed: ValveTanh" in text
     assert "svZeroDSolver boundary condition WK: an inflow must be FLOW or PRESSURE (value 'RCR')" in text
     other = copy.deepcopy(LOOP)
