@@ -1,9 +1,11 @@
-"""svZeroDSolver's ``closed_loop_blocks`` (its lumped heart, ClosedLoopHeartAndPulmonary) and ClosedLoopRCR outlets,
+"""svZeroDSolver's ``closed_loop_blocks`` (its lumped heart, ClosedLoopHeartAndPulmonary), ClosedLoopRCR outlets and
+ClosedLoopCoronaryLeft/Right (Pim from the heart's left or right ventricle),
 for the import's network reader (``svzerod_loop``). As svZeroDSolver joins them (create_closed_loop in
 SimulationParameters.cpp): the heart is the block ``CLH``; a junction ``J_heart_inlet`` joins every ClosedLoopRCR with
-``closed_loop_outlet`` true to it, a junction ``J_heart_outlet`` joins it to its ``outlet_blocks``; the heart's
-``cardiac_cycle_period`` is the model's cycle (a different ``simulation_parameters.cardiac_period`` is refused, as
-there). Internal variables' initial values: ``V_RA:CLH`` ... (``closed_loop_heart.VARIABLES``), ``P_c:RCR``.
+``closed_loop_outlet`` true and every closed-loop coronary to it, a junction ``J_heart_outlet`` joins it to its
+``outlet_blocks``; the heart's ``cardiac_cycle_period`` is the model's cycle (a different
+``simulation_parameters.cardiac_period`` is refused, as there). Internal variables' initial values: ``V_RA:CLH`` ...
+(``closed_loop_heart.VARIABLES``), ``P_c:RCR``, ``volume_im:CORONARY``.
 The equations: ``netlist.closed_loop_heart``.
 """
 
@@ -19,6 +21,9 @@ HEART = "CLH"  # svZeroDSolver's name of the heart block
 HEART_TYPE = "ClosedLoopHeartAndPulmonary"
 RCR = "ClosedLoopRCR"
 RCR_PARAMETERS = ("Rp", "C", "Rd", "closed_loop_outlet")
+CORONARIES = {"ClosedLoopCoronaryLeft": ("iml", "lv"), "ClosedLoopCoronaryRight": ("imr", "rv")}  # its Pim: im P_ventricle
+CORONARY_PARAMETERS = ("Ra", "Ram", "Rv", "Ca", "Cim")
+BLOCKS = (RCR, *CORONARIES)  # boundary conditions that are closed-loop blocks
 ELASTANCE = CGS["pressure"] / CGS["flow"]
 # each heart parameter's cgs-per-SI factor (svZeroDSolver's units are the file's; the import reads them as cgs)
 FACTORS = {**{k: 1.0 for k in ("Tsa", "tpwave", "iml", "imr")},
@@ -39,9 +44,10 @@ def applies(config: dict) -> bool:
 
 
 def closed_outlets(config: dict) -> list[str]:
-    """The boundary conditions svZeroDSolver joins to the heart's inlet (ClosedLoopRCR with closed_loop_outlet)."""
-    return [b["bc_name"] for b in config.get("boundary_conditions", [])
-            if b.get("bc_type") == RCR and b.get("bc_values", {}).get("closed_loop_outlet") is True]
+    """The boundary conditions svZeroDSolver joins to the heart's inlet (a ClosedLoopRCR with closed_loop_outlet, every
+    closed-loop coronary)."""
+    return [b["bc_name"] for b in config.get("boundary_conditions", []) if b.get("bc_type") in CORONARIES
+            or (b.get("bc_type") == RCR and b.get("bc_values", {}).get("closed_loop_outlet") is True)]
 
 
 def _heart(config: dict) -> dict | None:
@@ -85,6 +91,8 @@ def problems(config: dict) -> list[Problem]:
                                value=f"{float(h['cardiac_cycle_period']):g} s: {HEART_TYPE}; {float(own):g} s: "
                                      "simulation_parameters.cardiac_period", allowed="one cardiac cycle period"))
     for b in config.get("boundary_conditions", []):
+        if b.get("bc_type") in CORONARIES:
+            out += _coronary_problems(b, bool(hearts))
         if b.get("bc_type") != RCR:
             continue
         where, values = f"svZeroDSolver boundary condition {b.get('bc_name')}", b.get("bc_values", {})
@@ -97,6 +105,17 @@ def problems(config: dict) -> list[Problem]:
     return out
 
 
+def _coronary_problems(b: dict, heart: bool) -> list[Problem]:
+    where, values = f"svZeroDSolver boundary condition {b.get('bc_name')}", b.get("bc_values", {})
+    out = []
+    if missing := [k for k in CORONARY_PARAMETERS if k not in values]:
+        out.append(Problem(where, "parameters missing", value=", ".join(missing), allowed=", ".join(CORONARY_PARAMETERS)))
+    if not heart:
+        out.append(Problem(where, f"a {b.get('bc_type')} takes its Pim from the {HEART_TYPE}, which the file lacks",
+                           value="no heart block", allowed=f"one {HEART_TYPE} in closed_loop_blocks"))
+    return out
+
+
 def period(config: dict) -> float | None:
     heart = _heart(config)
     return float(heart["cardiac_cycle_period"]) if heart else None
@@ -105,7 +124,8 @@ def period(config: dict) -> float | None:
 def reads_initial(key: str, config: dict) -> bool:
     """An initial_condition entry of a closed-loop block's internal variable (V_RA:CLH ..., P_c:RCR)."""
     variable, _, block = key.partition(":")
-    return (block == HEART and variable in closed_loop_heart.VARIABLES) or (variable == "P_c" and block in closed_outlets(config))
+    return (block == HEART and variable in closed_loop_heart.VARIABLES) or (variable == "P_c" and block in closed_outlets(config)) \
+        or (variable == "volume_im" and block in closed_outlets(config))
 
 
 def heart(config: dict, node, fourier: tuple[tuple[str, float], ...]) -> closed_loop_heart.Heart:
@@ -126,3 +146,16 @@ def rcr(bc: dict, node, config: dict) -> closed_loop_heart.ClosedLoopRCR:
     pc0 = float(ic.get(f"P_c:{name}", ic.get("pressure_all", 0.0))) / CGS["pressure"]  # pressure_all: as svZeroDSolver
     return closed_loop_heart.ClosedLoopRCR(name, node(f"{name}:in"), node(f"{name}:out"), v["Rp"] / CGS["resistance"],
                                            v["C"] / CGS["compliance"], v["Rd"] / CGS["resistance"], pc0)
+
+
+def coronary(bc: dict, node, config: dict, heart: closed_loop_heart.Heart) -> closed_loop_heart.ClosedLoopCoronary:
+    """A ClosedLoopCoronaryLeft/Right (SI); Ca starts at P_in - Ra Q_in of pressure_all/flow_all (svZeroDSolver's
+    default of its inlet's variables), Cim at volume_im:NAME (else 0)."""
+    v, name, ic = bc["bc_values"], bc["bc_name"], config.get("initial_condition", {})
+    key, chamber = CORONARIES[bc["bc_type"]]
+    ra = v["Ra"] / CGS["resistance"]
+    pa0 = float(ic.get("pressure_all", 0.0)) / CGS["pressure"] - ra * float(ic.get("flow_all", 0.0)) / CGS["flow"]
+    return closed_loop_heart.ClosedLoopCoronary(
+        name, bc["bc_type"], node(f"{name}:in"), node(f"{name}:out"), ra, v["Ram"] / CGS["resistance"],
+        v["Rv"] / CGS["resistance"], v["Ca"] / CGS["compliance"], v["Cim"] / CGS["compliance"], heart.value(key),
+        f"{heart.name}_{chamber}", pa0, float(ic.get(f"volume_im:{name}", 0.0)) / CGS["flow"])

@@ -40,7 +40,7 @@ WHY_NOT = {"ChamberSphere": "ChamberSphere (a spherical chamber with active stre
 # (``svzerod_blocks.VESSELS``), NORMAL_JUNCTIONs, one inflow and constant outlets; a BloodVesselJunction, a
 # CORONARY_VAR_RES, further inflows and time-varying outlets only in a file without them (``svzerod._read_tree``)
 SUPPORTED = {"vessels": tuple(svzerod_blocks.VESSELS), "junctions": ("NORMAL_JUNCTION",),
-             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY", svzerod_closed.RCR)}
+             "boundary_conditions": ("FLOW", "RCR", "RESISTANCE", "PRESSURE", "CORONARY") + svzerod_closed.BLOCKS}
 
 
 def applies(config: dict) -> bool:
@@ -123,7 +123,7 @@ def _nodes(config: dict, pairs: list[tuple[str, str]]) -> dict[str, str]:
     for a, b in pairs:
         parent[find(f"{b}:in")] = find(f"{a}:out")
     merged = [j["junction_name"] for j in config.get("junctions", [])] + [b["bc_name"] for b in config["boundary_conditions"]
-                                                                         if b["bc_type"] != svzerod_closed.RCR]
+                                                                         if b["bc_type"] not in svzerod_closed.BLOCKS]
     merged += [v["vessel_name"] for v in config["vessels"] if _zero(v)]
     for name in merged:
         if find(f"{name}:in") != find(f"{name}:out"):
@@ -166,7 +166,7 @@ def _chamber(c: dict, nodes: dict[str, str], period: float, volume_ml: float) ->
 
 def _ends(config: dict, pairs) -> tuple[list[Problem], list[dict], list[tuple[str, dict]]]:
     """Problems, the inflow boundary conditions (upstream of a block) and the outlets (name, bc)."""
-    bcs = {b["bc_name"]: b for b in config["boundary_conditions"] if b["bc_type"] != svzerod_closed.RCR}  # a closed-loop RCR: a block
+    bcs = {b["bc_name"]: b for b in config["boundary_conditions"] if b["bc_type"] not in svzerod_closed.BLOCKS}  # closed-loop: blocks
     inflows = [bcs[a] for a in dict.fromkeys(a for a, _ in pairs if a in bcs)]  # each once
     outlets = [(a, bcs[b]) for a, b in pairs if b in bcs]
     problems = [Problem(f"svZeroDSolver boundary condition {b['bc_name']}", "an inflow must be FLOW or PRESSURE",
@@ -271,7 +271,7 @@ def _probe(a: str, b: str, kinds: dict[str, object]) -> tuple[str, str] | None:
             return ("in" if end == 0 else "out", k.name)
         if isinstance(k, (open_heart.Valve, open_heart.Chamber)):
             return "i", open_heart.flows(k)[end]
-        if isinstance(k, (closed_loop_heart.Heart, closed_loop_heart.ClosedLoopRCR)):
+        if isinstance(k, closed_loop_heart.BLOCKS):
             return "i", closed_loop_heart.flows(k)[end]
     return None
 
@@ -330,7 +330,9 @@ def _closed_blocks(config: dict, node, kinds: dict) -> list:
     """The heart block and the ClosedLoopRCR outlets (``svzerod_closed``), also put in ``kinds`` by name."""
     out = [svzerod_closed.rcr(b, node, config) for b in config["boundary_conditions"] if b["bc_type"] == svzerod_closed.RCR]
     if config.get("closed_loop_blocks"):
-        out.append(svzerod_closed.heart(config, node, fourier()))
+        heart = svzerod_closed.heart(config, node, fourier())
+        out += [heart] + [svzerod_closed.coronary(b, node, config, heart) for b in config["boundary_conditions"]
+                          if b["bc_type"] in svzerod_closed.CORONARIES]
     kinds.update({b.name: b for b in out})
     return out
 
@@ -354,7 +356,7 @@ def describe(config: dict, tree: open_tree.OpenTree, common: tuple[str, ...]) ->
              f"{len(config.get('junctions', []))} junctions, {len(tree.outlets)} outlets, valves: "
              f"{count(config.get('valves', [])) or 'none'}, chambers: {count(config.get('chambers', [])) or 'none'}"
              + (f", closed-loop blocks: {svzerod_closed.HEART} ({svzerod_closed.HEART_TYPE}), "
-                f"{len(svzerod_closed.closed_outlets(config))} {svzerod_closed.RCR}" if config.get("closed_loop_blocks") else "")]
+                f"closed-loop outlets: {len(svzerod_closed.closed_outlets(config))}" if config.get("closed_loop_blocks") else "")]
     if tree.inflow_m3_s or tree.inflow_pressure_pa:
         lines.append(f"inflow: {'pressure' if tree.inflow_pressure_pa else 'flow'} over a period of {tree.period_s:.10g} s, "
                      f"at {tree.root}")

@@ -6,6 +6,10 @@ Equations as svZeroDSolver solves them (its ``src/model`` at the commit of tests
 
 * ``ClosedLoopRCR`` (ClosedLoopRCRBC.cpp): P_in - P_c = Rp Q_in, C dP_c/dt = Q_in - Q_out, P_c - P_out = Rd Q_out;
   its outlet (``closed_loop_outlet``) is the heart's inlet. Deck: meter, Rp, C, Rd, meter.
+* ``ClosedLoopCoronaryLeft/Right`` (ClosedLoopCoronaryBC.cpp, ...LeftBC.cpp, ...RightBC.cpp): with P_a = P_in - Ra Q_in,
+  Ca dP_a/dt = Q_in - Q_am, P_a - P_im = Ram Q_am, dV_im/dt = Q_am - Q_out, V_im = Cim (P_im - Pim(t)),
+  P_im - P_out = Rv Q_out; Pim = iml P_LV (Left) or imr P_RV (Right) of the heart block; its outlet is the heart's
+  inlet. Deck: meter, Ra, Ca, Ram, Cim to a B voltage source of Pim, Rv, meter.
 * ``ClosedLoopHeartAndPulmonary`` (ClosedLoopHeartPulmonary.cpp; inlet = right atrium, outlet = aorta):
   P_RA = P_in = AA Emax_ra (V_RA - Vaso_ra) + (1 - AA) Kxp_ra (exp(Kxv_ra (V_RA - Vaso_ra)) - 1), the same for P_LA;
   P_RV = Erv(t) (V_RV - Vrv_u), P_LV = Elv(t) (V_LV - Vlv_u), Erv = Erv_s F(t), Elv = Elv_s F(t) with F the raw
@@ -73,6 +77,27 @@ class ClosedLoopRCR:
     c: float
     rd: float
     pc0: float = 0.0
+
+
+@dataclass(frozen=True)
+class ClosedLoopCoronary:
+    """svZeroDSolver's ClosedLoopCoronaryLeft/Right (SI): Ra, Ca, Ram, Cim, Rv from ``inlet`` to ``outlet`` (the heart's
+    inlet); Cim's far side at P_im = ``im`` (iml or imr) times the pressure of ``ventricle`` (the heart's LV or RV
+    node); ``pa0`` Ca's start, ``vim0`` Cim's volume at the start."""
+
+    name: str
+    kind: str
+    inlet: str
+    outlet: str
+    ra: float
+    ram: float
+    rv: float
+    ca: float
+    cim: float
+    im: float
+    ventricle: str
+    pa0: float = 0.0
+    vim0: float = 0.0
 
 
 def elastance_expr(h: Heart) -> str:
@@ -144,11 +169,29 @@ def rcr_elements(b: ClosedLoopRCR, conv: units.Convention) -> list[Element]:
             Element(f"R_{n}_d", (f"{n}_c", f"{n}_d"), conv.ohm(b.rd)), Element(f"V_{n}_out", (f"{n}_d", b.outlet), value=0.0)]
 
 
-def elements(b: Heart | ClosedLoopRCR, conv: units.Convention) -> list[Element]:
+BLOCKS = (Heart, ClosedLoopRCR, ClosedLoopCoronary)
+
+
+def coronary_elements(b: ClosedLoopCoronary, conv: units.Convention) -> list[Element]:
+    """Meter, Ra, Ca to ground, Ram, Cim to a B source of P_im = im P_ventricle, Rv, meter."""
+    n = b.name
+    return [Element(f"V_{n}_in", (b.inlet, f"{n}_p"), value=0.0), Element(f"R_{n}_a", (f"{n}_p", f"{n}_a"), conv.ohm(b.ra)),
+            Element(f"C_{n}_a", (f"{n}_a", GROUND), conv.farad(b.ca), ic=conv.volt(b.pa0)),
+            Element(f"R_{n}_am", (f"{n}_a", f"{n}_im"), conv.ohm(b.ram)),
+            Element(f"C_{n}_im", (f"{n}_im", f"{n}_pim"), conv.farad(b.cim), ic=conv.volt(b.vim0 / b.cim)),
+            Element(f"B_{n}_pim", (f"{n}_pim", GROUND), expr=f"V={number(b.im)}*v({b.ventricle})"),
+            Element(f"R_{n}_v", (f"{n}_im", f"{n}_d"), conv.ohm(b.rv)), Element(f"V_{n}_out", (f"{n}_d", b.outlet), value=0.0)]
+
+
+def elements(b: Heart | ClosedLoopRCR | ClosedLoopCoronary, conv: units.Convention) -> list[Element]:
+    if isinstance(b, ClosedLoopCoronary):
+        return coronary_elements(b, conv)
     return heart_elements(b, conv) if isinstance(b, Heart) else rcr_elements(b, conv)
 
 
-def kind(b: Heart | ClosedLoopRCR) -> str:
+def kind(b: Heart | ClosedLoopRCR | ClosedLoopCoronary) -> str:
+    if isinstance(b, ClosedLoopCoronary):
+        return b.kind
     return "ClosedLoopHeartAndPulmonary" if isinstance(b, Heart) else "ClosedLoopRCR"
 
 

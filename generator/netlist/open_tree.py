@@ -251,7 +251,7 @@ def circuit(tree: OpenTree, steps_per_beat: int, beats: int) -> Circuit:
         sections.append(Section(f"source {src.element}: the {src.drive} of one cycle at {src.node}, repeated", [],
                                 [open_blocks.source_element(src, conv, period, beats)]))
     for b in tree.blocks:
-        if isinstance(b, (closed_loop_heart.Heart, closed_loop_heart.ClosedLoopRCR)):
+        if isinstance(b, closed_loop_heart.BLOCKS):
             sections.append(Section(f"closed-loop block {b.name} ({closed_loop_heart.kind(b)}, svZeroDSolver)", [],
                                     closed_loop_heart.elements(b, conv)))
             continue

@@ -35,15 +35,49 @@ def _aa(t: float) -> float:  # the atria's activation at t < tpwave
     return 0.5 * (1 - math.cos(2 * math.pi * (t - tp + tsa) / tsa))
 
 
+CORONARIES = json.loads((ROOT / "tests/data/svzerod_cases/cases/closedLoopHeart_withCoronaries.json").read_text())
+
+
+def _one_beat(config: dict, tmp):
+    """One beat of the file's deck at 2000 steps: its raw waveforms by name."""
+    require_ngspice()
+    deck = tmp / "heart.cir"
+    deck.write_text(text.write(open_tree.circuit(svzerod.to_tree(config), 2000, 1)))
+    return engines.run_cli(deck, tmp, "heart", progress=False)
+
+
 @pytest.fixture(scope="module")
 def beat(tmp_path_factory):
-    """One beat of the case's deck at 2000 steps: its raw waveforms by name."""
-    require_ngspice()
-    tree = svzerod.to_tree(CASE)
-    tmp = tmp_path_factory.mktemp("heart")
-    deck = tmp / "heart.cir"
-    deck.write_text(text.write(open_tree.circuit(tree, 2000, 1)))
-    return engines.run_cli(deck, tmp, "heart", progress=False)
+    return _one_beat(CASE, tmp_path_factory.mktemp("heart"))
+
+
+@pytest.fixture(scope="module")
+def coronary_beat(tmp_path_factory):
+    return _one_beat(CORONARIES, tmp_path_factory.mktemp("coronaries"))
+
+
+def _current(raw, element: str) -> np.ndarray:
+    key = f"i({element.lower()})"
+    return np.asarray(raw[key] if key in raw else raw[f"{element.lower()}#branch"])
+
+
+@pytest.mark.simulator
+def test_a_closed_loop_coronary_takes_its_pim_from_its_ventricle_and_stores_what_it_takes_in(coronary_beat):
+    """ClosedLoopCoronaryLeft: Pim = iml P_LV, Right: imr P_RV; over the beat the inflow less the outflow is what
+    Ca and Cim hold: integral of (Q_in - Q_out) = Ca dP_a + Cim d(P_im - Pim) (the block's equations by hand)."""
+    raw, t, conv = coronary_beat, np.asarray(coronary_beat["time"]), open_tree.CONSISTENT
+    params = CORONARIES["closed_loop_blocks"][0]["parameters"]
+    v = lambda node: np.asarray(raw[f"v({node.lower()})"])
+    bcs = {b["bc_name"]: b for b in CORONARIES["boundary_conditions"]}
+    for name, im, ventricle in (("LCA", params["iml"], "clh_lv"), ("RCA", params["imr"], "clh_rv")):
+        assert np.max(np.abs(v(f"{name}_pim") - im * v(ventricle))) < 1e-9 * np.max(np.abs(v(ventricle))), name
+        c = bcs[name]["bc_values"]
+        net = units.CGS_PER_SI["flow"] * conv.amp_per_si ** -1 * (_current(raw, f"V_{name}_in") - _current(raw, f"V_{name}_out"))
+        stored = np.concatenate([[0.0], np.cumsum(np.diff(t) * 0.5 * (net[1:] + net[:-1]))])  # cm^3
+        held = (c["Ca"] * (v(f"{name}_a") - v(f"{name}_a")[0]) + c["Cim"] * ((v(f"{name}_im") - v(f"{name}_pim"))
+                - (v(f"{name}_im") - v(f"{name}_pim"))[0])) * FILE_PRESSURE
+        assert np.max(np.abs(stored - held)) < 1e-3 * np.max(np.abs(held)), name
+        assert np.max(np.abs(held)) > 0
 
 
 @pytest.mark.simulator
@@ -97,7 +131,7 @@ def test_the_heart_block_deck_has_its_four_valves_and_closed_loop_rcr():
     names = {e.name for e in closed_loop_heart.heart_elements(heart, open_tree.CONSISTENT)}
     assert {"B_CLH_tricuspid", "B_CLH_pulmonary", "B_CLH_mitral", "B_CLH_aortic", "C_CLH_pul", "C_CLH_ao"} <= names
     said = svzerod_loop.describe(CASE, tree, ())
-    assert said[0].endswith("closed-loop blocks: CLH (ClosedLoopHeartAndPulmonary), 1 ClosedLoopRCR")
+    assert said[0].endswith("closed-loop blocks: CLH (ClosedLoopHeartAndPulmonary), closed-loop outlets: 1")
     assert said[1] == "no inflow: a closed loop driven by its heart block, cardiac cycle 1.0169 s"
     assert any("the left atrium fills with the right ventricle's flow" in line for line in said)
 
@@ -120,5 +154,10 @@ def test_closed_loop_refusals_name_the_block_and_svzerodsolvers_reason():
     assert "svZeroDSolver ClosedLoopHeartAndPulmonary: parameters missing (value 'Rpd')" in said
     assert "initial_condition: entries not read by the import (value 'V_XX:CLH')" in said
     coronaries = json.loads((ROOT / "tests/data/svzerod_cases/cases/closedLoopHeart_withCoronaries.json").read_text())
-    with pytest.raises(InputError, match=r"block type not supported by the import \(value 'ClosedLoopCoronaryLeft'\)"):
+    coronaries["closed_loop_blocks"] = [{"closed_loop_type": "ClosedLoopHeartOnly"}]
+    del coronaries["boundary_conditions"][0]["bc_values"]["Cim"]
+    with pytest.raises(InputError) as exc:
         svzerod.to_tree(coronaries)
+    said = str(exc.value)
+    assert "svZeroDSolver boundary condition LCA: parameters missing (value 'Cim')" in said
+    assert "svZeroDSolver boundary condition RCA: a ClosedLoopCoronaryRight takes its Pim from the ClosedLoopHeartAndPulmonary" in said

@@ -70,16 +70,17 @@ def test_valve_and_chamber_cases_run_and_reach_svzerodsolver_refined(rows):
     assert rows["closedLoopHeart_singleVessel_decomposed"]["verdict"].startswith("ngspice fails: doAnalyses: TRAN:  Timestep too small")
 
 
-def test_the_closed_loop_heart_case_differs_from_its_stored_result_by_svzerodsolvers_step(rows):
-    """closedLoopHeart_singleVessel (ClosedLoopHeartAndPulmonary, ClosedLoopRCR; svZeroDSolver's 100 points a cycle):
-    the stored result is off the deck by >10 %; svZeroDSolver run here with REFINE x the points agrees with the deck
-    within a tenth of the tolerance, so the difference is svZeroDSolver's step. _mistmatchPeriod: its own refusal."""
-    row = rows["closedLoopHeart_singleVessel"]
-    assert row["svzerod"] < 1e-6 and row["verdict"] == "differs", row
-    assert min(row["ngspice"].values()) > 0.05, row
-    assert max(row["deck_vs_refined_svzerod"].values()) <= sc.TOLERANCE / 10, row
+def test_the_closed_loop_heart_cases_differ_from_their_stored_results_by_svzerodsolvers_step(rows):
+    """closedLoopHeart_singleVessel (ClosedLoopHeartAndPulmonary, ClosedLoopRCR) and _withCoronaries (also
+    ClosedLoopCoronaryLeft/Right; svZeroDSolver's 100 points a cycle): the stored results are off the deck by > 5 %;
+    svZeroDSolver run here with REFINE x the points agrees with the deck within a tenth of the tolerance, so the
+    difference is svZeroDSolver's step. _mistmatchPeriod: its own refusal."""
+    for case in ("closedLoopHeart_singleVessel", "closedLoopHeart_withCoronaries"):
+        row = rows[case]
+        assert row["svzerod"] < 1e-6 and row["verdict"] == "differs", row
+        assert min(row["ngspice"].values()) > 0.05, row
+        assert max(row["deck_vs_refined_svzerod"].values()) <= sc.TOLERANCE / 10, row
     assert rows["closedLoopHeart_singleVessel_mistmatchPeriod"]["verdict"] == (
         "not run: Inconsistent cardiac cycle period defined in parameters (svZeroDSolver refuses it too) "
         "(1.0169 s: ClosedLoopHeartAndPulmonary; 0.67 s: simulation_parameters.cardiac_period)")
-    assert "ClosedLoopCoronaryLeft" in rows["closedLoopHeart_withCoronaries"]["verdict"]
     assert "coupling to an external solver" in rows["coupledBlock_closedLoopHeart_singleVessel"]["verdict"]
