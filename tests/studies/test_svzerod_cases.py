@@ -69,3 +69,19 @@ def test_valve_and_chamber_cases_run_and_reach_svzerodsolver_refined(rows):
     # read (its BloodVesselRC a segment, chambers, valves), not solved: ngspice's own reason is the verdict (at the
     # mitral valve's opening, t = 0.428 s; docs/svzerod.md)
     assert rows["closedLoopHeart_singleVessel_decomposed"]["verdict"].startswith("ngspice fails: doAnalyses: TRAN:  Timestep too small")
+
+
+def test_the_closed_loop_heart_cases_differ_from_their_stored_results_by_svzerodsolvers_step(rows):
+    """closedLoopHeart_singleVessel (ClosedLoopHeartAndPulmonary, ClosedLoopRCR) and _withCoronaries (also
+    ClosedLoopCoronaryLeft/Right; svZeroDSolver's 100 points a cycle): the stored results are off the deck by > 5 %;
+    svZeroDSolver run here with REFINE x the points agrees with the deck within a tenth of the tolerance, so the
+    difference is svZeroDSolver's step. _mistmatchPeriod: its own refusal."""
+    for case in ("closedLoopHeart_singleVessel", "closedLoopHeart_withCoronaries"):
+        row = rows[case]
+        assert row["svzerod"] < 1e-6 and row["verdict"] == "differs", row
+        assert min(row["ngspice"].values()) > 0.05, row
+        assert max(row["deck_vs_refined_svzerod"].values()) <= sc.TOLERANCE / 10, row
+    assert rows["closedLoopHeart_singleVessel_mistmatchPeriod"]["verdict"] == (
+        "not run: Inconsistent cardiac cycle period defined in parameters (svZeroDSolver refuses it too) "
+        "(1.0169 s: ClosedLoopHeartAndPulmonary; 0.67 s: simulation_parameters.cardiac_period)")
+    assert "coupling to an external solver" in rows["coupledBlock_closedLoopHeart_singleVessel"]["verdict"]
