@@ -175,7 +175,10 @@ def _ends(config: dict, pairs) -> tuple[list[Problem], list[dict], list[tuple[st
     for _, b in outlets:
         where = f"svZeroDSolver boundary condition {b['bc_name']}"
         varying = sorted(k for k, x in b["bc_values"].items() if k != "t" and isinstance(x, list) and len(set(x)) > 1)
-        if b["bc_type"] == "CORONARY" and "Pim" in varying:
+        if b["bc_type"] == "FLOW":  # a file without valves or chambers reads it (svzerod._read_tree), this reader not
+            problems.append(Problem(where, "a FLOW outlet is not read in a file with valves, chambers or a heart block",
+                                    value="FLOW", allowed="RCR, RESISTANCE, PRESSURE or CORONARY outlets"))
+        elif b["bc_type"] == "CORONARY" and "Pim" in varying:
             problems.append(Problem(where, "a time-varying intramyocardial pressure Pim is not supported by the import",
                                     value="Pim", allowed="a constant Pim (every value equal)"))
         elif varying:
@@ -243,8 +246,29 @@ def _link_problems(config: dict, pairs: list[tuple[str, str]]) -> list[Problem]:
     return out
 
 
+# activations svZeroDSolver makes with the model's cardiac period before it has one (-1; SimulationParameters.cpp
+# create_chambers): two_hill fails there, fourier and wrapping_cosine make another waveform; half_cosine takes none
+NEEDS_PERIOD = ("two_hill", "fourier", "wrapping_cosine")
+
+
+def _period_problems(config: dict) -> list[Problem]:
+    """svZeroDSolver's own cycle check (``svzerod_blocks.period_problems``), and a closed loop of chambers whose
+    activation needs the cardiac period without a time-varying parameter or ``cardiac_period`` to give it."""
+    out = svzerod_blocks.period_problems(config)
+    given = config.get("simulation_parameters", {}).get("cardiac_period") is not None or svzerod_closed.period(config)
+    varying = any(isinstance(x, list) and len(x) > 1 for b in config.get("boundary_conditions", [])
+                  for k, x in b.get("bc_values", {}).items() if k == "t")
+    if not given and not varying:
+        out += [Problem(f"svZeroDSolver chamber {c.get('name')}", f"a {c['activation_function']['type']} activation needs "
+                        "the cardiac period, and the file gives none (no time-varying parameter): svZeroDSolver makes it "
+                        "with a period of -1 (two_hill fails; fourier and wrapping_cosine change)", value="no cardiac_period",
+                        allowed="simulation_parameters.cardiac_period")
+                for c in config.get("chambers", []) if c.get("activation_function", {}).get("type") in NEEDS_PERIOD]
+    return out
+
+
 def problems(config: dict) -> list[Problem]:
-    out = svzerod_closed.problems(config)
+    out = svzerod_closed.problems(config) + _period_problems(config)
     config = svzerod_closed.with_junctions(config)
     out += _block_problems(config, SUPPORTED)
     out += [Problem("svZeroDSolver configuration", f"section not supported by the import: {NOT_READ[k]}", value=k,

@@ -261,3 +261,28 @@ def test_a_blood_vessel_rc_in_a_loop_is_read_as_its_rpd_and_cp_not_as_a_zero_ves
     assert pul.r * cgs["resistance"] == pytest.approx(0.098865401) and pul.c * cgs["compliance"] == pytest.approx(1.090989)
     valve = next(b for b in tree.blocks if b.name == "PV")
     assert valve.outlet == pul.inlet  # the valve feeds the vessel, not J_pul directly
+
+
+def test_a_loop_file_gets_svzerodsolvers_period_check_a_period_for_its_activation_and_no_flow_outlet():
+    """Three inputs the loop reader took: an inflow over 1 s with cardiac_period 0.8 (svZeroDSolver: "Inconsistent
+    cardiac cycle period"), a closed loop of two_hill chambers without cardiac_period (svZeroDSolver makes the activation
+    with a period of -1 and fails), a FLOW outlet (it was 'malformed ... KeyError: P')."""
+    config = copy.deepcopy(LOOP)
+    config["chambers"][0]["activation_function"] = {"type": "two_hill", "t_shift": 0.1, "tau_1": 0.1, "tau_2": 0.2,
+                                                    "m1": 1.3, "m2": 13.0}
+    del config["simulation_parameters"]["cardiac_period"]
+    with pytest.raises(InputError) as err:
+        svzerod.to_tree(config)
+    assert ("svZeroDSolver chamber ventricle: a two_hill activation needs the cardiac period, and the file gives none"
+            in str(err.value))
+    config = copy.deepcopy(LOOP)
+    config["simulation_parameters"]["cardiac_period"] = 0.8
+    config["boundary_conditions"] = [_pressure("IN", 1000.0), {"bc_name": "OUT", "bc_type": "FLOW",
+                                                              "bc_values": {"Q": [1.0, 1.0], "t": [0.0, 1.0]}}]
+    config["vessels"][0]["boundary_conditions"] = {"outlet": "OUT"}
+    config["valves"][1]["params"]["upstream_block"] = "IN"
+    with pytest.raises(InputError) as err:
+        svzerod.to_tree(config)
+    text = str(err.value)
+    assert "Inconsistent cardiac cycle period defined in parameters" in text
+    assert "svZeroDSolver boundary condition OUT: a FLOW outlet is not read in a file with valves" in text
