@@ -21,7 +21,7 @@ The activation a(t) (ActivationFunction.cpp) is periodic over the cardiac cycle 
 Deck of a chamber X: a 0 V meter from the inlet to X_p; a B voltage source X_p -> ground with the elastance law of
 v(X_vol); the L (or a 0 V meter) from X_p to the outlet; the volume X_vol (ml) on a 1 F capacitor charged by a B
 current source of the meters' flow difference (its IC the initial volume). hemospice's own heart valves are
-ideal diodes with a series R (``netlist.blocks.heart``): a different model; these are svZeroDSolver's.
+diode models of models/diodes.lib (SD41, 120NQ045; ``netlist.blocks.valve``): a different model; these are svZeroDSolver's.
 """
 
 from __future__ import annotations
