@@ -1,6 +1,9 @@
 """The shape of an svZeroDSolver configuration, before any block is read: a JSON object whose ``vessels``,
-``boundary_conditions`` (and ``junctions``, if any) are lists of objects. Shared by the deck import
-(``svzerod.load``) and the tree import (``svzerod_model``, which also takes a dict)."""
+``boundary_conditions`` (and ``junctions``, ``valves``, ``chambers``, if any) are lists of objects, ``hemospice`` (if
+any) an object; the values the imports read numbers in the ranges the deck needs (``NOT_NEGATIVE``, ``POSITIVE``,
+the blocks' rules); time series of one time a value, ``t`` increasing; every name a file refers to in it, and no
+name on two blocks. Shared by the deck import (``svzerod.load``) and the tree import (``svzerod_model``, which also
+takes a dict)."""
 
 from __future__ import annotations
 
@@ -9,21 +12,30 @@ import json
 from generator.errors import Problem, suggest
 
 
+LISTS = ("vessels", "boundary_conditions", "junctions", "valves", "chambers")  # the first two required
+
+
 def problems(config, source: str) -> list[Problem]:
     """What ``svzerod.load`` checks of a file, for a dict given too, and every entry of its lists an object."""
     if not isinstance(config, dict):
         return [Problem(f"svZeroDSolver configuration {source}", "not a JSON object (a dict)",
                         value=type(config).__name__, allowed="a JSON object with 'vessels' and 'boundary_conditions' lists")]
     out = [Problem(f"svZeroDSolver configuration {source}", f"no list of {key}", value=type(config.get(key)).__name__,
-                   allowed="a JSON object with 'vessels' and 'boundary_conditions' lists (and 'junctions', if any)")
-           for key in ("vessels", "boundary_conditions", "junctions")
-           if not isinstance(config.get(key, []), list) or key not in config and key != "junctions"]
-    for key in ("vessels", "boundary_conditions", "junctions"):
+                   allowed="a JSON object with 'vessels' and 'boundary_conditions' lists (and 'junctions', 'valves', "
+                           "'chambers', if any)")
+           for key in LISTS if not isinstance(config.get(key, []), list) or key not in config and key in LISTS[:2]]
+    for key in LISTS:
         items = config.get(key, [])
         out += [Problem(f"svZeroDSolver configuration {source}, {key}[{i}]", "not a JSON object",
                         value=json.dumps(item)[:40], allowed="an object of svZeroDSolver's format")
                 for i, item in enumerate(items if isinstance(items, list) else []) if not isinstance(item, dict)]
-    return out + _value_problems(config, source) + _reference_problems(config, source) + _duplicate_problems(config, source)
+    meta = [] if isinstance(config.get("hemospice", {}), dict) else [Problem(
+        f"svZeroDSolver configuration {source}, hemospice", "not a JSON object: the key is hemospice's own metadata "
+        "(model, version, units, convention of an export)", value=json.dumps(config["hemospice"])[:40],
+        allowed="an object (a hemospice export's), or no 'hemospice' key")]
+    return (out + meta + _value_problems(config, source) + _block_value_problems(config, source)
+            + _series_problems(config, source) + _reference_problems(config, source)
+            + _duplicate_problems(config, source) + _name_problems(config, source))
 
 
 def _reference_problems(config: dict, source: str) -> list[Problem]:
@@ -58,12 +70,38 @@ def _reference_problems(config: dict, source: str) -> list[Problem]:
 
 VALUES = {"vessels": ("zero_d_element_values", "vessel_name"), "boundary_conditions": ("bc_values", "bc_name")}
 VESSEL_VALUES = ("R_poiseuille", "C", "L", "stenosis_coefficient")  # what the imports read of a BloodVessel
+RC_VALUES = ("Rpd", "Cp")  # a BloodVesselRC's (svzerod_blocks: its R_poiseuille and C)
 # resistances, compliances and inertances, never negative (the deck would short a negative R or L: a 0 V source)
-NOT_NEGATIVE = frozenset(VESSEL_VALUES + ("Rp", "C", "Rd", "R", "Ra1", "Ra2", "Rv1", "Ca", "Cc"))
+NOT_NEGATIVE = frozenset(VESSEL_VALUES + RC_VALUES + ("Rp", "C", "Rd", "R", "Ra1", "Ra2", "Rv1", "Ca", "Cc"))
+ELEMENT = "≥ 0 (a resistance, compliance or inertance)"
+# CORONARY_VAR_RES: the deck takes the square roots of Ra2_min, Ra2_max and divides by Ram(t) between them
+POSITIVE = {"Ra2_min": "> 0 (the deck takes its square root and divides by Ram(t))",
+            "Ra2_max": "> 0 (the deck takes its square root and divides by Ram(t))"}
+SERIES = "a number (a time series: a list of numbers), not text or true/false"
+NUMBER = "a number, not text or true/false"
 
 
 def _is_number(x) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _check(where: str, k: str, v, low: str = "", why: str = "", series: bool = False) -> list[Problem]:
+    """``k``'s value ``v``: a number (``series``: or a list of numbers), then ``low`` '>= 0' or '> 0' (``why`` the
+    allowed range's reason)."""
+    values = v if series and isinstance(v, list) and v else [v]
+    if not all(_is_number(x) for x in values):
+        return [Problem(where, f"'{k}' is not a number", value=json.dumps(v)[:40], allowed=SERIES if series else NUMBER)]
+    least = min(values)
+    if low == ">= 0" and least < 0 or low == "> 0" and least <= 0:
+        return [Problem(where, f"'{k}' is {'negative' if least < 0 else 'zero'}", value=json.dumps(v)[:40],
+                        allowed=why or f"{low.replace('>=', '≥')}")]
+    return []
+
+
+def _items(config: dict, key: str) -> list[tuple[int, dict]]:
+    """(index, entry) of each object of the list ``key`` (an entry that is no object: refused by ``problems``)."""
+    items = config.get(key)
+    return [(i, x) for i, x in enumerate(items if isinstance(items, list) else []) if isinstance(x, dict)]
 
 
 def _value_problems(config: dict, source: str) -> list[Problem]:
@@ -71,21 +109,92 @@ def _value_problems(config: dict, source: str) -> list[Problem]:
     time series: a list of numbers), as svZeroDSolver reads them: "100" or true is no number there."""
     from generator.formats.svzerod import PARAMETERS  # what the imports read of each boundary condition
 
-    read = {"vessels": set(VESSEL_VALUES), "boundary_conditions": {"t"}.union(*PARAMETERS.values())}
+    read = {"vessels": set(VESSEL_VALUES + RC_VALUES), "boundary_conditions": {"t"}.union(*PARAMETERS.values())}
     out = []  # other keys (svZeroDSolver's cases hold "_comment_" texts) are not read: not checked
     for key, (field, name) in VALUES.items():
-        items = config.get(key)
-        for i, item in enumerate(items if isinstance(items, list) else []):
-            values = item.get(field, {}) if isinstance(item, dict) else {}
+        for i, item in _items(config, key):
+            values = item.get(field, {})
             for k, v in (values.items() if isinstance(values, dict) else ()):
-                if k in read[key] and not (_is_number(v) or isinstance(v, list) and v and all(_is_number(x) for x in v)):
-                    out.append(Problem(f"svZeroDSolver configuration {source}, {key}[{i}] ({item.get(name)}), {field}",
-                                       f"'{k}' is not a number", value=json.dumps(v)[:40],
-                                       allowed="a number (a time series: a list of numbers), not text or true/false"))
-                elif k in read[key] and k in NOT_NEGATIVE and min(v if isinstance(v, list) else [v]) < 0:
-                    out.append(Problem(f"svZeroDSolver configuration {source}, {key}[{i}] ({item.get(name)}), {field}",
-                                       f"'{k}' is negative", value=json.dumps(v)[:40],
-                                       allowed="≥ 0 (a resistance, compliance or inertance)"))
+                if k in read[key]:
+                    low = "> 0" if k in POSITIVE else ">= 0" if k in NOT_NEGATIVE else ""
+                    out += _check(f"svZeroDSolver configuration {source}, {key}[{i}] ({item.get(name)}), {field}", k, v,
+                                  low, POSITIVE.get(k, ELEMENT), series=True)
+    return out
+
+
+JUNCTION_VALUES = ("R_poiseuille", "L", "stenosis_coefficient")  # a BloodVesselJunction's, one an outlet
+VALVE_RULES = {"Rmin": ("> 0", "> 0 (the deck divides by it)"), "Rmax": ("> 0", "> 0 (the deck divides by it)"),
+               "Steepness": (">= 0", "≥ 0")}
+# svZeroDSolver's chambers (src/model/<Chamber>.cpp): elastances, volumes, the exponential law's Kxp, Kxv and the
+# outlet's inertance (Impedance): a negative one is no chamber's
+CHAMBER_VALUES = ("Emax", "Emin", "Epass", "Vrd", "Vrs", "Vrest", "Kxp", "Kxv", "Vaso", "Impedance")
+ACTIVATION_POSITIVE = ("t_twitch", "contract_duration", "relax_duration", "Tsa", "tpwave", "tau_1", "tau_2")
+ACTIVATION_VALUES = ACTIVATION_POSITIVE + ("t_active", "contract_start", "relax_start", "t_shift", "m1", "m2")
+
+
+def _block_value_problems(config: dict, source: str) -> list[Problem]:
+    """A BloodVesselJunction's ``junction_values`` (lists of numbers, ≥ 0), a valve's ``params``, a chamber's
+    ``values`` and ``activation_function`` parameters, ``initial_condition`` and ``cardiac_period``: numbers, in the
+    ranges the deck needs (it divides by a valve's Rmin, Rmax and an activation's durations)."""
+    at = f"svZeroDSolver configuration {source}"
+    out = []
+    for i, j in _items(config, "junctions"):
+        values = j.get("junction_values", {})
+        for k in JUNCTION_VALUES:  # a missing or short list: svzerod_blocks
+            v = values.get(k) if isinstance(values, dict) else None
+            if isinstance(v, list):
+                out += _check(f"{at}, junctions[{i}] ({j.get('junction_name')}), junction_values", k, v, ">= 0", ELEMENT,
+                              series=True)
+    for i, v in _items(config, "valves"):
+        params = v.get("params", {})
+        out += [p for k, (low, why) in VALVE_RULES.items() if isinstance(params, dict) and k in params
+                for p in _check(f"{at}, valves[{i}] ({v.get('name')}), params", k, params[k], low, why)]
+    for i, c in _items(config, "chambers"):
+        values, act = c.get("values", {}), c.get("activation_function", {})
+        out += [p for k in CHAMBER_VALUES if isinstance(values, dict) and k in values
+                for p in _check(f"{at}, chambers[{i}] ({c.get('name')}), values", k, values[k], ">= 0", "≥ 0")]
+        out += [p for k in ACTIVATION_VALUES if isinstance(act, dict) and k in act
+                for p in _check(f"{at}, chambers[{i}] ({c.get('name')}), activation_function", k, act[k],
+                                "> 0" if k in ACTIVATION_POSITIVE else "", "> 0 (a duration: the deck divides by it)")]
+    ic = config.get("initial_condition", {})
+    if not isinstance(ic, dict):
+        out.append(Problem(f"{at}, initial_condition", "not a JSON object", value=json.dumps(ic)[:40],
+                           allowed="an object of variable names and numbers"))
+    out += [p for k, v in (ic.items() if isinstance(ic, dict) else ()) for p in _check(f"{at}, initial_condition", k, v)]
+    params = config.get("simulation_parameters", {})
+    if isinstance(params, dict) and "cardiac_period" in params:
+        out += _check(f"{at}, simulation_parameters", "cardiac_period", params["cardiac_period"], "> 0", "> 0 s")
+    return out
+
+
+def _series_problems(config: dict, source: str) -> list[Problem]:
+    """A boundary condition's time series: ``t`` strictly increasing and as long as each list of its values (Q, P,
+    Pim ...); a list of values needs its ``t``."""
+    out = []
+    for i, b in _items(config, "boundary_conditions"):
+        values = b.get("bc_values", {})
+        if not isinstance(values, dict):
+            continue
+        where = f"svZeroDSolver configuration {source}, boundary_conditions[{i}] ({b.get('bc_name')}), bc_values"
+        lists = {k: v for k, v in values.items() if isinstance(v, list) and k != "t" and all(_is_number(x) for x in v)}
+        t = values.get("t")
+        if t is None:
+            out += [Problem(where, f"'{k}' is a time series of {len(v)} values and there is no 't'",
+                            value=json.dumps(v)[:40], allowed="a 't' list of as many times") for k, v in lists.items()
+                    if len(v) > 1]
+            continue
+        if not isinstance(t, list) and lists:  # a number: svZeroDSolver's t is a list of times
+            out.append(Problem(where, "'t' is not a list of times", value=json.dumps(t)[:40],
+                               allowed=f"a list of times, one a value of {', '.join(lists)}"))
+            continue
+        if not isinstance(t, list) or not all(_is_number(x) for x in t):
+            continue  # refused by _value_problems
+        times = t
+        out += [Problem(where, f"'{k}' has {len(v)} values and 't' {len(times)} times", value=json.dumps(v)[:40],
+                        allowed=f"one value a time: {len(times)}") for k, v in lists.items() if len(v) != len(times)]
+        if any(b2 <= a for a, b2 in zip(times, times[1:])):
+            out.append(Problem(where, "'t' is not strictly increasing", value=json.dumps(t)[:40],
+                               allowed="times each later than the one before"))
     return out
 
 
@@ -104,3 +213,24 @@ def _duplicate_problems(config: dict, source: str) -> list[Problem]:
                         value=value, allowed=f"one vessel a {key}")
                 for value, others in seen.items() if len(others) > 1 and value != "None"]
     return out
+
+
+NAMED = (("vessels", "vessel_name", "a vessel"), ("junctions", "junction_name", "a junction"),
+         ("boundary_conditions", "bc_name", "a boundary condition"), ("valves", "name", "a valve"),
+         ("chambers", "name", "a chamber"))
+
+
+def _name_problems(config: dict, source: str) -> list[Problem]:
+    """One name on blocks of two kinds (a valve and a vessel ...), or on two junctions, boundary conditions, valves
+    or chambers: svZeroDSolver joins blocks by name, and the deck would run a vessel from a node to itself (two
+    vessels of one name: ``_duplicate_problems``)."""
+    seen: dict[str, list[str]] = {}
+    for key, field, kind in NAMED:
+        for _, item in _items(config, key):
+            if item.get(field) is not None:
+                seen.setdefault(str(item[field]), []).append(kind)
+    return [Problem(f"svZeroDSolver configuration {source}, name {name!r}",
+                    f"{len(kinds)} blocks share it ({', '.join(kinds)}): the blocks that name it cannot say which; "
+                    "give each its own", value=name,
+                    allowed="one block a name (vessels, junctions, boundary conditions, valves, chambers)")
+            for name, kinds in seen.items() if len(kinds) > 1 and set(kinds) != {"a vessel"}]
