@@ -161,10 +161,24 @@ def _block_value_problems(config: dict, source: str) -> list[Problem]:
         out.append(Problem(f"{at}, initial_condition", "not a JSON object", value=json.dumps(ic)[:40],
                            allowed="an object of variable names and numbers"))
     out += [p for k, v in (ic.items() if isinstance(ic, dict) else ()) for p in _check(f"{at}, initial_condition", k, v)]
+    return out + _simulation_problems(config, at)
+
+
+COUNTS = ("number_of_cardiac_cycles", "number_of_time_pts_per_cardiac_cycle")  # what svzerod.deck_run reads
+
+
+def _simulation_problems(config: dict, at: str) -> list[Problem]:
+    """``simulation_parameters`` an object; its ``cardiac_period`` (when given) a number > 0, its counts of cycles and
+    of time points a cycle whole numbers ≥ 1 (svZeroDSolver reads them as integers; 2.5 was read as 2)."""
     params = config.get("simulation_parameters", {})
-    if isinstance(params, dict) and "cardiac_period" in params:
-        out += _check(f"{at}, simulation_parameters", "cardiac_period", params["cardiac_period"], "> 0", "> 0 s")
-    return out
+    if not isinstance(params, dict):
+        return [Problem(f"{at}, simulation_parameters", "not a JSON object", value=json.dumps(params)[:40],
+                        allowed="an object (number_of_cardiac_cycles, number_of_time_pts_per_cardiac_cycle, ...)")]
+    out = _check(f"{at}, simulation_parameters", "cardiac_period", params["cardiac_period"], "> 0", "> 0 s") \
+        if "cardiac_period" in params else []
+    return out + [Problem(f"{at}, simulation_parameters", f"'{k}' is not a whole number ≥ 1", value=json.dumps(params[k])[:40],
+                          allowed="a whole number ≥ 1, not text or true/false") for k in COUNTS
+                  if k in params and not (_is_number(params[k]) and params[k] >= 1 and float(params[k]).is_integer())]
 
 
 def _series_problems(config: dict, source: str) -> list[Problem]:

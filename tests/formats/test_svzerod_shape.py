@@ -150,3 +150,18 @@ def test_valves_and_chambers_are_lists_of_objects(heart):
            "'boundary_conditions' lists (and 'junctions', 'valves', 'chambers', if any))" in got
     assert "svZeroDSolver configuration f.json, valves[0]: not a JSON object (\"x\"; an object of svZeroDSolver's " \
            "format)" in got
+
+
+def test_simulation_parameters_an_object_of_whole_counts(heart):
+    """number_of_cardiac_cycles "x" was a ValueError (exit 3), 2.5 read as 2; simulation_parameters "x" an
+    AttributeError in both imports."""
+    config = copy.deepcopy(heart)
+    config["simulation_parameters"].update(number_of_cardiac_cycles="x", number_of_time_pts_per_cardiac_cycle=2.5)
+    assert messages(config) == [
+        "svZeroDSolver configuration f.json, simulation_parameters: 'number_of_cardiac_cycles' is not a whole number ≥ 1 "
+        '("x"; a whole number ≥ 1, not text or true/false)',
+        "svZeroDSolver configuration f.json, simulation_parameters: 'number_of_time_pts_per_cardiac_cycle' is not a "
+        "whole number ≥ 1 (2.5; a whole number ≥ 1, not text or true/false)"]
+    assert messages(dict(heart, simulation_parameters="x")) == [
+        "svZeroDSolver configuration f.json, simulation_parameters: not a JSON object (\"x\"; an object "
+        "(number_of_cardiac_cycles, number_of_time_pts_per_cardiac_cycle, ...))"]
