@@ -29,6 +29,7 @@ def problems(config, source: str) -> list[Problem]:
         out += [Problem(f"svZeroDSolver configuration {source}, {key}[{i}]", "not a JSON object",
                         value=json.dumps(item)[:40], allowed="an object of svZeroDSolver's format")
                 for i, item in enumerate(items if isinstance(items, list) else []) if not isinstance(item, dict)]
+    out += _field_problems(config, source)
     meta = [] if isinstance(config.get("hemospice", {}), dict) else [Problem(
         f"svZeroDSolver configuration {source}, hemospice", "not a JSON object: the key is hemospice's own metadata "
         "(model, version, units, convention of an export)", value=json.dumps(config["hemospice"])[:40],
@@ -36,6 +37,37 @@ def problems(config, source: str) -> list[Problem]:
     return (out + meta + _value_problems(config, source) + _block_value_problems(config, source)
             + _series_problems(config, source) + _reference_problems(config, source)
             + _duplicate_problems(config, source) + _name_problems(config, source))
+
+
+# each entry's objects and texts, when given (an entry's "values": "x" or "vessel_name": 5 was an AttributeError)
+FIELDS = {"vessels": (("zero_d_element_values", "boundary_conditions"), ("vessel_name", "zero_d_element_type")),
+          "boundary_conditions": (("bc_values",), ("bc_name", "bc_type")),
+          "junctions": (("junction_values",), ("junction_name", "junction_type")),
+          "valves": (("params",), ("name", "type")), "chambers": (("values", "activation_function"), ("name", "type"))}
+
+
+def _field_problems(config: dict, source: str) -> list[Problem]:
+    """Each entry's objects (``bc_values``, ``params`` ...) objects, its names and types texts, a vessel's
+    ``vessel_id`` a whole number, a chamber's activation type and a valve's blocks texts."""
+    out = []
+    for key, (objects, texts) in FIELDS.items():
+        for i, item in _items(config, key):
+            where = f"svZeroDSolver configuration {source}, {key}[{i}]"
+            out += [Problem(where, f"'{k}' is not a JSON object", value=json.dumps(item[k])[:40],
+                            allowed="an object of svZeroDSolver's format") for k in objects
+                    if k in item and not isinstance(item[k], dict)]
+            inner = [(k, item[k]) for k in texts if k in item]
+            inner += [(f"activation_function.{k}", item["activation_function"][k]) for k in ("type",)
+                      if key == "chambers" and isinstance(item.get("activation_function"), dict) and k in item["activation_function"]]
+            inner += [(f"params.{k}", item["params"][k]) for k in ("upstream_block", "downstream_block")
+                      if key == "valves" and isinstance(item.get("params"), dict) and k in item["params"]]
+            out += [Problem(where, f"'{k}' is not a text", value=json.dumps(v)[:40], allowed="a name or type (a JSON string)")
+                    for k, v in inner if not isinstance(v, str)]
+            vid = item.get("vessel_id", 0)
+            if key == "vessels" and not (_is_number(vid) and float(vid).is_integer()):
+                out.append(Problem(where, "'vessel_id' is not a whole number", value=json.dumps(vid)[:40],
+                                   allowed="a whole number (the id junctions name it by)"))
+    return out
 
 
 def _reference_problems(config: dict, source: str) -> list[Problem]:

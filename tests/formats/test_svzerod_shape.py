@@ -165,3 +165,21 @@ def test_simulation_parameters_an_object_of_whole_counts(heart):
     assert messages(dict(heart, simulation_parameters="x")) == [
         "svZeroDSolver configuration f.json, simulation_parameters: not a JSON object (\"x\"; an object "
         "(number_of_cardiac_cycles, number_of_time_pts_per_cardiac_cycle, ...))"]
+
+
+def test_each_entrys_objects_are_objects_and_its_names_texts(heart):
+    """"bc_values": "x", "activation_function": "x", "vessel_name": 5, a valve's "type": [1] were internal errors
+    (AttributeError, TypeError; exit 3) in both imports; "vessel_id": "a" wrote a deck."""
+    config = copy.deepcopy(heart)
+    config["boundary_conditions"][0]["bc_values"] = "x"
+    config["chambers"][0]["activation_function"] = "x"
+    config["vessels"][0].update(vessel_name=5, vessel_id="a")
+    config["valves"][0]["type"] = [1]
+    config["valves"][1]["params"]["upstream_block"] = 3
+    got = messages(config)
+    for line in ("boundary_conditions[0]: 'bc_values' is not a JSON object (\"x\"; an object of svZeroDSolver's format)",
+                 "chambers[0]: 'activation_function' is not a JSON object (\"x\"",
+                 "vessels[0]: 'vessel_name' is not a text (5; a name or type (a JSON string))",
+                 "vessels[0]: 'vessel_id' is not a whole number (\"a\"; a whole number (the id junctions name it by))",
+                 "valves[0]: 'type' is not a text ([1]", "valves[1]: 'params.upstream_block' is not a text (3"):
+        assert any(f"svZeroDSolver configuration f.json, {line}" in m for m in got), (line, got)
