@@ -359,7 +359,12 @@ def _read_tree(config: dict, root: str) -> open_tree.OpenTree:
     source = meta["model"] if "model" in meta else "svzerod"  # the model a hemospice export names, else the format
     q = () if pressure else tuple(x / units.CGS_PER_SI["flow"] for x in values["Q"])
     p = tuple(x / units.CGS_PER_SI["pressure"] for x in values["P"]) if pressure else ()
-    return open_tree.OpenTree(source, root, tuple(segments), tuple(outlets), tuple(float(t) for t in values["t"]), q,
+    times, cycle = tuple(float(t) for t in values["t"]), svzerod_blocks.cycle_s(config)
+    if pressure:  # a single point: a constant over svZeroDSolver's cycle
+        times, p = svzerod_blocks.one_cycle(times, p, cycle)
+    else:
+        times, q = svzerod_blocks.one_cycle(times, q, cycle)
+    return open_tree.OpenTree(source, root, tuple(segments), tuple(outlets), times, q,
                               tuple(meta.get("approximations", ())), p, sources=tuple(sources),
                               initial=svzerod_blocks.initial_state(config, segments, outlets))
 

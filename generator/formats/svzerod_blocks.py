@@ -85,6 +85,13 @@ def cycle_s(config: dict) -> float:
     return float(given) if given >= 0 else 1.0
 
 
+def one_cycle(t: tuple[float, ...], values: tuple[float, ...], cycle: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """An inflow's times and values over one cycle: a single point (svZeroDSolver: a constant) held over ``cycle``."""
+    if len(t) > 1:
+        return t, values
+    return (0.0, cycle), values[:1] * 2
+
+
 def end_problems(b: dict, at_inlet: bool) -> list[Problem]:
     """What the import cannot take of one boundary condition's time variation (a CORONARY_VAR_RES's
     T_vc, T_vr must be positive)."""

@@ -255,3 +255,18 @@ def test_the_exported_inflows_mean_is_the_models_cardiac_output():
     assert len(inflow["t"]) == svzerod.INFLOW_POINTS + 1 and inflow["Q"][-1] == inflow["Q"][0]
     mean_ml_s = np.trapezoid(inflow["Q"], inflow["t"]) / inflow["t"][-1]  # cm^3/s = ml/s
     assert mean_ml_s == pytest.approx(sol.summary["cardiac_output_ml_s"], rel=1e-6)
+
+
+def test_a_single_point_inflow_is_a_constant_over_the_cycle():
+    """svZeroDSolver reads an inflow of one value (t [0.0]) as a constant; the deck was '.tran 0 0 0 0'."""
+    config = {"simulation_parameters": {"number_of_cardiac_cycles": 2, "number_of_time_pts_per_cardiac_cycle": 11},
+              "boundary_conditions": [{"bc_name": "INFLOW", "bc_type": "FLOW", "bc_values": {"Q": [5.0], "t": [0.0]}},
+                                      {"bc_name": "OUT", "bc_type": "RESISTANCE", "bc_values": {"R": 100.0, "Pd": 0.0}}],
+              "vessels": [{"vessel_id": 0, "vessel_name": "v", "zero_d_element_type": "BloodVessel",
+                           "boundary_conditions": {"inlet": "INFLOW", "outlet": "OUT"},
+                           "zero_d_element_values": {"R_poiseuille": 100.0}}]}
+    tree = svzerod.to_tree(config)
+    assert tree.inflow_time_s == (0.0, 1.0) and tree.period_s == 1.0  # no cardiac_period: svZeroDSolver's 1 s
+    assert tree.inflow_m3_s == pytest.approx((5e-6, 5e-6))
+    config["simulation_parameters"]["cardiac_period"] = 0.8
+    assert svzerod.to_tree(config).period_s == 0.8
