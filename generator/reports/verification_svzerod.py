@@ -110,6 +110,11 @@ def cases_lines(cases_dir=None, rows: list[dict] | None = None) -> list[str]:
             d = r["ngspice"]
             cells = (f"{d['pressure_in']:.2g} / {d['pressure_out']:.2g} | {d['flow_in']:.2g} / {d['flow_out']:.2g} | "
                      f"{r['svzerod']:.2g}")
+            if "deck_vs_refined_svzerod" in r:
+                f = r["deck_vs_refined_svzerod"]
+                verdict += (f" (svZeroDSolver here at {svzerod_cases.REFINE}x its points, at most "
+                            f"{svzerod_cases.REFINED_POINTS} a cycle, against the deck: pressure "
+                            f"{max(f['pressure_in'], f['pressure_out']):.2g}, flow {max(f['flow_in'], f['flow_out']):.2g})")
         elif "ngspice" in r:  # variable-based: by connection, and the chambers' volumes
             d = r["ngspice"]
             volume = f"; volume {d['Vc']:.2g}" if "Vc" in d else ""
