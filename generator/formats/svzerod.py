@@ -192,15 +192,22 @@ PARAMETERS = {"FLOW": ("Q", "t"), "PRESSURE": ("P",), "RCR": ("Rp", "C", "Rd", "
               "CORONARY_VAR_RES": ("Ra1", "Ra2_min", "Ra2_max", "Rv1", "Ca", "Cc", "Pim", "P_v", "T_vc", "T_vr")}  # what the import reads of each
 
 
-def _unsupported(config: dict) -> list[Problem]:
+def block_type_problems(config: dict, supported: dict[str, tuple[str, ...]]) -> list[Problem]:
+    """Each vessel, junction and boundary condition whose type is not among ``supported``'s (a reader's own list:
+    ``SUPPORTED`` here, ``svzerod_loop.SUPPORTED`` for a file with valves or chambers)."""
     kinds = {"vessels": "zero_d_element_type", "junctions": "junction_type", "boundary_conditions": "bc_type"}
     problems = []
     for key, field in kinds.items():
         for item in config.get(key, []):
             kind = item.get(field, "NORMAL_JUNCTION" if key == "junctions" else None)
-            if kind not in SUPPORTED[key]:
-                problems.append(Problem(f"svZeroDSolver {key}", f"block type not supported by the import", value=str(kind),
-                                        allowed=", ".join(SUPPORTED[key])))
+            if kind not in supported[key]:
+                problems.append(Problem(f"svZeroDSolver {key}", "block type not supported by the import", value=str(kind),
+                                        allowed=", ".join(supported[key])))
+    return problems
+
+
+def _unsupported(config: dict) -> list[Problem]:
+    problems = block_type_problems(config, SUPPORTED)
     for key in sorted(set(config) - {"vessels", "junctions", "boundary_conditions", "simulation_parameters",
                                       "description", "hemospice", "initial_condition"}):
         problems.append(Problem("svZeroDSolver configuration", "section not supported by the import", value=key,

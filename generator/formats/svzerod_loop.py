@@ -48,13 +48,7 @@ def applies(config: dict) -> bool:
 
 
 def _block_problems(config: dict, supported: dict) -> list[Problem]:
-    problems = []
-    for key, field in (("vessels", "zero_d_element_type"), ("junctions", "junction_type"), ("boundary_conditions", "bc_type")):
-        for item in config.get(key, []):
-            kind = item.get(field, "NORMAL_JUNCTION" if key == "junctions" else None)
-            if kind not in supported[key]:
-                problems.append(Problem(f"svZeroDSolver {key}", "block type not supported by the import", value=str(kind),
-                                        allowed=", ".join(supported[key])))
+    problems = svzerod.block_type_problems(config, supported)
     for v in config.get("valves", []):
         kind, where = v.get("type"), f"svZeroDSolver valve {v.get('name')}"
         if kind not in VALVE_PARAMETERS:
