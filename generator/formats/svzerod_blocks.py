@@ -47,14 +47,14 @@ def layout(v: dict) -> str:
     return VESSELS[v.get("zero_d_element_type", "BloodVessel")]
 
 
-def _varying(b: dict) -> list[str]:
+def varying(b: dict) -> list[str]:
     """The parameters of a boundary condition given as a list of more than one value (t aside)."""
     return sorted(k for k, x in b.get("bc_values", {}).items() if k != "t" and isinstance(x, list) and len(x) > 1)
 
 
-def _differs(b: dict) -> list[str]:
+def differs(b: dict) -> list[str]:
     """The parameters whose values differ over the cycle (a list of equal values is a constant)."""
-    return [k for k in _varying(b) if len(set(b["bc_values"][k])) > 1]
+    return [k for k in varying(b) if len(set(b["bc_values"][k])) > 1]
 
 
 def period_problems(config: dict) -> list[Problem]:
@@ -63,7 +63,7 @@ def period_problems(config: dict) -> list[Problem]:
     periods: dict[float, list[str]] = {}
     for b in config.get("boundary_conditions", []):
         t = b.get("bc_values", {}).get("t")
-        if _varying(b) and isinstance(t, list) and len(t) > 1 and all(isinstance(x, (int, float)) for x in t):
+        if varying(b) and isinstance(t, list) and len(t) > 1 and all(isinstance(x, (int, float)) for x in t):
             periods.setdefault(float(t[-1]) - float(t[0]), []).append(str(b.get("bc_name")))
     given = config.get("simulation_parameters", {}).get("cardiac_period", -1.0)
     if isinstance(given, (int, float)) and given >= 0 and periods:
@@ -78,7 +78,7 @@ def period_problems(config: dict) -> list[Problem]:
 def cycle_s(config: dict) -> float:
     """svZeroDSolver's cardiac cycle: the period of its time-varying parameters, else ``cardiac_period``, else 1 s."""
     for b in config.get("boundary_conditions", []):
-        if _varying(b):
+        if varying(b):
             t = b["bc_values"]["t"]
             return float(t[-1]) - float(t[0])
     given = config.get("simulation_parameters", {}).get("cardiac_period", -1.0)
@@ -96,16 +96,16 @@ def end_problems(b: dict, at_inlet: bool) -> list[Problem]:
     """What the import cannot take of one boundary condition's time variation (a CORONARY_VAR_RES's
     T_vc, T_vr must be positive)."""
     where = f"svZeroDSolver boundary condition {b.get('bc_name')}"
-    varying = _varying(b)
+    listed = varying(b)
     if b.get("bc_type") == "CORONARY_VAR_RES" and not all(isinstance(b["bc_values"].get(k), (int, float))
                                                           and b["bc_values"][k] > 0 for k in ("T_vc", "T_vr")):
         return [Problem(where, "T_vc and T_vr must be positive times", value=", ".join(
             str(b["bc_values"].get(k)) for k in ("T_vc", "T_vr")), allowed="> 0 s")]
-    if varying and "t" not in b.get("bc_values", {}):
-        return [Problem(where, "parameters missing", value="t", allowed="t with the time-varying " + ", ".join(varying))]
-    if not at_inlet and b.get("bc_type") in ("RCR", "RESISTANCE") and _differs(b):
+    if listed and "t" not in b.get("bc_values", {}):
+        return [Problem(where, "parameters missing", value="t", allowed="t with the time-varying " + ", ".join(listed))]
+    if not at_inlet and b.get("bc_type") in ("RCR", "RESISTANCE") and differs(b):
         return [Problem(where, f"a time-varying {b.get('bc_type')} is not supported (svZeroDSolver's values there are "
-                        "scalars)", value=", ".join(varying), allowed="one value each")]
+                        "scalars)", value=", ".join(listed), allowed="one value each")]
     return []
 
 
@@ -129,14 +129,14 @@ def outlet_source(b: dict, node: str) -> open_blocks.Source | None:
     """A FLOW outlet (drawn from ``node``) or a time-varying PRESSURE outlet as a source; else None."""
     if b["bc_type"] == "FLOW":
         return open_blocks.Source(f"I_{b['bc_name']}", node, "outflow", *_series(b, "Q", "flow"))
-    if b["bc_type"] == "PRESSURE" and "P" in _differs(b):
+    if b["bc_type"] == "PRESSURE" and "P" in differs(b):
         return open_blocks.Source(f"V_{b['bc_name']}_pd", node, "pressure", *_series(b, "P", "pressure"))
     return None
 
 
 def pim_source(b: dict) -> open_blocks.Source | None:
     """A CORONARY's time-varying Pim (with a compliance Cc to hold it on) as the source of its node."""
-    if "Pim" not in _differs(b) or not b["bc_values"].get("Cc"):
+    if "Pim" not in differs(b) or not b["bc_values"].get("Cc"):
         return None
     name = b["bc_name"]
     return open_blocks.Source(f"V_{name}_pim", f"{name}_pim", "pressure", *_series(b, "Pim", "pressure"))

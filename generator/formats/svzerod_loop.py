@@ -168,7 +168,7 @@ def _ends(config: dict, pairs) -> tuple[list[Problem], list[dict], list[tuple[st
                                     allowed=", ".join(svzerod.PARAMETERS[b["bc_type"]])))
     for _, b in outlets:
         where = f"svZeroDSolver boundary condition {b['bc_name']}"
-        varying = sorted(k for k, x in b["bc_values"].items() if k != "t" and isinstance(x, list) and len(set(x)) > 1)
+        varying = svzerod_blocks.differs(b)
         if b["bc_type"] == "FLOW":  # a file without valves or chambers reads it (svzerod._read_tree), this reader not
             problems.append(Problem(where, "a FLOW outlet is not read in a file with valves, chambers or a heart block",
                                     value="FLOW", allowed="RCR, RESISTANCE, PRESSURE or CORONARY outlets"))
@@ -250,9 +250,7 @@ def _period_problems(config: dict) -> list[Problem]:
     activation needs the cardiac period without a time-varying parameter or ``cardiac_period`` to give it."""
     out = svzerod_blocks.period_problems(config)
     given = config.get("simulation_parameters", {}).get("cardiac_period") is not None or svzerod_closed.period(config)
-    varying = any(isinstance(x, list) and len(x) > 1 for b in config.get("boundary_conditions", [])
-                  for k, x in b.get("bc_values", {}).items() if k == "t")
-    if not given and not varying:
+    if not given and not any(svzerod_blocks.varying(b) for b in config.get("boundary_conditions", [])):
         out += [Problem(f"svZeroDSolver chamber {c.get('name')}", f"a {c['activation_function']['type']} activation needs "
                         "the cardiac period, and the file gives none (no time-varying parameter): svZeroDSolver makes it "
                         "with a period of -1 (two_hill fails; fourier and wrapping_cosine change)", value="no cardiac_period",
