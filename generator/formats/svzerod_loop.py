@@ -312,8 +312,12 @@ def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
         segments.append(kinds[name])
     params = config.get("simulation_parameters", {})
     cycle = svzerod_closed.period(config) or float(params.get("cardiac_period", 1.0))  # the heart block's, else the file's
-    t = tuple(float(x) for x in inflows[0]["bc_values"]["t"]) if inflows else (0.0, cycle)
-    t = t if len(t) > 1 else (0.0, cycle)  # a single point: a constant over the cycle (its value doubled below)
+    inflow = inflows[0] if inflows else None
+    pressure = inflow is not None and inflow["bc_type"] == "PRESSURE"
+    key, kind = ("P", "pressure") if pressure else ("Q", "flow")
+    t, values = ((0.0, cycle), ()) if inflow is None else svzerod_blocks.one_cycle(
+        tuple(float(x) for x in inflow["bc_values"]["t"]), tuple(x / CGS[kind] for x in inflow["bc_values"][key]), cycle)
+    q, p_in = ((), values) if pressure else (values, ())
     period = t[-1] - t[0]
     ic = config.get("initial_condition", {})
     blocks: list = []
@@ -330,13 +334,8 @@ def to_tree(config: dict, root: str, outlet_of) -> open_tree.OpenTree:
     blocks += _closed_blocks(config, node, kinds)
     probes = tuple((f"{a}:{b}", node(f"{a}:out"), probe) for a, b in pairs if (probe := _probe(a, b, kinds)))
     outs = tuple(outlet_of(bc, node(f"{bc['bc_name']}:in")) for _, bc in outlets)
-    inflow = inflows[0] if inflows else None
-    pressure = inflow is not None and inflow["bc_type"] == "PRESSURE"
-    q = tuple(x / CGS["flow"] for x in inflow["bc_values"]["Q"]) if inflow and not pressure else ()
-    p = tuple(x / CGS["pressure"] for x in inflow["bc_values"]["P"]) if pressure else ()
-    q, p = (q[:1] * 2 if len(q) == 1 else q), (p[:1] * 2 if len(p) == 1 else p)
     initial, notes = _initial(config, pairs, kinds)
-    return open_tree.OpenTree("svzerod", root, tuple(segments), outs, t, q, notes, p, blocks=tuple(blocks), probes=probes,
+    return open_tree.OpenTree("svzerod", root, tuple(segments), outs, t, q, notes, p_in, blocks=tuple(blocks), probes=probes,
                               initial=initial)
 
 

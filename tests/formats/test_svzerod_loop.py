@@ -286,3 +286,16 @@ def test_a_loop_file_gets_svzerodsolvers_period_check_a_period_for_its_activatio
     text = str(err.value)
     assert "Inconsistent cardiac cycle period defined in parameters" in text
     assert "svZeroDSolver boundary condition OUT: a FLOW outlet is not read in a file with valves" in text
+
+
+def test_a_single_point_inflow_of_a_file_with_valves_is_a_constant_over_the_cycle():
+    """The loop reader, as the plain one: svZeroDSolver's constant inflow (t [0.0]) held over the cycle (1 s here: no
+    cardiac_period), not a period of 0."""
+    import json
+    from conftest import ROOT
+
+    config = json.loads((ROOT / "tests" / "data" / "svzerod_cases" / "cases" / "valve_tanh.json").read_text())
+    inlet = next(b for b in config["boundary_conditions"] if b["bc_type"] == "PRESSURE" and isinstance(b["bc_values"]["P"], list))
+    inlet["bc_values"] = {"P": [2.2], "t": [0.0]}
+    tree = svzerod.to_tree(config)
+    assert tree.inflow_time_s == (0.0, 1.0) and tree.inflow_pressure_pa == pytest.approx((0.22, 0.22))  # 2.2 dyn/cm^2
