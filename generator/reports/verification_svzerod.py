@@ -110,22 +110,18 @@ def cases_lines(cases_dir=None, rows: list[dict] | None = None) -> list[str]:
             d = r["ngspice"]
             cells = (f"{d['pressure_in']:.2g} / {d['pressure_out']:.2g} | {d['flow_in']:.2g} / {d['flow_out']:.2g} | "
                      f"{r['svzerod']:.2g}")
-            if "deck_vs_refined_svzerod" in r:
-                f = r["deck_vs_refined_svzerod"]
-                verdict += (f" (svZeroDSolver here at {svzerod_cases.REFINE}x its points, at most "
-                            f"{svzerod_cases.REFINED_POINTS} a cycle, against the deck: pressure "
-                            f"{max(f['pressure_in'], f['pressure_out']):.2g}, flow {max(f['flow_in'], f['flow_out']):.2g})")
         elif "ngspice" in r:  # variable-based: by connection, and the chambers' volumes
             d = r["ngspice"]
             volume = f"; volume {d['Vc']:.2g}" if "Vc" in d else ""
             cells = f"{d['pressure']:.2g} (connections) | {d['flow']:.2g} (connections){volume} | {r['svzerod']:.2g}"
-            if "deck_vs_refined_svzerod" in r:
-                f = r["deck_vs_refined_svzerod"]
-                verdict += (f" (svZeroDSolver here at {svzerod_cases.REFINE}x its points, at most "
-                            f"{svzerod_cases.REFINED_POINTS} a cycle, against the deck: pressure {f['pressure']:.2g}, "
-                            f"flow {f['flow']:.2g})")
         else:
             cells = " | | "
+        if "deck_vs_refined_svzerod" in r:  # vessel-based (in / out) or variable-based (by connection): the worst of each kind
+            f = r["deck_vs_refined_svzerod"]
+            worst = {kind: max(v for k, v in f.items() if k.startswith(kind)) for kind in ("pressure", "flow")}
+            verdict += (f" (svZeroDSolver here at {svzerod_cases.REFINE}x its points, at most "
+                        f"{svzerod_cases.REFINED_POINTS} a cycle, against the deck: pressure {worst['pressure']:.2g}, "
+                        f"flow {worst['flow']:.2g})")
         out.append(f"| {r['case']} | {r['blocks']} | {cells} | {verdict} |")
     return out + ["", "Where a run case differs (both checked by hand): `pulsatileFlow_bifurcationR_RCR_cycle_error` stores",
                   "svZeroDSolver's run at 5 points a cycle; the same case at 1001 points a cycle in svZeroDSolver agrees with",
