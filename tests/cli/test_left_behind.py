@@ -86,6 +86,14 @@ def test_killed_cohort_workers_die_with_it(tmp_path):
     assert gone and not left, f"still running 5 s after the cohort was killed: {left}"
 
 
+def _claimed(folder: Path) -> bool:
+    """Whether a private folder's owner file is whole: its three lines (first line, host, pid) written."""
+    try:
+        return len((folder / scratch.OWNER_FILE).read_text().splitlines()) >= 3
+    except OSError:
+        return False
+
+
 @pytest.mark.simulator
 def test_the_next_run_removes_what_a_killed_simulate_left(tmp_path):
     require_ngspice()
@@ -99,9 +107,11 @@ def test_the_next_run_removes_what_a_killed_simulate_left(tmp_path):
     proc.wait()
     work = [p for p in tmp.iterdir() if p.name.startswith("hemospice-")]
     assert work and all((p / scratch.OWNER_FILE).is_file() for p in work)
-    # killed while it saves: its staging folder stays in the results folder
+    # killed while it saves: its staging folder stays in the results folder. Killed once its owner file is written
+    # (scratch._claim: mkdtemp, then the owner file): a folder killed before that has no owner file, which by design
+    # (generator/io/scratch.py) no run ever removes; seen at the 5 ms poll, the kill fell in that window once
     proc = _cli("simulate", "--results", out, tmp=tmp)
-    staged = _wait_for(lambda: [p for p in out.glob(".run-*")] if out.is_dir() else None, 120, proc, 0.005)
+    staged = _wait_for(lambda: [p for p in out.glob(".run-*") if _claimed(p)] if out.is_dir() else None, 120, proc, 0.005)
     assert staged, f"simulate ended before its staging folder was seen: {proc.stderr.read()}"
     proc.send_signal(signal.SIGKILL)
     proc.wait()
